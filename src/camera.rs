@@ -1,0 +1,125 @@
+//! View and projection: object → world → view → clip transforms.
+//!
+//! Right-handed world; the camera looks from `eye` to `target` down its
+//! local −Z. The projection maps view space to clip space with
+//! w = −z_view (the distance along the view axis), so near/far clipping is
+//! done on w in homogeneous space (module `clip`). No depth is taken from
+//! clip z: the depth buffer stores 1/w (module `raster`). `tan` of the field
+//! of view and the sin/cos of object rotations go through `libm`.
+
+use glam::{DMat4, DVec3, DVec4};
+
+use crate::scene::Camera;
+
+/// The object-to-world matrix: scale, then rotate about X, then Y, then Z
+/// (degrees), then translate.
+#[must_use]
+pub fn model_matrix(translate: DVec3, rotate_deg: DVec3, scale: DVec3) -> DMat4 {
+    let rx = rotation(rotate_deg.x, 0);
+    let ry = rotation(rotate_deg.y, 1);
+    let rz = rotation(rotate_deg.z, 2);
+    DMat4::from_translation(translate) * rz * ry * rx * DMat4::from_scale(scale)
+}
+
+/// Rotation about axis 0 (X), 1 (Y) or 2 (Z), degrees, with libm sin/cos.
+fn rotation(deg: f64, axis: usize) -> DMat4 {
+    if deg == 0.0 {
+        return DMat4::IDENTITY;
+    }
+    let r = deg.to_radians();
+    let (s, c) = (libm::sin(r), libm::cos(r));
+    match axis {
+        0 => DMat4::from_cols(
+            DVec4::new(1.0, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, c, s, 0.0),
+            DVec4::new(0.0, -s, c, 0.0),
+            DVec4::W,
+        ),
+        1 => DMat4::from_cols(
+            DVec4::new(c, 0.0, -s, 0.0),
+            DVec4::Y,
+            DVec4::new(s, 0.0, c, 0.0),
+            DVec4::W,
+        ),
+        _ => DMat4::from_cols(
+            DVec4::new(c, s, 0.0, 0.0),
+            DVec4::new(-s, c, 0.0, 0.0),
+            DVec4::Z,
+            DVec4::W,
+        ),
+    }
+}
+
+/// The world-to-view matrix of a camera (right-handed look-at).
+#[must_use]
+pub fn view_matrix(camera: &Camera) -> DMat4 {
+    let f = (camera.target - camera.eye).normalize();
+    let s = f.cross(camera.up).normalize();
+    let u = s.cross(f);
+    DMat4::from_cols(
+        DVec4::new(s.x, u.x, -f.x, 0.0),
+        DVec4::new(s.y, u.y, -f.y, 0.0),
+        DVec4::new(s.z, u.z, -f.z, 0.0),
+        DVec4::new(-s.dot(camera.eye), -u.dot(camera.eye), f.dot(camera.eye), 1.0),
+    )
+}
+
+/// The view-to-clip projection for a `width`×`height` image.
+///
+/// x_clip = x_view / (aspect · tan(fov/2)), y_clip = y_view / tan(fov/2),
+/// z_clip = 0 (unused), w_clip = −z_view. After the divide, x and y are in
+/// [−1, 1] across the image.
+#[must_use]
+pub fn projection_matrix(camera: &Camera, width: u32, height: u32) -> DMat4 {
+    let t = libm::tan(camera.fov_y.to_radians() * 0.5);
+    let aspect = f64::from(width) / f64::from(height);
+    DMat4::from_cols(
+        DVec4::new(1.0 / (aspect * t), 0.0, 0.0, 0.0),
+        DVec4::new(0.0, 1.0 / t, 0.0, 0.0),
+        DVec4::new(0.0, 0.0, 0.0, -1.0),
+        DVec4::ZERO,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam() -> Camera {
+        Camera {
+            eye: DVec3::new(0.0, 0.0, 5.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y: 90.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+
+    #[test]
+    fn view_puts_target_on_negative_z() {
+        let v = view_matrix(&cam());
+        let p = v.transform_point3(DVec3::ZERO);
+        assert!((p - DVec3::new(0.0, 0.0, -5.0)).length() < 1e-12);
+        let q = v.transform_point3(DVec3::new(1.0, 2.0, 0.0));
+        assert!((q - DVec3::new(1.0, 2.0, -5.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn projection_w_is_distance() {
+        let p = projection_matrix(&cam(), 200, 100);
+        let c = p * DVec4::new(1.0, 1.0, -2.0, 1.0);
+        assert!((c.w - 2.0).abs() < 1e-12);
+        // fov 90 → tan 45° = 1; aspect 2.
+        assert!((c.y / c.w - 0.5).abs() < 1e-12);
+        assert!((c.x / c.w - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn model_rotation_order_x_then_y() {
+        let m = model_matrix(DVec3::ZERO, DVec3::new(90.0, 90.0, 0.0), DVec3::ONE);
+        // +Y rotated 90° about X → +Z, then 90° about Y → +X.
+        let p = m.transform_vector3(DVec3::Y);
+        assert!((p - DVec3::X).length() < 1e-12, "{p}");
+    }
+}

@@ -1,0 +1,366 @@
+//! The scene: plain data describing what to render.
+//!
+//! A [`Scene`] is built in code or read from a TOML file with
+//! [`Scene::from_file`] / [`Scene::from_toml_str`] (module `parse`). OBJ
+//! meshes are loaded when the scene is read (module `obj`), so a `Scene`
+//! never refers to a file; primitives stay symbolic until the renderer
+//! tessellates them (module `primitives`). All fields are public and
+//! documented with their default; [`Scene::validate`] checks a scene made in
+//! code against the same rules the file format enforces.
+//!
+//! Colours and coefficients are linear RGB triples (`DVec3`), one value per
+//! channel.
+
+mod mesh;
+#[cfg(feature = "obj")]
+mod obj;
+mod parse;
+mod primitives;
+
+pub use mesh::Mesh;
+#[cfg(feature = "obj")]
+pub use obj::load_obj;
+pub use primitives::tessellate;
+
+use glam::DVec3;
+
+use crate::error::{Error, Location, Result};
+
+/// A complete scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Output image size and background.
+    pub image: ImageSettings,
+    /// The camera.
+    pub camera: Camera,
+    /// How to render.
+    pub render: RenderSettings,
+    /// Ambient light intensity I_a per channel. Default 0.
+    pub ambient: DVec3,
+    /// Light sources, in file order. Default none.
+    pub lights: Vec<Light>,
+    /// Materials; objects refer to them by index. Default none.
+    pub materials: Vec<Material>,
+    /// The objects; at least one is required.
+    pub objects: Vec<Object>,
+}
+
+/// `[image]`: the output image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageSettings {
+    /// Width in pixels, 1..=16384. Required.
+    pub width: u32,
+    /// Height in pixels, 1..=16384. Required.
+    pub height: u32,
+    /// Background colour (linear RGB). Default 0 (black).
+    pub background: DVec3,
+}
+
+/// `[camera]`: a perspective camera looking from `eye` to `target`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Camera {
+    /// Eye position (world space). Required.
+    pub eye: DVec3,
+    /// The point looked at. Required; must differ from `eye`.
+    pub target: DVec3,
+    /// The up direction. Default +Y; not zero nor parallel to the view.
+    pub up: DVec3,
+    /// Vertical field of view in degrees, in (0, 180). Required.
+    pub fov_y: f64,
+    /// Near clipping distance, > 0. Default 0.1.
+    pub near: f64,
+    /// Far clipping distance, > near. Default 100.
+    pub far: f64,
+}
+
+/// Where the illumination model is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// Once per polygon, with its geometric normal, at its centroid.
+    Flat,
+    /// At each vertex, intensities interpolated across the polygon. Default.
+    #[default]
+    Gouraud,
+    /// Normals interpolated, the model evaluated at every pixel.
+    Phong,
+}
+
+/// How attributes are interpolated across a polygon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Perspective-correct (attribute/w interpolated, divided by 1/w). Default.
+    #[default]
+    Perspective,
+    /// The classic screen-linear incremental interpolation, for teaching.
+    Screen,
+}
+
+/// `[render]`: how to render.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderSettings {
+    /// Shading method. Default Gouraud.
+    pub shading: Shading,
+    /// Attribute interpolation. Default perspective-correct.
+    pub interpolation: Interpolation,
+    /// Worker threads, 0 = all cores. Default 0. The output is identical
+    /// for every value.
+    pub threads: usize,
+}
+
+/// A light source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Light {
+    /// What kind of light and where.
+    pub kind: LightKind,
+    /// Intensity I_L per channel. Default 1.
+    pub intensity: DVec3,
+    /// Attenuation coefficients a0, a1, a2 of
+    /// f(d) = min(1, 1/(a0 + a1·d + a2·d²)). Default [1, 0, 0]. All ≥ 0,
+    /// not all 0. Ignored by directional lights (f = 1).
+    pub attenuation: [f64; 3],
+}
+
+/// The kinds of light source.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum LightKind {
+    /// A point source at a position.
+    Point {
+        /// World-space position.
+        position: DVec3,
+    },
+    /// A source at infinity; `direction` is the way the light travels.
+    Directional {
+        /// Direction of travel (need not be unit; not zero).
+        direction: DVec3,
+    },
+}
+
+/// A material of the classic model, in RGB-coefficient form.
+///
+/// The colour-vector form of the reference (diffuse colour S_d, specular
+/// colour S_s) is kept as two colours that multiply the coefficients:
+/// the effective ambient and diffuse coefficients are `ka·diffuse_color` and
+/// `kd·diffuse_color`, the specular one `ks·specular_color`. Both colours
+/// default to white, which is the plain RGB-coefficient form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// The material's name (its key under `[materials]`).
+    pub name: String,
+    /// Ambient reflection coefficient k_a. Default 0.
+    pub ka: DVec3,
+    /// Diffuse reflection coefficient k_d. Default 0.
+    pub kd: DVec3,
+    /// Specular reflection coefficient k_s. Default 0.
+    pub ks: DVec3,
+    /// Specular exponent s, ≥ 0. Default 1.
+    pub shininess: f64,
+    /// Diffuse colour S_d. Default white.
+    pub diffuse_color: DVec3,
+    /// Specular colour S_s. Default white.
+    pub specular_color: DVec3,
+}
+
+impl Material {
+    /// A material with every coefficient 0 and shininess 1.
+    #[must_use]
+    pub fn new(name: impl Into<String>) -> Self {
+        Material {
+            name: name.into(),
+            ka: DVec3::ZERO,
+            kd: DVec3::ZERO,
+            ks: DVec3::ZERO,
+            shininess: 1.0,
+            diffuse_color: DVec3::ONE,
+            specular_color: DVec3::ONE,
+        }
+    }
+
+    /// Effective ambient coefficient `ka · S_d`.
+    #[must_use]
+    pub fn ambient(&self) -> DVec3 {
+        self.ka * self.diffuse_color
+    }
+
+    /// Effective diffuse coefficient `kd · S_d`.
+    #[must_use]
+    pub fn diffuse(&self) -> DVec3 {
+        self.kd * self.diffuse_color
+    }
+
+    /// Effective specular coefficient `ks · S_s`.
+    #[must_use]
+    pub fn specular(&self) -> DVec3 {
+        self.ks * self.specular_color
+    }
+}
+
+/// The geometry of an object, in object space.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Shape {
+    /// A triangle mesh (from an OBJ file, or built in code).
+    Mesh(std::sync::Arc<Mesh>),
+    /// A UV sphere centred at the origin.
+    Sphere {
+        /// Radius, > 0.
+        radius: f64,
+        /// Segments around the Y axis, ≥ 3. Default 64.
+        segments: u32,
+        /// Rings from pole to pole, ≥ 2. Default 32.
+        rings: u32,
+    },
+    /// A one-sided square patch in the XZ plane, normal +Y, centred at the
+    /// origin.
+    Plane {
+        /// Full X and Z extent, each > 0.
+        size: [f64; 2],
+    },
+    /// An axis-aligned box centred at the origin with flat faces.
+    Cube {
+        /// Full X, Y and Z extent, each > 0.
+        size: DVec3,
+    },
+    /// A cylinder along Y centred at the origin, with flat caps.
+    Cylinder {
+        /// Radius, > 0.
+        radius: f64,
+        /// Full height, > 0.
+        height: f64,
+        /// Segments around the axis, ≥ 3. Default 64.
+        segments: u32,
+    },
+    /// A torus around the Y axis, centred at the origin.
+    Torus {
+        /// Distance from the centre to the tube's centre, > 0.
+        major_radius: f64,
+        /// Radius of the tube, > 0.
+        minor_radius: f64,
+        /// Segments around the Y axis, ≥ 3. Default 64.
+        segments: u32,
+        /// Segments around the tube, ≥ 3. Default 32.
+        rings: u32,
+    },
+}
+
+/// An object: a shape, a material and a placement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Object {
+    /// The geometry.
+    pub shape: Shape,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+    /// Translation. Default 0.
+    pub translate: DVec3,
+    /// Rotation in degrees about X, then Y, then Z. Default 0.
+    pub rotate: DVec3,
+    /// Scale per axis (non-zero). Default 1.
+    pub scale: DVec3,
+    /// Draw back faces too (their normals flipped). Default false.
+    pub two_sided: bool,
+}
+
+impl Object {
+    /// An object at the origin, unrotated, unscaled, one-sided.
+    #[must_use]
+    pub fn new(shape: Shape, material: usize) -> Self {
+        Object {
+            shape,
+            material,
+            translate: DVec3::ZERO,
+            rotate: DVec3::ZERO,
+            scale: DVec3::ONE,
+            two_sided: false,
+        }
+    }
+
+    /// The object-to-world matrix: scale, then rotate about X, Y, Z, then
+    /// translate.
+    #[must_use]
+    pub fn model_matrix(&self) -> glam::DMat4 {
+        crate::camera::model_matrix(self.translate, self.rotate, self.scale)
+    }
+}
+
+impl Scene {
+    /// Checks a scene against the rules the file format enforces (sizes,
+    /// camera, materials, lights). [`Scene::from_file`] returns only scenes
+    /// that pass; call this on a scene built in code. The renderer calls it.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &str, msg: String| Err(Error::input(Location::default().field(field), msg));
+        for (name, v) in [("image.width", self.image.width), ("image.height", self.image.height)] {
+            if !(1..=MAX_IMAGE_SIZE).contains(&v) {
+                return bad(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}"));
+            }
+        }
+        let c = &self.camera;
+        for (name, v) in [("camera.eye", c.eye), ("camera.target", c.target), ("camera.up", c.up)] {
+            if !finite3(v) {
+                return bad(name, "must be finite".into());
+            }
+        }
+        if c.eye == c.target {
+            return bad("camera.target", "must differ from camera.eye".into());
+        }
+        let view = (c.target - c.eye).normalize();
+        if c.up.length_squared() == 0.0 || c.up.normalize().cross(view).length_squared() < 1e-18 {
+            return bad("camera.up", "must be non-zero and not parallel to the view direction".into());
+        }
+        if !(c.fov_y > 0.0 && c.fov_y < 180.0) {
+            return bad("camera.fov_y", format!("must be in (0, 180) degrees, got {}", c.fov_y));
+        }
+        if !(c.near > 0.0 && c.near.is_finite()) {
+            return bad("camera.near", format!("must be > 0, got {}", c.near));
+        }
+        if !(c.far > c.near && c.far.is_finite()) {
+            return bad("camera.far", format!("must be > near ({}), got {}", c.near, c.far));
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            let a = l.attenuation;
+            if a.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || a == [0.0; 3] {
+                return bad(&format!("lights[{i}].attenuation"), "must be ≥ 0 and not all 0".into());
+            }
+            if !finite3(l.intensity) {
+                return bad(&format!("lights[{i}].intensity"), "must be finite".into());
+            }
+            match &l.kind {
+                LightKind::Point { position } if !finite3(*position) => {
+                    return bad(&format!("lights[{i}].position"), "must be finite".into());
+                }
+                LightKind::Directional { direction }
+                    if !finite3(*direction) || direction.length_squared() == 0.0 =>
+                {
+                    return bad(&format!("lights[{i}].direction"), "must be finite and non-zero".into());
+                }
+                _ => {}
+            }
+        }
+        for m in &self.materials {
+            if !(m.shininess >= 0.0 && m.shininess.is_finite()) {
+                return bad(&format!("materials.{}.shininess", m.name), "must be ≥ 0".into());
+            }
+        }
+        if self.objects.is_empty() {
+            return bad("objects", "the scene needs at least one object".into());
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            if o.material >= self.materials.len() {
+                return bad(&format!("objects[{i}].material"), format!("no material with index {}", o.material));
+            }
+            if !finite3(o.translate) || !finite3(o.rotate) || !finite3(o.scale) {
+                return bad(&format!("objects[{i}]"), "transform must be finite".into());
+            }
+            if o.scale.x == 0.0 || o.scale.y == 0.0 || o.scale.z == 0.0 {
+                return bad(&format!("objects[{i}].scale"), "must be non-zero".into());
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The largest accepted image width or height.
+pub const MAX_IMAGE_SIZE: u32 = 16384;
+
+fn finite3(v: DVec3) -> bool {
+    v.is_finite()
+}

@@ -1,0 +1,2 @@
+//! OBJ loading (being written).
+pub fn load_obj() {}

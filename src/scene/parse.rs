@@ -1,0 +1,1 @@
+//! TOML scene parsing (being written).
