@@ -364,3 +364,18 @@ pub const MAX_IMAGE_SIZE: u32 = 16384;
 fn finite3(v: DVec3) -> bool {
     v.is_finite()
 }
+
+/// The text of the built-in default scene (`examples/scenes/default.toml`).
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../examples/scenes/default.toml");
+
+impl Scene {
+    /// The built-in default scene: a few lit primitives on a plane.
+    #[must_use]
+    pub fn default_scene() -> Scene {
+        match Scene::from_toml_str(DEFAULT_SCENE_TOML, std::path::Path::new("."), Some(std::path::Path::new("<default scene>"))) {
+            Ok(s) => s,
+            // Covered by a unit test: the built-in scene always parses.
+            Err(e) => panic!("the built-in default scene is invalid: {e}"),
+        }
+    }
+}

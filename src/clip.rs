@@ -1,0 +1,243 @@
+//! Clipping in homogeneous space, before the perspective divide.
+//!
+//! Polygons are clipped (Sutherland–Hodgman) against the near and far
+//! planes (w = near, w = far, where w = −z_view) and against guard-band
+//! side planes |x| ≤ g_x·w, |y| ≤ g_y·w that keep every snapped screen
+//! coordinate within ±[`GUARD_BAND_PX`] pixels, so no vertex with w ≤ 0 is
+//! ever divided and no fixed-point value overflows. Geometry inside the
+//! guard band but off screen is not clipped: the rasterizer discards it
+//! per scan line and span, which is cheaper and leaves interpolation exact.
+//!
+//! Crack-freedom: an edge shared by two triangles is traversed in opposite
+//! directions by them. The intersection with a plane is always computed
+//! from the inside end toward the outside end, so both triangles get the
+//! same bits for the new vertex.
+//!
+//! What it does not do: culling, the divide, snapping (module `raster`).
+
+use glam::DVec3;
+
+/// Attributes carried by a vertex through clipping (colours, positions,
+/// normals: whatever the shading method interpolates).
+pub const MAX_ATTRS: usize = 8;
+
+/// Screen coordinates stay within ±this many pixels of the image.
+pub const GUARD_BAND_PX: f64 = 2_097_152.0; // 2^21
+
+/// The most vertices a clipped triangle can have (3 + one per plane).
+pub const MAX_POLY: usize = 3 + 6;
+
+/// A vertex in clip space: (x, y, w) and its attributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipVertex {
+    /// Clip-space x, y and w (w = distance along the view axis).
+    pub pos: DVec3,
+    /// Interpolated attributes; only the first `n` are meaningful.
+    pub attrs: [f64; MAX_ATTRS],
+}
+
+/// The clipping volume: near/far distances and the guard band.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipVolume {
+    /// Near plane distance (> 0).
+    pub near: f64,
+    /// Far plane distance (> near).
+    pub far: f64,
+    /// Guard band in x: |x| ≤ gx·w.
+    pub gx: f64,
+    /// Guard band in y: |y| ≤ gy·w.
+    pub gy: f64,
+}
+
+/// Outcode bits, one per plane.
+pub mod outcode {
+    /// Nearer than the near plane.
+    pub const NEAR: u8 = 1;
+    /// Beyond the far plane.
+    pub const FAR: u8 = 2;
+    /// Left of the guard band.
+    pub const LEFT: u8 = 4;
+    /// Right of the guard band.
+    pub const RIGHT: u8 = 8;
+    /// Below the guard band.
+    pub const BOTTOM: u8 = 16;
+    /// Above the guard band.
+    pub const TOP: u8 = 32;
+}
+
+impl ClipVolume {
+    /// The volume for an image of `width`×`height` pixels: the guard band
+    /// is ±[`GUARD_BAND_PX`] pixels around the image centre in NDC units.
+    #[must_use]
+    pub fn new(near: f64, far: f64, width: u32, height: u32) -> Self {
+        ClipVolume {
+            near,
+            far,
+            gx: GUARD_BAND_PX / (f64::from(width) * 0.5),
+            gy: GUARD_BAND_PX / (f64::from(height) * 0.5),
+        }
+    }
+
+    /// Signed distances of `p` to the six planes (≥ 0 inside), in outcode
+    /// bit order.
+    #[inline]
+    #[must_use]
+    pub fn distances(&self, p: DVec3) -> [f64; 6] {
+        [
+            p.z - self.near,
+            self.far - p.z,
+            p.x + self.gx * p.z,
+            self.gx * p.z - p.x,
+            p.y + self.gy * p.z,
+            self.gy * p.z - p.y,
+        ]
+    }
+
+    /// The outcode of `p`: one bit per plane it is outside of. A NaN
+    /// coordinate is outside of everything.
+    #[inline]
+    #[must_use]
+    pub fn outcode(&self, p: DVec3) -> u8 {
+        let d = self.distances(p);
+        let mut code = 0;
+        for (i, di) in d.iter().enumerate() {
+            // `!(d >= 0)` so that NaN counts as outside.
+            if !(*di >= 0.0) {
+                code |= 1 << i;
+            }
+        }
+        code
+    }
+
+    /// Clips a convex polygon against the planes whose bits are set in
+    /// `planes`. `n_attrs` attributes are interpolated. Returns the number
+    /// of vertices written to `out` (0 when nothing is left, else ≥ 3).
+    pub fn clip(
+        &self,
+        input: &[ClipVertex],
+        planes: u8,
+        n_attrs: usize,
+        out: &mut [ClipVertex; MAX_POLY],
+    ) -> usize {
+        let mut a = [input[0]; MAX_POLY];
+        let mut n = input.len().min(MAX_POLY);
+        a[..n].copy_from_slice(&input[..n]);
+        let mut b = [input[0]; MAX_POLY];
+        for plane in 0..6 {
+            if planes & (1 << plane) == 0 {
+                continue;
+            }
+            n = clip_plane(self, &a[..n], plane, n_attrs, &mut b);
+            if n < 3 {
+                return 0;
+            }
+            a[..n].copy_from_slice(&b[..n]);
+        }
+        out[..n].copy_from_slice(&a[..n]);
+        n
+    }
+}
+
+fn clip_plane(
+    vol: &ClipVolume,
+    poly: &[ClipVertex],
+    plane: usize,
+    n_attrs: usize,
+    out: &mut [ClipVertex; MAX_POLY],
+) -> usize {
+    let mut n = 0;
+    let dist = |v: &ClipVertex| vol.distances(v.pos)[plane];
+    for i in 0..poly.len() {
+        let cur = &poly[i];
+        let next = &poly[(i + 1) % poly.len()];
+        let (dc, dn) = (dist(cur), dist(next));
+        let (cin, nin) = (dc >= 0.0, dn >= 0.0);
+        if cin && n < MAX_POLY {
+            out[n] = *cur;
+            n += 1;
+        }
+        if cin != nin && n < MAX_POLY {
+            // Always from the inside vertex toward the outside one.
+            let (inside, outside, din, dout) = if cin {
+                (cur, next, dc, dn)
+            } else {
+                (next, cur, dn, dc)
+            };
+            out[n] = lerp(inside, outside, din / (din - dout), n_attrs);
+            n += 1;
+        }
+    }
+    n
+}
+
+fn lerp(a: &ClipVertex, b: &ClipVertex, t: f64, n_attrs: usize) -> ClipVertex {
+    let mut v = *a;
+    v.pos = a.pos + (b.pos - a.pos) * t;
+    for k in 0..n_attrs {
+        v.attrs[k] = a.attrs[k] + (b.attrs[k] - a.attrs[k]) * t;
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64, w: f64, a: f64) -> ClipVertex {
+        let mut attrs = [0.0; MAX_ATTRS];
+        attrs[0] = a;
+        ClipVertex {
+            pos: DVec3::new(x, y, w),
+            attrs,
+        }
+    }
+
+    fn vol() -> ClipVolume {
+        ClipVolume::new(0.1, 100.0, 100, 100)
+    }
+
+    #[test]
+    fn triangle_crossing_near_plane_becomes_quad() {
+        let tri = [v(0.0, 0.0, 1.0, 1.0), v(1.0, 0.0, -1.0, 3.0), v(0.0, 1.0, -1.0, 3.0)];
+        let mut out = [tri[0]; MAX_POLY];
+        let n = vol().clip(&tri, outcode::NEAR, 1, &mut out);
+        assert_eq!(n, 3);
+        for p in &out[..n] {
+            assert!(p.pos.z >= 0.1 - 1e-12, "w = {}", p.pos.z);
+        }
+        // The intersection at w = 0.1 is t = 0.9/2 along each edge.
+        let t = 0.45;
+        assert!((out[1].attrs[0] - (1.0 + 2.0 * t)).abs() < 1e-12);
+        let tri2 = [v(0.0, 0.0, 1.0, 0.0), v(1.0, 0.0, 1.0, 0.0), v(0.0, 1.0, -1.0, 0.0)];
+        assert_eq!(vol().clip(&tri2, outcode::NEAR, 1, &mut out), 4);
+    }
+
+    #[test]
+    fn triangle_wholly_behind_the_eye_vanishes() {
+        let tri = [v(0.0, 0.0, -1.0, 0.0), v(1.0, 0.0, -2.0, 0.0), v(0.0, 1.0, -0.5, 0.0)];
+        assert_eq!(tri.iter().fold(0xff, |c, p| c & vol().outcode(p.pos)) & outcode::NEAR, outcode::NEAR);
+        let mut out = [tri[0]; MAX_POLY];
+        assert_eq!(vol().clip(&tri, outcode::NEAR, 0, &mut out), 0);
+    }
+
+    #[test]
+    fn shared_edge_clips_to_identical_bits() {
+        let a = v(0.3, 0.7, 2.0, 0.25);
+        let b = v(-0.9, 0.1, -3.0, 0.75);
+        let c = v(1.0, -1.0, 1.0, 0.0);
+        let d = v(-1.0, 1.0, 4.0, 0.0);
+        let mut o1 = [a; MAX_POLY];
+        let mut o2 = [a; MAX_POLY];
+        let n1 = vol().clip(&[a, b, c], outcode::NEAR, 1, &mut o1);
+        let n2 = vol().clip(&[b, a, d], outcode::NEAR, 1, &mut o2);
+        let on_plane = |o: &[ClipVertex]| o.iter().filter(|p| p.pos.z == 0.1 || (p.pos.z - 0.1).abs() < 1e-12).map(|p| p.pos).collect::<Vec<_>>();
+        let p1 = on_plane(&o1[..n1]);
+        let p2 = on_plane(&o2[..n2]);
+        assert!(p1.iter().any(|p| p2.contains(p)), "{p1:?} vs {p2:?}");
+    }
+
+    #[test]
+    fn nan_is_outside() {
+        assert_eq!(vol().outcode(DVec3::new(f64::NAN, 0.0, 1.0)) & (outcode::LEFT | outcode::RIGHT), outcode::LEFT | outcode::RIGHT);
+    }
+}

@@ -1,0 +1,326 @@
+//! The classic illumination model as pure functions.
+//!
+//! ```text
+//! I = k_a·I_a + Σ_i f(d_i)·I_Li·[ k_d·max(0, N·L_i) + k_s·max(0, N·H_i)^s ]
+//! ```
+//! with H = (L + V)/‖L + V‖ (local viewer), no specular where N·L ≤ 0, and
+//! f(d) = min(1, 1/(a0 + a1·d + a2·d²)) for point lights, 1 for directional
+//! ones. Everything is per RGB channel in f64; the coefficients are the
+//! effective ones of [`Material`] (colour vectors already multiplied in).
+//!
+//! What it does not do: decide *where* the model is evaluated (module
+//! `shade`), clamp to the displayable range (the caller does), or shadows.
+//!
+//! Stability: a light exactly on the surface point (d = 0) or exactly
+//! opposite the viewer (L + V = 0) has no direction or no halfway vector;
+//! such a term is left out rather than normalising a zero vector. Dot
+//! products are clamped to [0, 1]. `pow` goes through `libm` (integer
+//! exponents up to 64 by exact repeated squaring, which is platform
+//! independent too), so results are the same bits on every platform.
+
+use glam::DVec3;
+
+use crate::scene::{Light, LightKind, Material};
+
+/// A light resolved for shading: direction normalised once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Emitter {
+    /// A point source.
+    Point {
+        /// World position.
+        position: DVec3,
+        /// a0, a1, a2.
+        attenuation: [f64; 3],
+    },
+    /// A source at infinity; `to_light` is the unit vector toward it.
+    Directional {
+        /// Unit vector from any surface point toward the light.
+        to_light: DVec3,
+    },
+}
+
+/// A light ready for shading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadingLight {
+    /// Where the light is.
+    pub emitter: Emitter,
+    /// I_L per channel.
+    pub intensity: DVec3,
+}
+
+impl ShadingLight {
+    /// Resolves a scene light. Returns `None` for a light that cannot light
+    /// anything (zero intensity) or has no direction.
+    #[must_use]
+    pub fn resolve(light: &Light) -> Option<Self> {
+        if light.intensity == DVec3::ZERO {
+            return None;
+        }
+        let emitter = match &light.kind {
+            LightKind::Point { position } => Emitter::Point {
+                position: *position,
+                attenuation: light.attenuation,
+            },
+            LightKind::Directional { direction } => Emitter::Directional {
+                to_light: (-*direction).try_normalize()?,
+            },
+        };
+        Some(ShadingLight {
+            emitter,
+            intensity: light.intensity,
+        })
+    }
+
+    /// Unit vector from `p` toward the light and the factor f(d)·I_L, or
+    /// `None` where the light has no direction at `p` (a point light at p).
+    #[inline]
+    #[must_use]
+    pub fn incidence(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
+        match self.emitter {
+            Emitter::Point {
+                position,
+                attenuation,
+            } => {
+                let to = position - p;
+                let d = to.length();
+                if d == 0.0 || !d.is_finite() {
+                    return None;
+                }
+                Some((to / d, self.intensity * attenuate(attenuation, d)))
+            }
+            Emitter::Directional { to_light } => Some((to_light, self.intensity)),
+        }
+    }
+}
+
+/// f(d) = min(1, 1/(a0 + a1·d + a2·d²)). A zero denominator (possible only
+/// at d = 0 with a0 = 0) gives 1.
+///
+/// ```
+/// use scanline::light::attenuate;
+/// assert!((attenuate([1.0, 0.0, 1.0], 3.0) - 0.1).abs() < 1e-15);
+/// assert_eq!(attenuate([0.0, 0.0, 1.0], 0.5), 1.0);
+/// ```
+#[inline]
+#[must_use]
+pub fn attenuate(a: [f64; 3], d: f64) -> f64 {
+    let denom = a[0] + d * (a[1] + d * a[2]);
+    if denom <= 1.0 {
+        1.0
+    } else {
+        1.0 / denom
+    }
+}
+
+/// x^s for x in [0, 1], s ≥ 0: exact repeated squaring for integer s ≤ 64,
+/// `libm::pow` otherwise. 0^0 = 1.
+#[inline]
+#[must_use]
+pub fn spec_pow(x: f64, s: f64) -> f64 {
+    if s == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if s <= 64.0 && s == s.trunc() {
+        let mut n = s as u32;
+        let mut base = x;
+        let mut acc = 1.0;
+        while n > 0 {
+            if n & 1 == 1 {
+                acc *= base;
+            }
+            base *= base;
+            n >>= 1;
+        }
+        acc
+    } else {
+        libm::pow(x, s)
+    }
+}
+
+/// A material's effective coefficients, with what can be left out decided
+/// once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// k_a·S_d·I_a: the ambient term, the same everywhere.
+    pub ambient: DVec3,
+    /// k_d·S_d.
+    pub diffuse: DVec3,
+    /// k_s·S_s.
+    pub specular: DVec3,
+    /// s.
+    pub shininess: f64,
+    /// Whether the specular term is evaluated at all (k_s ≠ 0).
+    pub has_specular: bool,
+    /// Whether the diffuse term is evaluated at all (k_d ≠ 0).
+    pub has_diffuse: bool,
+}
+
+impl Coefficients {
+    /// The coefficients of `material` under ambient light `ambient`.
+    #[must_use]
+    pub fn new(material: &Material, ambient: DVec3) -> Self {
+        let specular = material.specular();
+        let diffuse = material.diffuse();
+        Coefficients {
+            ambient: material.ambient() * ambient,
+            diffuse,
+            specular,
+            shininess: material.shininess,
+            has_specular: specular != DVec3::ZERO,
+            has_diffuse: diffuse != DVec3::ZERO,
+        }
+    }
+}
+
+/// One light's diffuse and specular contribution at a point, before any
+/// shadow factor: f(d)·I_L·[k_d·max(0, N·L) + k_s·max(0, N·H)^s].
+///
+/// `n` and `v` are unit vectors (normal, toward the eye).
+#[inline]
+#[must_use]
+pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
+    let Some((l, il)) = light.incidence(p) else {
+        return DVec3::ZERO;
+    };
+    let ndotl = n.dot(l);
+    if ndotl <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let mut term = DVec3::ZERO;
+    if c.has_diffuse {
+        term += c.diffuse * ndotl.min(1.0);
+    }
+    if c.has_specular {
+        if let Some(h) = (l + v).try_normalize() {
+            let ndoth = n.dot(h).clamp(0.0, 1.0);
+            term += c.specular * spec_pow(ndoth, c.shininess);
+        }
+    }
+    il * term
+}
+
+/// The full model at a point: ambient plus every light's contribution.
+/// Not clamped.
+///
+/// ```
+/// use glam::DVec3;
+/// use scanline::light::{illuminate, Coefficients, ShadingLight, Emitter};
+/// use scanline::Material;
+/// let mut m = Material::new("m");
+/// m.kd = DVec3::splat(0.8);
+/// let c = Coefficients::new(&m, DVec3::ZERO);
+/// let light = ShadingLight { emitter: Emitter::Directional { to_light: DVec3::Y }, intensity: DVec3::ONE };
+/// let i = illuminate(&[light], &c, DVec3::ZERO, DVec3::Y, DVec3::Y);
+/// assert_eq!(i, DVec3::splat(0.8));
+/// ```
+#[inline]
+#[must_use]
+pub fn illuminate(lights: &[ShadingLight], c: &Coefficients, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
+    let mut i = c.ambient;
+    if c.has_diffuse || c.has_specular {
+        for light in lights {
+            i += contribution(light, c, p, n, v);
+        }
+    }
+    i
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coeffs(kd: f64, ks: f64, s: f64) -> Coefficients {
+        let mut m = Material::new("t");
+        m.kd = DVec3::splat(kd);
+        m.ks = DVec3::splat(ks);
+        m.shininess = s;
+        Coefficients::new(&m, DVec3::ZERO)
+    }
+
+    fn dir_light(to: DVec3) -> ShadingLight {
+        ShadingLight {
+            emitter: Emitter::Directional {
+                to_light: to.normalize(),
+            },
+            intensity: DVec3::ONE,
+        }
+    }
+
+    #[test]
+    fn lambert_normal_incidence() {
+        let c = coeffs(0.8, 0.0, 1.0);
+        let i = illuminate(&[dir_light(DVec3::Y)], &c, DVec3::ZERO, DVec3::Y, DVec3::Y);
+        assert_eq!(i, DVec3::splat(0.8));
+    }
+
+    #[test]
+    fn lambert_sixty_degrees() {
+        let c = coeffs(0.8, 0.0, 1.0);
+        let l = DVec3::new(libm::sin(60f64.to_radians()), 0.5, 0.0);
+        let i = illuminate(&[dir_light(l)], &c, DVec3::ZERO, DVec3::Y, DVec3::Y);
+        assert!((i.x - 0.4).abs() < 1e-15, "{i}");
+    }
+
+    #[test]
+    fn attenuation_numbers() {
+        assert!((attenuate([1.0, 0.0, 1.0], 3.0) - 0.1).abs() < 1e-16);
+        assert_eq!(attenuate([0.0, 0.0, 1.0], 0.5), 1.0);
+        assert_eq!(attenuate([0.0, 0.0, 1.0], 0.0), 1.0);
+    }
+
+    #[test]
+    fn specular_at_halfway_is_ks_for_any_exponent() {
+        for s in [0.0, 1.0, 7.0, 32.0, 100.5, 1e6] {
+            let c = coeffs(0.0, 0.5, s);
+            // L = V = N → H = N.
+            let i = illuminate(&[dir_light(DVec3::Y)], &c, DVec3::ZERO, DVec3::Y, DVec3::Y);
+            assert_eq!(i, DVec3::splat(0.5), "s = {s}");
+        }
+    }
+
+    #[test]
+    fn no_specular_behind_surface() {
+        let c = coeffs(0.0, 1.0, 1.0);
+        let i = illuminate(&[dir_light(-DVec3::Y)], &c, DVec3::ZERO, DVec3::Y, -DVec3::Y);
+        assert_eq!(i, DVec3::ZERO);
+    }
+
+    #[test]
+    fn light_on_the_surface_is_defined() {
+        let c = coeffs(1.0, 1.0, 10.0);
+        let light = ShadingLight {
+            emitter: Emitter::Point {
+                position: DVec3::ZERO,
+                attenuation: [0.0, 0.0, 1.0],
+            },
+            intensity: DVec3::ONE,
+        };
+        let i = illuminate(&[light], &c, DVec3::ZERO, DVec3::Y, DVec3::Y);
+        assert!(i.is_finite());
+        assert_eq!(i, DVec3::ZERO);
+    }
+
+    #[test]
+    fn light_opposite_viewer_has_no_halfway_vector() {
+        let c = coeffs(0.0, 1.0, 1.0);
+        let l = DVec3::new(1.0, 0.0, 0.0);
+        let i = illuminate(&[dir_light(l)], &c, DVec3::ZERO, DVec3::new(1.0, 0.0, 0.0), -l);
+        assert!(i.is_finite());
+    }
+
+    #[test]
+    fn spec_pow_matches_libm() {
+        for s in [1.0, 2.0, 3.0, 16.0, 33.0, 64.0] {
+            for x in [0.1, 0.5, 0.9, 0.999] {
+                let a = spec_pow(x, s);
+                let b = libm::pow(x, s);
+                assert!((a - b).abs() <= 1e-14 * b.max(1e-300), "{x}^{s}: {a} vs {b}");
+            }
+        }
+        assert_eq!(spec_pow(0.0, 0.0), 1.0);
+        assert_eq!(spec_pow(0.0, 5.0), 0.0);
+    }
+}

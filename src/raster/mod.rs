@@ -1,0 +1,412 @@
+//! Scan conversion: fixed-point snapping and the classic scanline fill.
+//!
+//! ```text
+//!  polygon (snapped, 24.8 fixed point)
+//!      │  edge table: non-horizontal edges bucketed by first scan line
+//!      ▼
+//!  for each scan line j (pixel centres at y = j + ½):
+//!      add edges starting at j to the active edge list (AEL),
+//!      drop edges ending at j, sort the AEL by crossing,
+//!      emit spans [x_left, x_right) between pairs of crossings,
+//!      step every active edge's crossing by one scan line (integer DDA)
+//! ```
+//!
+//! Vertices are snapped to a grid of 1/256 pixel ([`SUBPIXEL_BITS`] = 8
+//! fractional bits). Edge crossings are exact rationals computed with
+//! integers only, so two polygons sharing an edge get the same crossing on
+//! every scan line, whichever band of rows starts the walk.
+//!
+//! Fill rule (top-left, pixel centres): a pixel belongs to a polygon when
+//! its centre is inside; a centre exactly on an edge belongs to the polygon
+//! only if the edge is a left edge or a top (horizontal, interior below)
+//! edge. Scan-line ranges are half open, [first centre ≥ y_top, centre <
+//! y_bottom), and spans are [first centre ≥ x_left, centre < x_right), which
+//! is exactly that rule: triangles that tile a region cover each pixel
+//! once, with no cracks and no double writes.
+//!
+//! What it does not do: interpolation (module [`interp`]), depth testing
+//! or shading (the caller's `emit` does), clipping (module `clip`, done
+//! before: every coordinate here is within the guard band).
+
+pub mod interp;
+
+/// Fractional bits of the subpixel grid.
+pub const SUBPIXEL_BITS: u32 = 8;
+/// One pixel in fixed point.
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
+const HALF: i64 = ONE / 2;
+
+/// The most vertices of a polygon the fill accepts.
+pub const MAX_VERTICES: usize = 16;
+
+/// Snaps a screen coordinate in pixels to the fixed-point grid (round to
+/// nearest, ties away from zero). The caller guarantees |v| is within the
+/// guard band (2^21 pixels), so the result fits comfortably.
+#[inline]
+#[must_use]
+pub fn snap(v: f64) -> i32 {
+    (v * ONE as f64).round() as i32
+}
+
+/// A snapped vertex position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Point {
+    /// x in 1/256 pixel.
+    pub x: i32,
+    /// y in 1/256 pixel, downward.
+    pub y: i32,
+}
+
+/// Twice the signed area of a polygon in fixed-point units (shoelace).
+/// Negative for counter-clockwise polygons in y-up terms, that is
+/// clockwise on screen as seen with y pointing down... see [`is_front`].
+#[inline]
+#[must_use]
+pub fn signed_area2(pts: &[Point]) -> i128 {
+    let mut a: i128 = 0;
+    for i in 0..pts.len() {
+        let p = pts[i];
+        let q = pts[(i + 1) % pts.len()];
+        a += i128::from(p.x) * i128::from(q.y) - i128::from(q.x) * i128::from(p.y);
+    }
+    a
+}
+
+/// Whether a polygon whose world-space winding is counter-clockwise (front)
+/// appears so on screen: with y pointing down, a front face has negative
+/// shoelace area.
+#[inline]
+#[must_use]
+pub fn is_front(area2: i128) -> bool {
+    area2 < 0
+}
+
+/// ceil(n / d) for d > 0.
+#[inline]
+fn ceil_div(n: i64, d: i64) -> i64 {
+    -((-n).div_euclid(d))
+}
+
+/// The first scan line whose pixel centre is at or below fixed-point `y`.
+/// A polygon spanning `ymin..ymax` covers scan lines
+/// `first_row(ymin)..first_row(ymax)`.
+#[inline]
+#[must_use]
+pub fn first_row(y: i32) -> i64 {
+    ceil_div(i64::from(y) - HALF, ONE)
+}
+
+/// One edge being walked down the scan lines: the first pixel whose centre
+/// is at or right of the edge's crossing is `q + (r > 0)`.
+#[derive(Debug, Clone, Copy)]
+struct ActiveEdge {
+    /// floor(N / d) where N/d is the crossing minus ½ pixel, in pixels.
+    q: i64,
+    /// N mod d, in [0, d).
+    r: i64,
+    /// Per-scan-line step of q.
+    qs: i64,
+    /// Per-scan-line step of r.
+    rs: i64,
+    /// Denominator 256·dy.
+    d: i64,
+    /// First scan line past the edge.
+    end: i64,
+}
+
+impl ActiveEdge {
+    /// The edge from `top` to `bottom` (top.y < bottom.y) positioned at
+    /// scan line `row`.
+    fn new(top: Point, bottom: Point, row: i64, end: i64) -> Self {
+        let dy = i64::from(bottom.y) - i64::from(top.y);
+        let dx = i64::from(bottom.x) - i64::from(top.x);
+        let d = ONE * dy;
+        let yc = row * ONE + HALF;
+        // N = (x0 − ½)·dy + (yc − y0)·dx; crossing − ½ = N / (256·dy) pixels.
+        // |x|,|y| ≤ 2^30 so each product is below 2^61: no overflow in i64,
+        // but compute in i128 to make that independent of the guard band.
+        let n = i128::from(i64::from(top.x) - HALF) * i128::from(dy) + i128::from(yc - i64::from(top.y)) * i128::from(dx);
+        let d128 = i128::from(d);
+        let q = n.div_euclid(d128) as i64;
+        let r = n.rem_euclid(d128) as i64;
+        let step = ONE * dx;
+        ActiveEdge {
+            q,
+            r,
+            qs: step.div_euclid(d),
+            rs: step.rem_euclid(d),
+            d,
+            end,
+        }
+    }
+
+    #[inline]
+    fn crossing(&self) -> i64 {
+        self.q + i64::from(self.r > 0)
+    }
+
+    #[inline]
+    fn step(&mut self) {
+        self.q += self.qs;
+        self.r += self.rs;
+        if self.r >= self.d {
+            self.r -= self.d;
+            self.q += 1;
+        }
+    }
+}
+
+/// An edge of the edge table, before it becomes active.
+#[derive(Debug, Clone, Copy)]
+struct TableEdge {
+    top: Point,
+    bottom: Point,
+    start: i64,
+    end: i64,
+}
+
+/// Scan-converts a polygon (any winding, even-odd rule; convex polygons
+/// are the usual input) within scan lines `rows.0..rows.1` and columns
+/// `0..width`, calling `emit(row, x0, x1)` for every non-empty span of
+/// pixels `x0..x1` in top-to-bottom, left-to-right order.
+///
+/// ```
+/// use scanline::raster::{fill_polygon, Point};
+/// // A 4×2 pixel rectangle from (1, 1) to (5, 3) in pixels.
+/// let p = |x: i32, y: i32| Point { x: x * 256, y: y * 256 };
+/// let mut spans = vec![];
+/// fill_polygon(&[p(1, 1), p(5, 1), p(5, 3), p(1, 3)], (0, 10), 10, |y, a, b| spans.push((y, a, b)));
+/// assert_eq!(spans, vec![(1, 1, 5), (2, 1, 5)]);
+/// ```
+pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
+    let n = pts.len().min(MAX_VERTICES);
+    if n < 3 {
+        return;
+    }
+    let (mut ymin, mut ymax) = (pts[0].y, pts[0].y);
+    for p in &pts[1..n] {
+        ymin = ymin.min(p.y);
+        ymax = ymax.max(p.y);
+    }
+    let row_lo = first_row(ymin).max(i64::from(rows.0));
+    let row_hi = first_row(ymax).min(i64::from(rows.1));
+    if row_lo >= row_hi {
+        return;
+    }
+    // Edge table, bucketed (sorted) by first scan line.
+    let mut table = [TableEdge {
+        top: pts[0],
+        bottom: pts[0],
+        start: 0,
+        end: 0,
+    }; MAX_VERTICES];
+    let mut nt = 0;
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        if a.y == b.y {
+            continue; // horizontal: covered by the half-open row ranges
+        }
+        let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
+        let start = first_row(top.y).max(row_lo);
+        let end = first_row(bottom.y).min(row_hi);
+        if start >= end {
+            continue;
+        }
+        let e = TableEdge { top, bottom, start, end };
+        let mut k = nt;
+        while k > 0 && table[k - 1].start > start {
+            table[k] = table[k - 1];
+            k -= 1;
+        }
+        table[k] = e;
+        nt += 1;
+    }
+    let mut ael = [ActiveEdge {
+        q: 0,
+        r: 0,
+        qs: 0,
+        rs: 0,
+        d: 1,
+        end: 0,
+    }; MAX_VERTICES];
+    let mut na = 0;
+    let mut next = 0;
+    let w = i64::from(width);
+    let mut row = row_lo;
+    while row < row_hi {
+        // Drop finished edges.
+        let mut k = 0;
+        while k < na {
+            if ael[k].end <= row {
+                na -= 1;
+                ael[k] = ael[na];
+            } else {
+                k += 1;
+            }
+        }
+        // Add edges starting here.
+        while next < nt && table[next].start == row {
+            let e = table[next];
+            ael[na] = ActiveEdge::new(e.top, e.bottom, row, e.end);
+            na += 1;
+            next += 1;
+        }
+        if na == 0 {
+            if next >= nt {
+                break;
+            }
+            row = table[next].start;
+            continue;
+        }
+        // Sort the active edges by crossing (insertion sort: tiny list).
+        for i in 1..na {
+            let mut k = i;
+            while k > 0 && ael[k - 1].crossing() > ael[k].crossing() {
+                ael.swap(k - 1, k);
+                k -= 1;
+            }
+        }
+        let mut i = 0;
+        while i + 1 < na {
+            let x0 = ael[i].crossing().max(0);
+            let x1 = ael[i + 1].crossing().min(w);
+            if x0 < x1 {
+                emit(row as i32, x0 as i32, x1 as i32);
+            }
+            i += 2;
+        }
+        for e in &mut ael[..na] {
+            e.step();
+        }
+        row += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn px(x: f64, y: f64) -> Point {
+        Point { x: snap(x), y: snap(y) }
+    }
+
+    fn coverage(pts: &[Point], w: i32, h: i32, buf: &mut [u32]) {
+        fill_polygon(pts, (0, h), w, |y, a, b| {
+            for x in a..b {
+                buf[(y * w + x) as usize] += 1;
+            }
+        });
+    }
+
+    /// A deterministic xorshift for jitter.
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn tiled_screen_is_covered_exactly_once() {
+        let (w, h) = (97, 61);
+        let (nx, ny) = (23, 17);
+        let mut s = 0x9e3779b97f4a7c15u64;
+        // Grid of jittered vertices, the border on the image edge (and
+        // some exactly on pixel centres and edges).
+        let mut grid = vec![vec![Point::default(); nx + 1]; ny + 1];
+        for (j, row) in grid.iter_mut().enumerate() {
+            for (i, g) in row.iter_mut().enumerate() {
+                let mut x = i as f64 * w as f64 / nx as f64;
+                let mut y = j as f64 * h as f64 / ny as f64;
+                if i > 0 && i < nx {
+                    x += (rng(&mut s) - 0.5) * 3.0;
+                }
+                if j > 0 && j < ny {
+                    y += (rng(&mut s) - 0.5) * 3.0;
+                }
+                if (i + j) % 5 == 0 && i > 0 && j > 0 && i < nx && j < ny {
+                    x = x.floor() + 0.5;
+                    y = y.floor() + 0.5;
+                }
+                *g = px(x, y);
+            }
+        }
+        let mut buf = vec![0u32; (w * h) as usize];
+        for j in 0..ny {
+            for i in 0..nx {
+                let (a, b, c, d) = (grid[j][i], grid[j][i + 1], grid[j + 1][i + 1], grid[j + 1][i]);
+                // Alternate diagonals; both windings.
+                if (i + j) % 2 == 0 {
+                    coverage(&[a, b, c], w, h, &mut buf);
+                    coverage(&[a, c, d], w, h, &mut buf);
+                } else {
+                    coverage(&[a, d, b], w, h, &mut buf);
+                    coverage(&[b, d, c], w, h, &mut buf);
+                }
+            }
+        }
+        for (k, c) in buf.iter().enumerate() {
+            assert_eq!(*c, 1, "pixel ({}, {}) written {} times", k as i32 % w, k as i32 / w, c);
+        }
+    }
+
+    #[test]
+    fn fan_around_a_pixel_centre_covers_it_once() {
+        // Many triangles meeting exactly at a pixel centre.
+        let c = px(5.5, 5.5);
+        let ring: Vec<Point> = (0..12)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 12.0;
+                px(5.5 + 4.0 * libm::cos(a), 5.5 + 4.0 * libm::sin(a))
+            })
+            .collect();
+        let mut buf = vec![0u32; 121];
+        for k in 0..12 {
+            coverage(&[c, ring[k], ring[(k + 1) % 12]], 11, 11, &mut buf);
+        }
+        assert_eq!(buf[5 * 11 + 5], 1);
+        assert!(buf.iter().all(|v| *v <= 1));
+    }
+
+    #[test]
+    fn top_left_rule_on_axis_aligned_square() {
+        // Square with edges exactly through pixel centres: x from 1.5 to
+        // 3.5, y from 1.5 to 3.5. Left and top edges are in, right and
+        // bottom out: pixels x = 1, 2 and y = 1, 2.
+        let pts = [px(1.5, 1.5), px(3.5, 1.5), px(3.5, 3.5), px(1.5, 3.5)];
+        let mut spans = vec![];
+        fill_polygon(&pts, (0, 8), 8, |y, a, b| spans.push((y, a, b)));
+        assert_eq!(spans, vec![(1, 1, 3), (2, 1, 3)]);
+    }
+
+    #[test]
+    fn bands_give_the_same_spans_as_one_pass() {
+        let pts = [px(0.3, 0.7), px(57.9, 13.1), px(21.2, 49.6)];
+        let mut whole = vec![];
+        fill_polygon(&pts, (0, 64), 64, |y, a, b| whole.push((y, a, b)));
+        let mut banded = vec![];
+        for b in 0..8 {
+            fill_polygon(&pts, (b * 8, b * 8 + 8), 64, |y, a, c| banded.push((y, a, c)));
+        }
+        assert_eq!(whole, banded);
+    }
+
+    #[test]
+    fn sliver_and_degenerate() {
+        let mut n = 0;
+        fill_polygon(&[px(0.0, 0.0), px(10.0, 10.0), px(20.0, 20.0)], (0, 32), 32, |_, _, _| n += 1);
+        assert_eq!(n, 0);
+        let mut m = 0;
+        fill_polygon(&[px(0.0, 0.0), px(30.0, 30.0), px(30.0, 30.01)], (0, 32), 32, |_, a, b| m += b - a);
+        assert!(m <= 1);
+    }
+
+    #[test]
+    fn huge_coordinates_do_not_overflow() {
+        let g = 2_097_152.0;
+        let pts = [px(-g, -g), px(g, -g), px(0.0, g)];
+        let mut total = 0i64;
+        fill_polygon(&pts, (0, 16), 16, |_, a, b| total += i64::from(b - a));
+        assert_eq!(total, 256);
+    }
+}
