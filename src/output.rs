@@ -19,17 +19,20 @@ use crate::render::Frame;
 #[inline]
 #[must_use]
 pub fn to_byte(v: f32) -> u8 {
-    // NaN becomes 0 through the saturating cast.
-    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+    // v·255 is exact in f64 and so is + 0.5; truncation is the floor, so
+    // this is round-half-up without a libm call. NaN becomes 0.
+    (f64::from(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
 }
 
 impl Frame {
     /// The colour as 8-bit RGB.
     #[must_use]
     pub fn to_rgb8(&self) -> RgbImage {
-        let mut buf = Vec::with_capacity(self.color.len() * 3);
-        for c in &self.color {
-            buf.extend(c.iter().map(|v| to_byte(*v)));
+        let mut buf = vec![0u8; self.color.len() * 3];
+        for (out, c) in buf.chunks_exact_mut(3).zip(&self.color) {
+            out[0] = to_byte(c[0]);
+            out[1] = to_byte(c[1]);
+            out[2] = to_byte(c[2]);
         }
         RgbImage::from_raw(self.width, self.height, buf).unwrap_or_else(|| RgbImage::new(self.width, self.height))
     }

@@ -87,48 +87,85 @@ pub struct Stats {
 /// assert_eq!(frame.color.len(), (frame.width * frame.height) as usize);
 /// ```
 pub fn render(scene: &Scene) -> Result<Frame> {
-    scene.validate()?;
-    let t0 = Instant::now();
-    let (w, h) = (scene.image.width, scene.image.height);
-    let threads = resolve_threads(scene.render.threads);
-    let ctx = ShadeContext {
-        lights: scene.lights.iter().filter_map(ShadingLight::resolve).collect(),
-        eye: scene.camera.eye,
-        shading: scene.render.shading,
-    };
-    let objects = prepare(scene);
-    let vp = projection_matrix(&scene.camera, w, h) * view_matrix(&scene.camera);
-    let vol = ClipVolume::new(scene.camera.near, scene.camera.far, w, h);
-    let geo = Geometry {
-        vol,
-        half_w: f64::from(w) * 0.5,
-        half_h: f64::from(h) * 0.5,
-        perspective: scene.render.interpolation == Interpolation::Perspective,
-    };
-    let t1 = Instant::now();
-    let verts: Vec<Verts> = objects.iter().map(|o| vertex_stage(o, &ctx, &vp, &geo, threads)).collect();
-    let t2 = Instant::now();
+    Ok(Renderer::new(scene)?.render())
+}
 
-    let npix = w as usize * h as usize;
-    let mut color = vec![clamp_rgb(scene.image.background); npix];
-    let mut depth = vec![0.0f32; npix];
-    let fragments = raster_stage(&objects, &verts, &ctx, &geo, threads, w, h, &mut color, &mut depth);
-    let t3 = Instant::now();
-    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-    Ok(Frame {
-        width: w,
-        height: h,
-        color,
-        depth,
-        stats: Stats {
-            triangles: objects.iter().map(|o| o.mesh.triangles.len() as u64).sum(),
-            fragments,
-            threads,
-            prepare_ms: ms(t0, t1),
-            vertex_ms: ms(t1, t2),
-            raster_ms: ms(t2, t3),
-        },
-    })
+/// A scene prepared for rendering: validated, tessellated, with its
+/// matrices, coefficients and lights resolved. Render it as often as
+/// needed (benchmarks, animations) without preparing again.
+pub struct Renderer {
+    objects: Vec<Prepared>,
+    ctx: ShadeContext,
+    vp: DMat4,
+    geo: Geometry,
+    threads: usize,
+    width: u32,
+    height: u32,
+    background: [f32; 3],
+    prepare_ms: f64,
+}
+
+impl Renderer {
+    /// Validates and prepares a scene.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        scene.validate()?;
+        let t0 = Instant::now();
+        let (w, h) = (scene.image.width, scene.image.height);
+        let ctx = ShadeContext {
+            lights: scene.lights.iter().filter_map(ShadingLight::resolve).collect(),
+            eye: scene.camera.eye,
+            shading: scene.render.shading,
+        };
+        let objects = prepare(scene);
+        let vp = projection_matrix(&scene.camera, w, h) * view_matrix(&scene.camera);
+        let geo = Geometry {
+            vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
+            half_w: f64::from(w) * 0.5,
+            half_h: f64::from(h) * 0.5,
+            perspective: scene.render.interpolation == Interpolation::Perspective,
+        };
+        Ok(Renderer {
+            objects,
+            ctx,
+            vp,
+            geo,
+            threads: resolve_threads(scene.render.threads),
+            width: w,
+            height: h,
+            background: clamp_rgb(scene.image.background),
+            prepare_ms: (Instant::now() - t0).as_secs_f64() * 1e3,
+        })
+    }
+
+    /// Renders one frame.
+    #[must_use]
+    pub fn render(&self) -> Frame {
+        let (w, h) = (self.width, self.height);
+        let threads = self.threads;
+        let t1 = Instant::now();
+        let verts: Vec<Verts> = self.objects.iter().map(|o| vertex_stage(o, &self.ctx, &self.vp, &self.geo, threads)).collect();
+        let t2 = Instant::now();
+        let npix = w as usize * h as usize;
+        let mut color = vec![self.background; npix];
+        let mut depth = vec![0.0f32; npix];
+        let fragments = raster_stage(&self.objects, &verts, &self.ctx, &self.geo, threads, w, h, &mut color, &mut depth);
+        let t3 = Instant::now();
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        Frame {
+            width: w,
+            height: h,
+            color,
+            depth,
+            stats: Stats {
+                triangles: self.objects.iter().map(|o| o.mesh.triangles.len() as u64).sum(),
+                fragments,
+                threads,
+                prepare_ms: self.prepare_ms,
+                vertex_ms: ms(t1, t2),
+                raster_ms: ms(t2, t3),
+            },
+        }
+    }
 }
 
 fn resolve_threads(n: usize) -> usize {
@@ -422,14 +459,7 @@ impl Rasterizer<'_, '_> {
                 if back && !o.two_sided {
                     continue;
                 }
-                self.fill(o, v, *tri, back, (lo, hi), |poly| {
-                    poly.n = 3;
-                    for (k, &i) in [a, b, c].iter().enumerate() {
-                        poly.pts[k] = s[k].p;
-                        poly.q[k] = s[k].q;
-                        poly.attrs[k][..v.n_attrs].copy_from_slice(&v.attrs[i * v.n_attrs..(i + 1) * v.n_attrs]);
-                    }
-                });
+                self.fill(o, v, *tri, back, (lo, hi), &pts, Source::Tri { idx: [a, b, c], s });
             } else if ca & cb & cc == 0 {
                 self.draw_clipped(o, v, *tri, ca | cb | cc);
             }
@@ -479,28 +509,13 @@ impl Rasterizer<'_, '_> {
         if back && !o.two_sided {
             return;
         }
-        let src = &poly;
-        self.fill(o, v, tri, back, (lo, hi), |p| {
-            p.n = src.n;
-            p.pts = src.pts;
-            p.q = src.q;
-            p.attrs = src.attrs;
-        });
+        self.fill(o, v, tri, back, (lo, hi), &poly.pts[..n], Source::Poly(&poly));
     }
 
-    /// Scan-converts a polygon into this thread's bands. `gather` fills in
-    /// the polygon's vertices; it and the interpolation setup run only if
-    /// some pixel is covered.
-    fn fill(&mut self, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, rows: (i64, i64), gather: impl FnOnce(&mut Poly)) {
-        let mut poly = Poly {
-            n: 0,
-            pts: [Point::default(); MAX_POLY],
-            q: [0.0; MAX_POLY],
-            attrs: [[0.0; MAX_ATTRS]; MAX_POLY],
-        };
-        gather(&mut poly);
-        let pts = poly.pts;
-        let n = poly.n;
+    /// Scan-converts a polygon into this thread's bands. The interpolation
+    /// setup runs only once some pixel is covered.
+    #[allow(clippy::too_many_arguments)]
+    fn fill(&mut self, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, rows: (i64, i64), pts: &[Point], src: Source<'_>) {
         let mut setup: Option<Option<Setup>> = None;
         let width = self.width;
         let threads = i64::from(self.threads);
@@ -518,8 +533,8 @@ impl Rasterizer<'_, '_> {
             let (y0, y1) = (band.y0, band.y1);
             let depth = &mut *band.depth;
             let color = &mut *band.color;
-            fill_polygon(&pts[..n], (y0, y1), width, |row, x0, x1| {
-                let s = setup.get_or_insert_with(|| make_setup(&poly, o, v, tri, back, geo, ctx));
+            fill_polygon(pts, (y0, y1), width, |row, x0, x1| {
+                let s = setup.get_or_insert_with(|| make_setup(&src, o, v, tri, back, geo, ctx));
                 let Some(s) = s else { return };
                 let base = ((row - y0) * width) as usize;
                 let mut q = s.basis.at(&s.q, x0, row);
@@ -563,12 +578,47 @@ impl Rasterizer<'_, '_> {
     }
 }
 
+/// Where a polygon's vertices come from: an unclipped triangle of the
+/// vertex stage's output, or a clipped polygon.
+enum Source<'p> {
+    Tri { idx: [usize; 3], s: [ScreenVertex; 3] },
+    Poly(&'p Poly),
+}
+
+impl Source<'_> {
+    fn pts(&self) -> &[Point] {
+        match self {
+            Source::Tri { .. } => &[],
+            Source::Poly(p) => &p.pts[..p.n],
+        }
+    }
+
+    #[inline]
+    fn q(&self, k: usize) -> f64 {
+        match self {
+            Source::Tri { s, .. } => s[k].q,
+            Source::Poly(p) => p.q[k],
+        }
+    }
+
+    #[inline]
+    fn attr(&self, v: &Verts, k: usize, a: usize) -> f64 {
+        match self {
+            Source::Tri { idx, .. } => v.attrs[idx[k] * v.n_attrs + a],
+            Source::Poly(p) => p.attrs[k][a],
+        }
+    }
+}
+
 /// Interpolation planes and per-polygon shading for a polygon.
-fn make_setup(poly: &Poly, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, geo: &Geometry, ctx: &ShadeContext) -> Option<Setup> {
-    let basis = Basis::new(&poly.pts[..poly.n])?;
+fn make_setup(src: &Source<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, geo: &Geometry, ctx: &ShadeContext) -> Option<Setup> {
+    let basis = match src {
+        Source::Tri { s, .. } => Basis::new(&[s[0].p, s[1].p, s[2].p])?,
+        Source::Poly(_) => Basis::new(src.pts())?,
+    };
     let [i0, i1, i2] = basis.idx;
     let plane = |f: &dyn Fn(usize) -> f64| basis.plane(f(i0), f(i1), f(i2));
-    let q = plane(&|i| poly.q[i]);
+    let q = plane(&|i| src.q(i));
     let mut attrs = [Plane::default(); 6];
     let (offset, count) = match ctx.shading {
         Shading::Flat => (0, 0),
@@ -578,9 +628,9 @@ fn make_setup(poly: &Poly, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, g
     for (k, a) in attrs.iter_mut().enumerate().take(count) {
         let idx = offset + k;
         *a = if geo.perspective {
-            plane(&|i| poly.attrs[i][idx] * poly.q[i])
+            plane(&|i| src.attr(v, i, idx) * src.q(i))
         } else {
-            plane(&|i| poly.attrs[i][idx])
+            plane(&|i| src.attr(v, i, idx))
         };
     }
     let world = |i: u32| -> DVec3 {

@@ -45,7 +45,14 @@ pub const MAX_VERTICES: usize = 16;
 #[inline]
 #[must_use]
 pub fn snap(v: f64) -> i32 {
-    (v * ONE as f64).round() as i32
+    // Round half away from zero without a libm call: |x| < 2^30, so
+    // |x| + 0.5 is exact in f64 and truncation is the floor.
+    let x = v * ONE as f64;
+    if x >= 0.0 {
+        (x + 0.5) as i32
+    } else {
+        -((0.5 - x) as i32)
+    }
 }
 
 /// A snapped vertex position.
@@ -63,6 +70,13 @@ pub struct Point {
 #[inline]
 #[must_use]
 pub fn signed_area2(pts: &[Point]) -> i128 {
+    if pts.len() == 3 {
+        // Edge vectors below 2^31, products below 2^62: exact in i64.
+        let (a, b, c) = (pts[0], pts[1], pts[2]);
+        let (ex, ey) = (i64::from(b.x) - i64::from(a.x), i64::from(b.y) - i64::from(a.y));
+        let (fx, fy) = (i64::from(c.x) - i64::from(a.x), i64::from(c.y) - i64::from(a.y));
+        return i128::from(ex * fy - fx * ey);
+    }
     let mut a: i128 = 0;
     for i in 0..pts.len() {
         let p = pts[i];
@@ -123,12 +137,12 @@ impl ActiveEdge {
         let d = ONE * dy;
         let yc = row * ONE + HALF;
         // N = (x0 − ½)·dy + (yc − y0)·dx; crossing − ½ = N / (256·dy) pixels.
-        // |x|,|y| ≤ 2^30 so each product is below 2^61: no overflow in i64,
-        // but compute in i128 to make that independent of the guard band.
-        let n = i128::from(i64::from(top.x) - HALF) * i128::from(dy) + i128::from(yc - i64::from(top.y)) * i128::from(dx);
-        let d128 = i128::from(d);
-        let q = n.div_euclid(d128) as i64;
-        let r = n.rem_euclid(d128) as i64;
+        // The guard band keeps |x|, |y| < 2^30 (fixed point) and the row
+        // within the image, so |x0 − ½|·dy < 2^61 and |yc − y0|·|dx| < 2^62:
+        // the sum fits in i64.
+        let n = (i64::from(top.x) - HALF) * dy + (yc - i64::from(top.y)) * dx;
+        let q = n.div_euclid(d);
+        let r = n.rem_euclid(d);
         let step = ONE * dx;
         ActiveEdge {
             q,
@@ -178,19 +192,34 @@ struct TableEdge {
 /// fill_polygon(&[p(1, 1), p(5, 1), p(5, 3), p(1, 3)], (0, 10), 10, |y, a, b| spans.push((y, a, b)));
 /// assert_eq!(spans, vec![(1, 1, 5), (2, 1, 5)]);
 /// ```
-pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
-    let n = pts.len().min(MAX_VERTICES);
+pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, emit: impl FnMut(i32, i32, i32)) {
+    if pts.len() <= 3 {
+        fill::<3>(pts, rows, width, emit);
+    } else {
+        fill::<MAX_VERTICES>(pts, rows, width, emit);
+    }
+}
+
+/// The fill with edge table and active edge list of capacity `N`.
+#[inline]
+fn fill<const N: usize>(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
+    let n = pts.len().min(N);
     if n < 3 {
         return;
     }
     let (mut ymin, mut ymax) = (pts[0].y, pts[0].y);
+    let (mut xmin, mut xmax) = (pts[0].x, pts[0].x);
     for p in &pts[1..n] {
         ymin = ymin.min(p.y);
         ymax = ymax.max(p.y);
+        xmin = xmin.min(p.x);
+        xmax = xmax.max(p.x);
     }
     let row_lo = first_row(ymin).max(i64::from(rows.0));
     let row_hi = first_row(ymax).min(i64::from(rows.1));
-    if row_lo >= row_hi {
+    // No pixel centre inside the bounding box: nothing to fill (most
+    // triangles of a finely tessellated mesh end here).
+    if row_lo >= row_hi || first_row(xmin).max(0) >= first_row(xmax).min(i64::from(width)) {
         return;
     }
     // Edge table, bucketed (sorted) by first scan line.
@@ -199,7 +228,7 @@ pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl 
         bottom: pts[0],
         start: 0,
         end: 0,
-    }; MAX_VERTICES];
+    }; N];
     let mut nt = 0;
     for i in 0..n {
         let (a, b) = (pts[i], pts[(i + 1) % n]);
@@ -228,7 +257,7 @@ pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl 
         rs: 0,
         d: 1,
         end: 0,
-    }; MAX_VERTICES];
+    }; N];
     let mut na = 0;
     let mut next = 0;
     let w = i64::from(width);
