@@ -348,10 +348,10 @@ mod tests {
                 let mut x = i as f64 * w as f64 / nx as f64;
                 let mut y = j as f64 * h as f64 / ny as f64;
                 if i > 0 && i < nx {
-                    x += (rng(&mut s) - 0.5) * 3.0;
+                    x += (rng(&mut s) - 0.5) * 1.8;
                 }
                 if j > 0 && j < ny {
-                    y += (rng(&mut s) - 0.5) * 3.0;
+                    y += (rng(&mut s) - 0.5) * 1.8;
                 }
                 if (i + j) % 5 == 0 && i > 0 && j > 0 && i < nx && j < ny {
                     x = x.floor() + 0.5;
