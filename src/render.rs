@@ -26,6 +26,7 @@
 //! of the distance (3·10⁻⁷ units at distance 5) whatever near and far are;
 //! plain z/w would lose almost all of it to a small near plane.
 
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -103,6 +104,14 @@ pub struct Renderer {
     height: u32,
     background: [f32; 3],
     prepare_ms: f64,
+    scratch: std::sync::Mutex<Scratch>,
+}
+
+/// Buffers kept between frames.
+#[derive(Default)]
+struct Scratch {
+    verts: Vec<Verts>,
+    bins: Vec<Bins>,
 }
 
 impl Renderer {
@@ -134,37 +143,60 @@ impl Renderer {
             height: h,
             background: clamp_rgb(scene.image.background),
             prepare_ms: (Instant::now() - t0).as_secs_f64() * 1e3,
+            scratch: std::sync::Mutex::new(Scratch::default()),
         })
     }
 
     /// Renders one frame.
     #[must_use]
     pub fn render(&self) -> Frame {
+        let mut frame = Frame {
+            width: 0,
+            height: 0,
+            color: Vec::new(),
+            depth: Vec::new(),
+            stats: Stats::default(),
+        };
+        self.render_into(&mut frame);
+        frame
+    }
+
+    /// Renders one frame into `frame`, reusing its buffers (and the
+    /// renderer's own per-vertex buffers) from earlier frames.
+    pub fn render_into(&self, frame: &mut Frame) {
         let (w, h) = (self.width, self.height);
         let threads = self.threads;
         let t1 = Instant::now();
-        let verts: Vec<Verts> = self.objects.iter().map(|o| vertex_stage(o, &self.ctx, &self.vp, &self.geo, threads)).collect();
+        let Scratch { mut verts, mut bins } = match self.scratch.lock() {
+            Ok(mut g) => std::mem::take(&mut *g),
+            Err(_) => Scratch::default(),
+        };
+        verts.resize_with(self.objects.len(), Verts::default);
+        for (o, v) in self.objects.iter().zip(verts.iter_mut()) {
+            vertex_stage(o, &self.ctx, &self.vp, &self.geo, threads, v);
+        }
         let t2 = Instant::now();
         let npix = w as usize * h as usize;
-        let mut color = vec![self.background; npix];
-        let mut depth = vec![0.0f32; npix];
-        let fragments = raster_stage(&self.objects, &verts, &self.ctx, &self.geo, threads, w, h, &mut color, &mut depth);
+        frame.width = w;
+        frame.height = h;
+        frame.color.clear();
+        frame.color.resize(npix, self.background);
+        frame.depth.clear();
+        frame.depth.resize(npix, 0.0);
+        let fragments = raster_stage(&self.objects, &verts, &self.ctx, &self.geo, threads, w, h, &mut frame.color, &mut frame.depth, &mut bins);
         let t3 = Instant::now();
-        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-        Frame {
-            width: w,
-            height: h,
-            color,
-            depth,
-            stats: Stats {
-                triangles: self.objects.iter().map(|o| o.mesh.triangles.len() as u64).sum(),
-                fragments,
-                threads,
-                prepare_ms: self.prepare_ms,
-                vertex_ms: ms(t1, t2),
-                raster_ms: ms(t2, t3),
-            },
+        if let Ok(mut g) = self.scratch.lock() {
+            *g = Scratch { verts, bins };
         }
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        frame.stats = Stats {
+            triangles: self.objects.iter().map(|o| o.mesh.triangles.len() as u64).sum(),
+            fragments,
+            threads,
+            prepare_ms: self.prepare_ms,
+            vertex_ms: ms(t1, t2),
+            raster_ms: ms(t2, t3),
+        };
     }
 }
 
@@ -261,86 +293,202 @@ impl Geometry {
     }
 }
 
-/// The vertex stage's output for one object.
+/// The vertex stage's output for one object. Kept between frames by the
+/// [`Renderer`] so that repeated renders do not fault in fresh pages.
+///
+/// Vertex attributes (Gouraud colours, Phong position and normal) are
+/// computed lazily, the first time a polygon that covers a pixel needs
+/// them, and cached: vertices of back faces, of clipped-away geometry and
+/// of triangles too small to cover a pixel centre are never lit. Two
+/// threads may compute the same vertex at once; both write the same bits
+/// (the computation is a pure function of the vertex), so the cache holds
+/// f64 bit patterns in relaxed atomics and a release/acquire flag, which
+/// keeps it safe and deterministic.
+#[derive(Default)]
 struct Verts {
     screen: Vec<ScreenVertex>,
-    clip: Vec<DVec3>,
     code: Vec<u8>,
-    /// `n_attrs` attributes per vertex.
-    attrs: Vec<f64>,
+    /// `n_attrs` attribute bit patterns per vertex, valid where `ready`.
+    attrs: Vec<AtomicU64>,
+    ready: Vec<AtomicBool>,
     n_attrs: usize,
-    /// World positions (flat shading only).
-    world: Vec<DVec3>,
+    /// Object to clip space, for re-deriving clip coordinates of the few
+    /// vertices that need clipping.
+    mvp: DMat4,
 }
 
-fn vertex_stage(o: &Prepared, ctx: &ShadeContext, vp: &DMat4, geo: &Geometry, threads: usize) -> Verts {
+impl Verts {
+    /// Clip-space (x, y, w) of vertex `i`.
+    #[inline]
+    fn clip(&self, o: &Prepared, i: usize) -> DVec3 {
+        let c = self.mvp * o.mesh.positions[i].extend(1.0);
+        DVec3::new(c.x, c.y, c.w)
+    }
+
+    /// World position of vertex `i`.
+    #[inline]
+    fn world(o: &Prepared, i: usize) -> DVec3 {
+        o.model.transform_point3(o.mesh.positions[i])
+    }
+
+    /// The attributes of vertex `i`, computed on first use.
+    #[inline]
+    fn attrs_of(&self, o: &Prepared, ctx: &ShadeContext, i: usize) -> [f64; MAX_ATTRS] {
+        let na = self.n_attrs;
+        let mut out = [0.0; MAX_ATTRS];
+        if na == 0 {
+            return out;
+        }
+        let slot = &self.attrs[i * na..(i + 1) * na];
+        if self.ready[i].load(Ordering::Acquire) {
+            for (o, a) in out.iter_mut().zip(slot) {
+                *o = f64::from_bits(a.load(Ordering::Relaxed));
+            }
+        } else {
+            let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
+            ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, &mut out[..na]);
+            for (v, a) in out.iter().zip(slot) {
+                a.store(v.to_bits(), Ordering::Relaxed);
+            }
+            self.ready[i].store(true, Ordering::Release);
+        }
+        out
+    }
+}
+
+fn vertex_stage(o: &Prepared, ctx: &ShadeContext, vp: &DMat4, geo: &Geometry, threads: usize, v: &mut Verts) {
     let nv = o.mesh.positions.len();
     let na = ctx.vertex_attr_count(o.two_sided);
-    let keep_world = ctx.shading == Shading::Flat;
-    let mut v = Verts {
-        screen: vec![ScreenVertex::default(); nv],
-        clip: vec![DVec3::ZERO; nv],
-        code: vec![0; nv],
-        attrs: vec![0.0; nv * na],
-        n_attrs: na,
-        world: if keep_world { vec![DVec3::ZERO; nv] } else { Vec::new() },
-    };
-    let mvp = *vp * o.model;
-    let run = |start: usize, screen: &mut [ScreenVertex], clip: &mut [DVec3], code: &mut [u8], attrs: &mut [f64], world: &mut [DVec3]| {
-        for k in 0..screen.len() {
-            let i = start + k;
-            let p = o.mesh.positions[i];
-            let c4 = mvp * p.extend(1.0);
-            let c = DVec3::new(c4.x, c4.y, c4.w);
-            clip[k] = c;
-            let oc = geo.vol.outcode(c);
-            code[k] = oc;
-            if oc == 0 {
-                screen[k] = geo.project(c);
-            }
-            if na > 0 || !world.is_empty() {
-                let wp = o.model.transform_point3(p);
-                if !world.is_empty() {
-                    world[k] = wp;
-                }
-                if na > 0 {
-                    let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
-                    ctx.vertex_attrs(&o.coeffs, wp, n, o.two_sided, &mut attrs[k * na..(k + 1) * na]);
-                }
+    v.screen.resize(nv, ScreenVertex::default());
+    v.code.resize(nv, 0);
+    if v.attrs.len() != nv * na {
+        v.attrs = (0..nv * na).map(|_| AtomicU64::new(0)).collect();
+    }
+    if v.ready.len() != nv {
+        v.ready = (0..nv).map(|_| AtomicBool::new(false)).collect();
+    }
+    for r in &mut v.ready {
+        *r.get_mut() = false;
+    }
+    v.n_attrs = na;
+    v.mvp = *vp * o.model;
+    let mvp = v.mvp;
+    let run = |start: usize, screen: &mut [ScreenVertex], code: &mut [u8]| {
+        for (k, (s, c)) in screen.iter_mut().zip(code.iter_mut()).enumerate() {
+            let c4 = mvp * o.mesh.positions[start + k].extend(1.0);
+            let clip = DVec3::new(c4.x, c4.y, c4.w);
+            *c = geo.vol.outcode(clip);
+            if *c == 0 {
+                *s = geo.project(clip);
             }
         }
     };
     let t = if nv < PARALLEL_VERTICES { 1 } else { threads.max(1) };
     if t == 1 {
-        run(0, &mut v.screen, &mut v.clip, &mut v.code, &mut v.attrs, &mut v.world);
-        return v;
+        run(0, &mut v.screen, &mut v.code);
+        return;
     }
     let chunk = nv.div_ceil(t);
     std::thread::scope(|s| {
-        let mut screen = v.screen.chunks_mut(chunk);
-        let mut clip = v.clip.chunks_mut(chunk);
-        let mut code = v.code.chunks_mut(chunk);
-        let mut attrs = v.attrs.chunks_mut((chunk * na).max(1));
-        let mut world = v.world.chunks_mut(chunk);
-        for k in 0..t {
-            let (Some(sc), Some(cl), Some(co)) = (screen.next(), clip.next(), code.next()) else {
-                break;
-            };
-            let at: &mut [f64] = if na > 0 { attrs.next().unwrap_or_default() } else { &mut [] };
-            let wo: &mut [DVec3] = if keep_world { world.next().unwrap_or_default() } else { &mut [] };
+        for (k, (sc, co)) in v.screen.chunks_mut(chunk).zip(v.code.chunks_mut(chunk)).enumerate() {
             let run = &run;
-            s.spawn(move || run(k * chunk, sc, cl, co, at, wo));
+            s.spawn(move || run(k * chunk, sc, co));
         }
     });
-    v
 }
 
-/// One band of rows owned by a thread.
+/// Triangles per chunk of the binning pass. Fixed, so the partition never
+/// depends on the thread count.
+const CHUNK_TRIS: usize = 8192;
+
+/// Bin entry flag: the polygon is a back face (of a two-sided object).
+const BACK: u32 = 1 << 31;
+/// Bin entry flag: the entry indexes the chunk's clipped polygons.
+const CLIPPED: u32 = 1 << 30;
+const INDEX_MASK: u32 = CLIPPED - 1;
+
+/// A run of one object's triangles, binned together.
+#[derive(Debug, Clone, Copy)]
+struct Chunk {
+    object: usize,
+    start: usize,
+    end: usize,
+}
+
+/// A chunk's polygons sorted into bands: entries are triangle indices (or
+/// clipped-polygon indices) with flags, in scene order within each band.
+#[derive(Default)]
+struct Bins {
+    per_band: Vec<Vec<u32>>,
+    clipped: Vec<(Poly, [u32; 3])>,
+}
+
+/// A polygon ready to fill: snapped points, 1/w and raw attributes.
+#[derive(Clone, Copy)]
+struct Poly {
+    n: usize,
+    pts: [Point; MAX_POLY],
+    q: [f64; MAX_POLY],
+    attrs: [[f64; MAX_ATTRS]; MAX_POLY],
+}
+
+/// Per-polygon interpolation and shading state, made on its first span.
+struct Setup {
+    basis: Basis,
+    q: Plane,
+    attrs: [Plane; 6],
+    flat: [f32; 3],
+    face_normal: DVec3,
+    back: bool,
+}
+
+/// One band of rows of the frame.
 struct Band<'a> {
     y0: i32,
     y1: i32,
     color: &'a mut [[f32; 3]],
     depth: &'a mut [f32],
+}
+
+/// What the raster stage reads, shared by all threads.
+struct Stage<'g> {
+    objects: &'g [Prepared],
+    verts: &'g [Verts],
+    ctx: &'g ShadeContext,
+    geo: &'g Geometry,
+    width: i32,
+    height: i32,
+    nbands: usize,
+}
+
+fn chunks_of(objects: &[Prepared]) -> Vec<Chunk> {
+    let mut chunks = Vec::new();
+    for (object, o) in objects.iter().enumerate() {
+        let n = o.mesh.triangles.len();
+        let mut start = 0;
+        while start < n {
+            let end = (start + CHUNK_TRIS).min(n);
+            chunks.push(Chunk { object, start, end });
+            start = end;
+        }
+    }
+    chunks
+}
+
+/// Runs `f` on every item, the items split into `threads` contiguous runs
+/// (each item's result depends only on the item).
+fn parallel_for<T: Send>(items: &mut [T], threads: usize, f: impl Fn(&mut T) + Sync) {
+    if threads <= 1 || items.len() <= 1 {
+        items.iter_mut().for_each(f);
+        return;
+    }
+    let per = items.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        for run in items.chunks_mut(per) {
+            let f = &f;
+            s.spawn(move || run.iter_mut().for_each(f));
+        }
+    });
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -354,125 +502,120 @@ fn raster_stage(
     h: u32,
     color: &mut [[f32; 3]],
     depth: &mut [f32],
+    bins: &mut Vec<Bins>,
 ) -> u64 {
-    let wu = w as usize;
-    let band_px = BAND_ROWS as usize * wu;
     let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
+    let stage = Stage {
+        objects,
+        verts,
+        ctx,
+        geo,
+        width: w as i32,
+        height: h as i32,
+        nbands,
+    };
+    // Pass 1: cull, clip and bin every chunk of triangles.
+    let chunks = chunks_of(objects);
+    bins.resize_with(chunks.len(), Bins::default);
+    bins.truncate(chunks.len());
+    let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
+    parallel_for(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
+    drop(work);
+    // Pass 2: every thread fills its bands, chunk by chunk in scene order.
     let t = threads.clamp(1, nbands.max(1));
-    let mut per_thread: Vec<Vec<Band<'_>>> = (0..t).map(|_| Vec::new()).collect();
+    let band_px = BAND_ROWS as usize * w as usize;
+    let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
     for (b, (c, d)) in color.chunks_mut(band_px).zip(depth.chunks_mut(band_px)).enumerate() {
         let y0 = b as i32 * BAND_ROWS;
-        per_thread[b % t].push(Band {
+        let band = Band {
             y0,
             y1: (y0 + BAND_ROWS).min(h as i32),
             color: c,
             depth: d,
-        });
-    }
-    let work = |bands: Vec<Band<'_>>| {
-        let mut r = Rasterizer {
-            bands,
-            threads: t as i32,
-            width: w as i32,
-            geo,
-            ctx,
-            fragments: 0,
         };
-        for (o, v) in objects.iter().zip(verts) {
-            r.draw_object(o, v);
+        per_thread[b % t].push((b, band));
+    }
+    let bins = &*bins;
+    let chunks = &chunks;
+    let stage = &stage;
+    let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
+        let mut fragments = 0;
+        for (b, band) in &mut bands {
+            for (chunk, cb) in chunks.iter().zip(bins) {
+                fragments += stage.fill_band_from(*chunk, cb, *b, band);
+            }
         }
-        r.fragments
+        fragments
     };
     if t == 1 {
         return per_thread.into_iter().map(work).sum();
     }
     std::thread::scope(|s| {
-        let handles: Vec<_> = per_thread.into_iter().map(|b| s.spawn(|| work(b))).collect();
+        let handles: Vec<_> = per_thread.into_iter().map(|b| s.spawn(move || work(b))).collect();
         handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
     })
 }
 
-/// Per-polygon interpolation and shading state, made on its first span.
-struct Setup {
-    basis: Basis,
-    q: Plane,
-    attrs: [Plane; 6],
-    flat: [f32; 3],
-    face_normal: DVec3,
-    back: bool,
-}
-
-/// A polygon ready to fill: snapped points, 1/w and raw attributes.
-struct Poly {
-    n: usize,
-    pts: [Point; MAX_POLY],
-    q: [f64; MAX_POLY],
-    attrs: [[f64; MAX_ATTRS]; MAX_POLY],
-}
-
-struct Rasterizer<'a, 'g> {
-    bands: Vec<Band<'a>>,
-    threads: i32,
-    width: i32,
-    geo: &'g Geometry,
-    ctx: &'g ShadeContext,
-    fragments: u64,
-}
-
-impl Rasterizer<'_, '_> {
-    /// Whether any of this thread's bands meets rows `lo..hi`.
+impl Stage<'_> {
+    /// Bands `b0..=b1` covered by rows `lo..hi` and columns `cl..ch`
+    /// clamped to the image, or `None` when no pixel centre can be covered.
     #[inline]
-    fn owns_any(&self, lo: i64, hi: i64) -> bool {
-        if lo >= hi {
-            return false;
+    fn bands_of(&self, pts: &[Point]) -> Option<(usize, usize)> {
+        let (mut x0, mut x1, mut y0, mut y1) = (pts[0].x, pts[0].x, pts[0].y, pts[0].y);
+        for p in &pts[1..] {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            y0 = y0.min(p.y);
+            y1 = y1.max(p.y);
         }
-        let (b0, b1) = (lo / i64::from(BAND_ROWS), (hi - 1) / i64::from(BAND_ROWS));
-        // Bands b0..=b1; ours are those ≡ bands[0] index mod threads.
-        if b1 - b0 + 1 >= i64::from(self.threads) {
-            return !self.bands.is_empty();
+        let lo = first_row(y0).max(0);
+        let hi = first_row(y1).min(i64::from(self.height));
+        if lo >= hi || first_row(x0).max(0) >= first_row(x1).min(i64::from(self.width)) {
+            return None;
         }
-        let Some(first) = self.bands.first() else {
-            return false;
-        };
-        let mine = i64::from(first.y0 / BAND_ROWS);
-        (b0..=b1).any(|b| b.rem_euclid(i64::from(self.threads)) == mine)
+        Some(((lo / i64::from(BAND_ROWS)) as usize, ((hi - 1) / i64::from(BAND_ROWS)) as usize))
     }
 
-    fn draw_object(&mut self, o: &Prepared, v: &Verts) {
-        for tri in &o.mesh.triangles {
+    /// Pass 1 for one chunk: trivial rejection, clipping, back-face culling
+    /// and binning.
+    fn bin(&self, chunk: Chunk, bins: &mut Bins) {
+        bins.per_band.resize_with(self.nbands, Vec::new);
+        for b in &mut bins.per_band {
+            b.clear();
+        }
+        bins.clipped.clear();
+        let o = &self.objects[chunk.object];
+        let v = &self.verts[chunk.object];
+        for ti in chunk.start..chunk.end {
+            let tri = o.mesh.triangles[ti];
             let [a, b, c] = tri.map(|i| i as usize);
             let (ca, cb, cc) = (v.code[a], v.code[b], v.code[c]);
             if ca | cb | cc == 0 {
-                let s = [v.screen[a], v.screen[b], v.screen[c]];
-                let pts = [s[0].p, s[1].p, s[2].p];
-                let ymin = pts[0].y.min(pts[1].y).min(pts[2].y);
-                let ymax = pts[0].y.max(pts[1].y).max(pts[2].y);
-                let (lo, hi) = (first_row(ymin), first_row(ymax));
-                if !self.owns_any(lo, hi) {
+                let pts = [v.screen[a].p, v.screen[b].p, v.screen[c].p];
+                let Some(back) = facing(o, signed_area2(&pts)) else {
                     continue;
-                }
-                let area = signed_area2(&pts);
-                if area == 0 {
+                };
+                let Some((b0, b1)) = self.bands_of(&pts) else {
                     continue;
+                };
+                let entry = ti as u32 | if back { BACK } else { 0 };
+                for band in &mut bins.per_band[b0..=b1] {
+                    band.push(entry);
                 }
-                let back = is_front(area) == o.mirrored;
-                if back && !o.two_sided {
-                    continue;
-                }
-                self.fill(o, v, *tri, back, (lo, hi), &pts, Source::Tri { idx: [a, b, c], s });
             } else if ca & cb & cc == 0 {
-                self.draw_clipped(o, v, *tri, ca | cb | cc);
+                self.bin_clipped(o, v, tri, ca | cb | cc, bins);
             }
         }
     }
 
-    fn draw_clipped(&mut self, o: &Prepared, v: &Verts, tri: [u32; 3], planes: u8) {
+    fn bin_clipped(&self, o: &Prepared, v: &Verts, tri: [u32; 3], planes: u8, bins: &mut Bins) {
         let na = v.n_attrs;
         let input = tri.map(|i| {
             let i = i as usize;
-            let mut attrs = [0.0; MAX_ATTRS];
-            attrs[..na].copy_from_slice(&v.attrs[i * na..(i + 1) * na]);
-            ClipVertex { pos: v.clip[i], attrs }
+            ClipVertex {
+                pos: v.clip(o, i),
+                attrs: v.attrs_of(o, self.ctx, i),
+            }
         });
         if input.iter().any(|c| !c.pos.is_finite()) {
             return;
@@ -494,87 +637,113 @@ impl Rasterizer<'_, '_> {
             poly.q[k] = s.q;
             poly.attrs[k] = out[k].attrs;
         }
-        let pts = &poly.pts[..n];
-        let ymin = pts.iter().map(|p| p.y).min().unwrap_or(0);
-        let ymax = pts.iter().map(|p| p.y).max().unwrap_or(0);
-        let (lo, hi) = (first_row(ymin), first_row(ymax));
-        if !self.owns_any(lo, hi) {
+        let Some(back) = facing(o, signed_area2(&poly.pts[..n])) else {
             return;
-        }
-        let area = signed_area2(pts);
-        if area == 0 {
+        };
+        let Some((b0, b1)) = self.bands_of(&poly.pts[..n]) else {
             return;
+        };
+        let entry = bins.clipped.len() as u32 | CLIPPED | if back { BACK } else { 0 };
+        bins.clipped.push((poly, tri));
+        for band in &mut bins.per_band[b0..=b1] {
+            band.push(entry);
         }
-        let back = is_front(area) == o.mirrored;
-        if back && !o.two_sided {
-            return;
-        }
-        self.fill(o, v, tri, back, (lo, hi), &poly.pts[..n], Source::Poly(&poly));
     }
 
-    /// Scan-converts a polygon into this thread's bands. The interpolation
-    /// setup runs only once some pixel is covered.
+    /// Pass 2: fills one chunk's polygons binned into band `b`.
+    fn fill_band_from(&self, chunk: Chunk, bins: &Bins, b: usize, band: &mut Band<'_>) -> u64 {
+        let Some(entries) = bins.per_band.get(b) else {
+            return 0;
+        };
+        let o = &self.objects[chunk.object];
+        let v = &self.verts[chunk.object];
+        let mut fragments = 0;
+        for &e in entries {
+            let back = e & BACK != 0;
+            let index = (e & INDEX_MASK) as usize;
+            if e & CLIPPED != 0 {
+                let (poly, tri) = &bins.clipped[index];
+                fragments += self.fill(band, o, v, *tri, back, &poly.pts[..poly.n], Source::Poly(poly));
+            } else {
+                let tri = o.mesh.triangles[index];
+                let idx = tri.map(|i| i as usize);
+                let s = idx.map(|i| v.screen[i]);
+                let pts = [s[0].p, s[1].p, s[2].p];
+                fragments += self.fill(band, o, v, tri, back, &pts, Source::Tri { idx, s });
+            }
+        }
+        fragments
+    }
+
+    /// Scan-converts a polygon into one band. The interpolation setup runs
+    /// only once some pixel is covered.
     #[allow(clippy::too_many_arguments)]
-    fn fill(&mut self, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, rows: (i64, i64), pts: &[Point], src: Source<'_>) {
+    fn fill(&self, band: &mut Band<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, pts: &[Point], src: Source<'_>) -> u64 {
         let mut setup: Option<Option<Setup>> = None;
         let width = self.width;
-        let threads = i64::from(self.threads);
-        let geo = self.geo;
-        let ctx = self.ctx;
+        let (geo, ctx) = (self.geo, self.ctx);
         let shading = ctx.shading;
         let mut fragments = 0u64;
-        let (b0, b1) = (rows.0 / i64::from(BAND_ROWS), (rows.1 - 1) / i64::from(BAND_ROWS));
-        for band in self.bands.iter_mut() {
-            let bi = i64::from(band.y0 / BAND_ROWS);
-            if bi < b0 || bi > b1 {
-                continue;
+        let (y0, y1) = (band.y0, band.y1);
+        let depth = &mut *band.depth;
+        let color = &mut *band.color;
+        fill_polygon(pts, (y0, y1), width, |row, x0, x1| {
+            let s = setup.get_or_insert_with(|| make_setup(&src, o, v, tri, back, geo, ctx));
+            let Some(s) = s else { return };
+            let base = ((row - y0) * width) as usize;
+            let mut q = s.basis.at(&s.q, x0, row);
+            // Attribute interpolants at the span start.
+            let mut start = [0.0; 6];
+            let na = match shading {
+                Shading::Flat => 0,
+                Shading::Gouraud => 3,
+                Shading::Phong => 6,
+            };
+            for k in 0..na {
+                start[k] = s.basis.at(&s.attrs[k], x0, row);
             }
-            debug_assert!(bi % threads == bi.rem_euclid(threads));
-            let (y0, y1) = (band.y0, band.y1);
-            let depth = &mut *band.depth;
-            let color = &mut *band.color;
-            fill_polygon(pts, (y0, y1), width, |row, x0, x1| {
-                let s = setup.get_or_insert_with(|| make_setup(&src, o, v, tri, back, geo, ctx));
-                let Some(s) = s else { return };
-                let base = ((row - y0) * width) as usize;
-                let mut q = s.basis.at(&s.q, x0, row);
-                // Attribute interpolants at the span start.
-                let mut start = [0.0; 6];
-                let na = match shading {
-                    Shading::Flat => 0,
-                    Shading::Gouraud => 3,
-                    Shading::Phong => 6,
-                };
-                for k in 0..na {
-                    start[k] = s.basis.at(&s.attrs[k], x0, row);
-                }
-                for x in x0..x1 {
-                    let idx = base + x as usize;
-                    let qf = q as f32;
-                    if qf > depth[idx] {
-                        depth[idx] = qf;
-                        fragments += 1;
-                        let i = f64::from(x - x0);
-                        let inv = if geo.perspective { 1.0 / q } else { 1.0 };
-                        let at = |k: usize| (start[k] + s.attrs[k].gx * i) * inv;
-                        color[idx] = match shading {
-                            Shading::Flat => s.flat,
-                            Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
-                            Shading::Phong => {
-                                let p = DVec3::new(at(0), at(1), at(2));
-                                let mut nrm = DVec3::new(at(3), at(4), at(5));
-                                if s.back {
-                                    nrm = -nrm;
-                                }
-                                ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
+            for x in x0..x1 {
+                let idx = base + x as usize;
+                let qf = q as f32;
+                if qf > depth[idx] {
+                    depth[idx] = qf;
+                    fragments += 1;
+                    let i = f64::from(x - x0);
+                    let inv = if geo.perspective { 1.0 / q } else { 1.0 };
+                    let at = |k: usize| (start[k] + s.attrs[k].gx * i) * inv;
+                    color[idx] = match shading {
+                        Shading::Flat => s.flat,
+                        Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
+                        Shading::Phong => {
+                            let p = DVec3::new(at(0), at(1), at(2));
+                            let mut nrm = DVec3::new(at(3), at(4), at(5));
+                            if s.back {
+                                nrm = -nrm;
                             }
-                        };
-                    }
-                    q += s.q.gx;
+                            ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
+                        }
+                    };
                 }
-            });
-        }
-        self.fragments += fragments;
+                q += s.q.gx;
+            }
+        });
+        fragments
+    }
+}
+
+/// Whether a polygon of snapped signed area `area2` is drawn, and if so
+/// whether as a back face: `None` for degenerate polygons and culled back
+/// faces.
+#[inline]
+fn facing(o: &Prepared, area2: i128) -> Option<bool> {
+    if area2 == 0 {
+        return None;
+    }
+    let back = is_front(area2) == o.mirrored;
+    if back && !o.two_sided {
+        None
+    } else {
+        Some(back)
     }
 }
 
@@ -585,70 +754,49 @@ enum Source<'p> {
     Poly(&'p Poly),
 }
 
-impl Source<'_> {
-    fn pts(&self) -> &[Point] {
-        match self {
-            Source::Tri { .. } => &[],
-            Source::Poly(p) => &p.pts[..p.n],
-        }
-    }
-
-    #[inline]
-    fn q(&self, k: usize) -> f64 {
-        match self {
-            Source::Tri { s, .. } => s[k].q,
-            Source::Poly(p) => p.q[k],
-        }
-    }
-
-    #[inline]
-    fn attr(&self, v: &Verts, k: usize, a: usize) -> f64 {
-        match self {
-            Source::Tri { idx, .. } => v.attrs[idx[k] * v.n_attrs + a],
-            Source::Poly(p) => p.attrs[k][a],
-        }
-    }
-}
-
 /// Interpolation planes and per-polygon shading for a polygon.
 fn make_setup(src: &Source<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, geo: &Geometry, ctx: &ShadeContext) -> Option<Setup> {
-    let basis = match src {
-        Source::Tri { s, .. } => Basis::new(&[s[0].p, s[1].p, s[2].p])?,
-        Source::Poly(_) => Basis::new(src.pts())?,
-    };
-    let [i0, i1, i2] = basis.idx;
-    let plane = |f: &dyn Fn(usize) -> f64| basis.plane(f(i0), f(i1), f(i2));
-    let q = plane(&|i| src.q(i));
-    let mut attrs = [Plane::default(); 6];
     let (offset, count) = match ctx.shading {
         Shading::Flat => (0, 0),
         Shading::Gouraud => (if back && o.two_sided { 3 } else { 0 }, 3),
         Shading::Phong => (0, 6),
     };
-    for (k, a) in attrs.iter_mut().enumerate().take(count) {
-        let idx = offset + k;
-        *a = if geo.perspective {
-            plane(&|i| src.attr(v, i, idx) * src.q(i))
-        } else {
-            plane(&|i| src.attr(v, i, idx))
-        };
-    }
-    let world = |i: u32| -> DVec3 {
-        let i = i as usize;
-        match ctx.shading {
-            Shading::Flat => v.world[i],
-            Shading::Phong => DVec3::new(v.attrs[i * v.n_attrs], v.attrs[i * v.n_attrs + 1], v.attrs[i * v.n_attrs + 2]),
-            Shading::Gouraud => DVec3::ZERO,
+    // The three vertices the planes are fitted through: 1/w and the
+    // attributes in use.
+    let mut q3 = [0.0; 3];
+    let mut a3 = [[0.0; 6]; 3];
+    let basis = match src {
+        Source::Tri { idx, s } => {
+            let basis = Basis::new(&[s[0].p, s[1].p, s[2].p])?;
+            for k in 0..3 {
+                q3[k] = s[k].q;
+                if count > 0 {
+                    let a = v.attrs_of(o, ctx, idx[k]);
+                    a3[k][..count].copy_from_slice(&a[offset..offset + count]);
+                }
+            }
+            basis
+        }
+        Source::Poly(p) => {
+            let basis = Basis::new(&p.pts[..p.n])?;
+            for (k, &i) in basis.idx.iter().enumerate() {
+                q3[k] = p.q[i];
+                a3[k][..count].copy_from_slice(&p.attrs[i][offset..offset + count]);
+            }
+            basis
         }
     };
+    let q = basis.plane(q3[0], q3[1], q3[2]);
+    let mut attrs = [Plane::default(); 6];
+    for (k, plane) in attrs.iter_mut().enumerate().take(count) {
+        let w = if geo.perspective { q3 } else { [1.0; 3] };
+        *plane = basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
+    }
     let (mut fnrm, mut flat) = (DVec3::ZERO, [0.0; 3]);
     if ctx.shading != Shading::Gouraud {
-        let p = tri.map(world);
+        let p = tri.map(|i| Verts::world(o, i as usize));
         fnrm = face_normal(p);
-        if o.mirrored {
-            fnrm = -fnrm;
-        }
-        if back {
+        if o.mirrored != back {
             fnrm = -fnrm;
         }
         if ctx.shading == Shading::Flat {

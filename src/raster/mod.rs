@@ -110,6 +110,27 @@ pub fn first_row(y: i32) -> i64 {
     ceil_div(i64::from(y) - HALF, ONE)
 }
 
+/// Exact floor division n = q·d + r, 0 ≤ r < d, for d > 0: a quotient
+/// estimated in f64 (cheaper than a 64-bit integer division, within a few
+/// units of the truth since |n| < 2^63) and corrected with exact integer
+/// arithmetic, so the result is the same bits as `div_euclid`.
+#[inline]
+fn floor_div(n: i64, d: i64) -> (i64, i64) {
+    // Truncation instead of floor (no libm call); the loops fix it up.
+    let mut q = (n as f64 / d as f64) as i64;
+    // |q·d − n| is at most a few d, far from overflow: |n| < 2^63 − 2^61.
+    let mut r = n - q * d;
+    while r < 0 {
+        q -= 1;
+        r += d;
+    }
+    while r >= d {
+        q += 1;
+        r -= d;
+    }
+    (q, r)
+}
+
 /// One edge being walked down the scan lines: the first pixel whose centre
 /// is at or right of the edge's crossing is `q + (r > 0)`.
 #[derive(Debug, Clone, Copy)]
@@ -130,7 +151,8 @@ struct ActiveEdge {
 
 impl ActiveEdge {
     /// The edge from `top` to `bottom` (top.y < bottom.y) positioned at
-    /// scan line `row`.
+    /// scan line `row`; `steps` says whether it will be stepped at all.
+    #[inline]
     fn new(top: Point, bottom: Point, row: i64, end: i64) -> Self {
         let dy = i64::from(bottom.y) - i64::from(top.y);
         let dx = i64::from(bottom.x) - i64::from(top.x);
@@ -141,17 +163,9 @@ impl ActiveEdge {
         // within the image, so |x0 − ½|·dy < 2^61 and |yc − y0|·|dx| < 2^62:
         // the sum fits in i64.
         let n = (i64::from(top.x) - HALF) * dy + (yc - i64::from(top.y)) * dx;
-        let q = n.div_euclid(d);
-        let r = n.rem_euclid(d);
-        let step = ONE * dx;
-        ActiveEdge {
-            q,
-            r,
-            qs: step.div_euclid(d),
-            rs: step.rem_euclid(d),
-            d,
-            end,
-        }
+        let (q, r) = floor_div(n, d);
+        let (qs, rs) = if end - row > 1 { floor_div(ONE * dx, d) } else { (0, 0) };
+        ActiveEdge { q, r, qs, rs, d, end }
     }
 
     #[inline]
@@ -219,9 +233,70 @@ fn fill<const N: usize>(pts: &[Point], rows: (i32, i32), width: i32, mut emit: i
     let row_hi = first_row(ymax).min(i64::from(rows.1));
     // No pixel centre inside the bounding box: nothing to fill (most
     // triangles of a finely tessellated mesh end here).
-    if row_lo >= row_hi || first_row(xmin).max(0) >= first_row(xmax).min(i64::from(width)) {
+    let (col_lo, col_hi) = (first_row(xmin).max(0), first_row(xmax).min(i64::from(width)));
+    if row_lo >= row_hi || col_lo >= col_hi {
         return;
     }
+    if row_hi - row_lo == 1 && col_hi - col_lo <= SMALL_SPAN {
+        single_row(&pts[..n], row_lo, (col_lo, col_hi), &mut emit);
+        return;
+    }
+    walk::<N>(&pts[..n], (row_lo, row_hi), width, emit);
+}
+
+/// Bounding boxes at most this many pixel centres wide on a single scan
+/// line take the division-free path.
+const SMALL_SPAN: i64 = 4;
+
+/// The crossings of one scan line found without division: for an edge
+/// with dy > 0, pixel `px` is at or right of the crossing exactly when
+/// E(px) = (256·px + 128 − x0)·dy − (yc − y0)·dx ≥ 0 (the crossing's
+/// defining inequality multiplied out), so the crossing clamped to the
+/// bounding box's columns is found by testing those few columns. Pixels
+/// outside the box are never inside, so clamping changes no span: this
+/// emits exactly what [`walk`] emits.
+fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i32, i32, i32)) {
+    let yc = row * ONE + HALF;
+    let mut xs = [0i64; MAX_VERTICES];
+    let mut nx = 0;
+    for i in 0..pts.len() {
+        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+        if a.y == b.y {
+            continue;
+        }
+        let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
+        if !(first_row(top.y) <= row && row < first_row(bottom.y)) {
+            continue;
+        }
+        let dy = i64::from(bottom.y) - i64::from(top.y);
+        let dx = i64::from(bottom.x) - i64::from(top.x);
+        let rhs = (yc - i64::from(top.y)) * dx;
+        let mut px = cols.0;
+        while px < cols.1 && (px * ONE + HALF - i64::from(top.x)) * dy < rhs {
+            px += 1;
+        }
+        let mut k = nx;
+        while k > 0 && xs[k - 1] > px {
+            xs[k] = xs[k - 1];
+            k -= 1;
+        }
+        xs[k] = px;
+        nx += 1;
+    }
+    let mut i = 0;
+    while i + 1 < nx {
+        if xs[i] < xs[i + 1] {
+            emit(row as i32, xs[i] as i32, xs[i + 1] as i32);
+        }
+        i += 2;
+    }
+}
+
+/// The general walk: edge table, active edge list, integer DDA.
+#[inline]
+fn walk<const N: usize>(pts: &[Point], rows: (i64, i64), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
+    let n = pts.len();
+    let (row_lo, row_hi) = rows;
     // Edge table, bucketed (sorted) by first scan line.
     let mut table = [TableEdge {
         top: pts[0],
@@ -428,6 +503,43 @@ mod tests {
         let mut m = 0;
         fill_polygon(&[px(0.0, 0.0), px(30.0, 30.0), px(30.0, 30.01)], (0, 32), 32, |_, a, b| m += b - a);
         assert!(m <= 1);
+    }
+
+    #[test]
+    fn single_row_path_matches_the_walk() {
+        let mut s = 0xfeed_beef_1234_5678u64;
+        let mut checked = 0;
+        for _ in 0..200_000 {
+            let mut pt = || {
+                let x = rng(&mut s) * 6.0 + 1.0;
+                let y = rng(&mut s) * 2.0 + 1.0;
+                px(x, y)
+            };
+            let tri = [pt(), pt(), pt()];
+            let mut a = vec![];
+            let mut b = vec![];
+            fill_polygon(&tri, (0, 16), 16, |y, x0, x1| a.push((y, x0, x1)));
+            walk::<3>(&tri, (0, 16), 16, |y, x0, x1| b.push((y, x0, x1)));
+            assert_eq!(a, b, "{tri:?}");
+            checked += usize::from(!a.is_empty());
+        }
+        assert!(checked > 10_000);
+    }
+
+    #[test]
+    fn floor_div_is_exact() {
+        let mut s = 0x1234_5678_9abc_def1u64;
+        for _ in 0..100_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let n = (s as i64) >> (s % 4);
+            let d = ((s >> 20) as i64 & ((1 << 39) - 1)).max(1) >> (s % 30);
+            let d = d.max(1);
+            assert_eq!(floor_div(n, d), (n.div_euclid(d), n.rem_euclid(d)), "{n} / {d}");
+        }
+        assert_eq!(floor_div(-1, 256), (-1, 255));
+        assert_eq!(floor_div(i64::MAX / 2, 1), (i64::MAX / 2, 0));
     }
 
     #[test]
