@@ -7,7 +7,9 @@ use scanline::{Frame, Renderer, Scene};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let path = args.next().ok_or("usage: frame_timing SCENE.toml [FRAMES] [THREADS]")?;
+    let path = args
+        .next()
+        .ok_or("usage: frame_timing SCENE.toml [FRAMES] [THREADS]")?;
     let frames: usize = args.next().map_or(Ok(10), |s| s.parse())?;
     let mut scene = Scene::from_file(&path)?;
     if let Some(t) = args.next() {
@@ -21,7 +23,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         r.render_into(&mut frame);
         let s = &frame.stats;
         totals.push(s.vertex_ms + s.raster_ms);
-        println!("vertex {:7.2} ms  raster {:7.2} ms  total {:7.2} ms", s.vertex_ms, s.raster_ms, s.vertex_ms + s.raster_ms);
+        println!(
+            "vertex {:7.2} ms  raster {:7.2} ms  total {:7.2} ms",
+            s.vertex_ms,
+            s.raster_ms,
+            s.vertex_ms + s.raster_ms
+        );
     }
     totals.sort_by(f64::total_cmp);
     if let Some(m) = totals.get(totals.len() / 2) {

@@ -60,7 +60,12 @@ pub fn view_matrix(camera: &Camera) -> DMat4 {
         DVec4::new(s.x, u.x, -f.x, 0.0),
         DVec4::new(s.y, u.y, -f.y, 0.0),
         DVec4::new(s.z, u.z, -f.z, 0.0),
-        DVec4::new(-s.dot(camera.eye), -u.dot(camera.eye), f.dot(camera.eye), 1.0),
+        DVec4::new(
+            -s.dot(camera.eye),
+            -u.dot(camera.eye),
+            f.dot(camera.eye),
+            1.0,
+        ),
     )
 }
 

@@ -101,8 +101,11 @@ impl ClipVolume {
         let d = self.distances(p);
         let mut code = 0;
         for (i, di) in d.iter().enumerate() {
-            // `!(d >= 0)` so that NaN counts as outside.
-            if !(*di >= 0.0) {
+            // NaN counts as outside: only a distance known to be ≥ 0 is in.
+            if di
+                .partial_cmp(&0.0)
+                .is_none_or(|o| o == std::cmp::Ordering::Less)
+            {
                 code |= 1 << i;
             }
         }
@@ -198,7 +201,11 @@ mod tests {
 
     #[test]
     fn triangle_crossing_near_plane_becomes_quad() {
-        let tri = [v(0.0, 0.0, 1.0, 1.0), v(1.0, 0.0, -1.0, 3.0), v(0.0, 1.0, -1.0, 3.0)];
+        let tri = [
+            v(0.0, 0.0, 1.0, 1.0),
+            v(1.0, 0.0, -1.0, 3.0),
+            v(0.0, 1.0, -1.0, 3.0),
+        ];
         let mut out = [tri[0]; MAX_POLY];
         let n = vol().clip(&tri, outcode::NEAR, 1, &mut out);
         assert_eq!(n, 3);
@@ -208,14 +215,25 @@ mod tests {
         // The intersection at w = 0.1 is t = 0.9/2 along each edge.
         let t = 0.45;
         assert!((out[1].attrs[0] - (1.0 + 2.0 * t)).abs() < 1e-12);
-        let tri2 = [v(0.0, 0.0, 1.0, 0.0), v(1.0, 0.0, 1.0, 0.0), v(0.0, 1.0, -1.0, 0.0)];
+        let tri2 = [
+            v(0.0, 0.0, 1.0, 0.0),
+            v(1.0, 0.0, 1.0, 0.0),
+            v(0.0, 1.0, -1.0, 0.0),
+        ];
         assert_eq!(vol().clip(&tri2, outcode::NEAR, 1, &mut out), 4);
     }
 
     #[test]
     fn triangle_wholly_behind_the_eye_vanishes() {
-        let tri = [v(0.0, 0.0, -1.0, 0.0), v(1.0, 0.0, -2.0, 0.0), v(0.0, 1.0, -0.5, 0.0)];
-        assert_eq!(tri.iter().fold(0xff, |c, p| c & vol().outcode(p.pos)) & outcode::NEAR, outcode::NEAR);
+        let tri = [
+            v(0.0, 0.0, -1.0, 0.0),
+            v(1.0, 0.0, -2.0, 0.0),
+            v(0.0, 1.0, -0.5, 0.0),
+        ];
+        assert_eq!(
+            tri.iter().fold(0xff, |c, p| c & vol().outcode(p.pos)) & outcode::NEAR,
+            outcode::NEAR
+        );
         let mut out = [tri[0]; MAX_POLY];
         assert_eq!(vol().clip(&tri, outcode::NEAR, 0, &mut out), 0);
     }
@@ -230,7 +248,12 @@ mod tests {
         let mut o2 = [a; MAX_POLY];
         let n1 = vol().clip(&[a, b, c], outcode::NEAR, 1, &mut o1);
         let n2 = vol().clip(&[b, a, d], outcode::NEAR, 1, &mut o2);
-        let on_plane = |o: &[ClipVertex]| o.iter().filter(|p| p.pos.z == 0.1 || (p.pos.z - 0.1).abs() < 1e-12).map(|p| p.pos).collect::<Vec<_>>();
+        let on_plane = |o: &[ClipVertex]| {
+            o.iter()
+                .filter(|p| p.pos.z == 0.1 || (p.pos.z - 0.1).abs() < 1e-12)
+                .map(|p| p.pos)
+                .collect::<Vec<_>>()
+        };
         let p1 = on_plane(&o1[..n1]);
         let p2 = on_plane(&o2[..n2]);
         assert!(p1.iter().any(|p| p2.contains(p)), "{p1:?} vs {p2:?}");
@@ -238,6 +261,9 @@ mod tests {
 
     #[test]
     fn nan_is_outside() {
-        assert_eq!(vol().outcode(DVec3::new(f64::NAN, 0.0, 1.0)) & (outcode::LEFT | outcode::RIGHT), outcode::LEFT | outcode::RIGHT);
+        assert_eq!(
+            vol().outcode(DVec3::new(f64::NAN, 0.0, 1.0)) & (outcode::LEFT | outcode::RIGHT),
+            outcode::LEFT | outcode::RIGHT
+        );
     }
 }

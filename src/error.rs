@@ -138,11 +138,11 @@ impl Error {
         }
     }
 
-    /// Whether the error is the user's input (exit code 2) rather than the
-    /// environment or a bug.
+    /// Whether the error is caused by what the user gave (input files,
+    /// values, output paths: exit code 2) rather than a bug in scanline.
     #[must_use]
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input { .. } | Error::Image { .. })
+        !matches!(self, Error::Internal(_))
     }
 }
 

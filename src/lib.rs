@@ -14,4 +14,7 @@ pub mod shade;
 pub use error::{Error, Location, Result};
 pub use output::{save_rgb8_png, to_byte, write_atomic};
 pub use render::{render, Frame, Renderer, Stats, BAND_ROWS};
-pub use scene::{Camera, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings, Scene, Shading, Shape};
+pub use scene::{
+    Camera, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings,
+    Scene, Shading, Shape,
+};

@@ -218,7 +218,13 @@ pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, 
 /// ```
 #[inline]
 #[must_use]
-pub fn illuminate(lights: &[ShadingLight], c: &Coefficients, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
+pub fn illuminate(
+    lights: &[ShadingLight],
+    c: &Coefficients,
+    p: DVec3,
+    n: DVec3,
+    v: DVec3,
+) -> DVec3 {
     let mut i = c.ambient;
     if c.has_diffuse || c.has_specular {
         for light in lights {
@@ -284,7 +290,13 @@ mod tests {
     #[test]
     fn no_specular_behind_surface() {
         let c = coeffs(0.0, 1.0, 1.0);
-        let i = illuminate(&[dir_light(-DVec3::Y)], &c, DVec3::ZERO, DVec3::Y, -DVec3::Y);
+        let i = illuminate(
+            &[dir_light(-DVec3::Y)],
+            &c,
+            DVec3::ZERO,
+            DVec3::Y,
+            -DVec3::Y,
+        );
         assert_eq!(i, DVec3::ZERO);
     }
 
@@ -307,7 +319,13 @@ mod tests {
     fn light_opposite_viewer_has_no_halfway_vector() {
         let c = coeffs(0.0, 1.0, 1.0);
         let l = DVec3::new(1.0, 0.0, 0.0);
-        let i = illuminate(&[dir_light(l)], &c, DVec3::ZERO, DVec3::new(1.0, 0.0, 0.0), -l);
+        let i = illuminate(
+            &[dir_light(l)],
+            &c,
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            -l,
+        );
         assert!(i.is_finite());
     }
 
@@ -317,7 +335,10 @@ mod tests {
             for x in [0.1, 0.5, 0.9, 0.999] {
                 let a = spec_pow(x, s);
                 let b = libm::pow(x, s);
-                assert!((a - b).abs() <= 1e-14 * b.max(1e-300), "{x}^{s}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-14 * b.max(1e-300),
+                    "{x}^{s}: {a} vs {b}"
+                );
             }
         }
         assert_eq!(spec_pow(0.0, 0.0), 1.0);

@@ -34,7 +34,8 @@ impl Frame {
             out[1] = to_byte(c[1]);
             out[2] = to_byte(c[2]);
         }
-        RgbImage::from_raw(self.width, self.height, buf).unwrap_or_else(|| RgbImage::new(self.width, self.height))
+        RgbImage::from_raw(self.width, self.height, buf)
+            .unwrap_or_else(|| RgbImage::new(self.width, self.height))
     }
 
     /// Writes the colour as an 8-bit RGB PNG, atomically.
@@ -47,7 +48,12 @@ impl Frame {
 pub fn save_rgb8_png(img: &RgbImage, path: &Path) -> Result<()> {
     let mut data = Vec::new();
     image::codecs::png::PngEncoder::new(&mut data)
-        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::Rgb8)
+        .write_image(
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgb8,
+        )
         .map_err(|e| Error::Image {
             path: path.to_path_buf(),
             message: e.to_string(),
@@ -76,7 +82,10 @@ pub fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
 }
 
 fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 

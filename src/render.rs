@@ -121,7 +121,11 @@ impl Renderer {
         let t0 = Instant::now();
         let (w, h) = (scene.image.width, scene.image.height);
         let ctx = ShadeContext {
-            lights: scene.lights.iter().filter_map(ShadingLight::resolve).collect(),
+            lights: scene
+                .lights
+                .iter()
+                .filter_map(ShadingLight::resolve)
+                .collect(),
             eye: scene.camera.eye,
             shading: scene.render.shading,
         };
@@ -167,7 +171,10 @@ impl Renderer {
         let (w, h) = (self.width, self.height);
         let threads = self.threads;
         let t1 = Instant::now();
-        let Scratch { mut verts, mut bins } = match self.scratch.lock() {
+        let Scratch {
+            mut verts,
+            mut bins,
+        } = match self.scratch.lock() {
             Ok(mut g) => std::mem::take(&mut *g),
             Err(_) => Scratch::default(),
         };
@@ -179,18 +186,33 @@ impl Renderer {
         let npix = w as usize * h as usize;
         frame.width = w;
         frame.height = h;
-        frame.color.clear();
+        // Sized here, cleared band by band by the raster threads.
         frame.color.resize(npix, self.background);
-        frame.depth.clear();
         frame.depth.resize(npix, 0.0);
-        let fragments = raster_stage(&self.objects, &verts, &self.ctx, &self.geo, threads, w, h, &mut frame.color, &mut frame.depth, &mut bins);
+        let fragments = raster_stage(
+            &self.objects,
+            &verts,
+            &self.ctx,
+            &self.geo,
+            threads,
+            w,
+            h,
+            &mut frame.color,
+            &mut frame.depth,
+            &mut bins,
+            self.background,
+        );
         let t3 = Instant::now();
         if let Ok(mut g) = self.scratch.lock() {
             *g = Scratch { verts, bins };
         }
         let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
         frame.stats = Stats {
-            triangles: self.objects.iter().map(|o| o.mesh.triangles.len() as u64).sum(),
+            triangles: self
+                .objects
+                .iter()
+                .map(|o| o.mesh.triangles.len() as u64)
+                .sum(),
             fragments,
             threads,
             prepare_ms: self.prepare_ms,
@@ -225,7 +247,7 @@ fn prepare(scene: &Scene) -> Vec<Prepared> {
         .iter()
         .map(|o| {
             let mut mesh = tessellate(&o.shape);
-            if mesh.normals.len() != mesh.positions.len() || mesh.normals.iter().any(|n| *n == DVec3::ZERO) {
+            if mesh.normals.len() != mesh.positions.len() || mesh.normals.contains(&DVec3::ZERO) {
                 mesh = Arc::new(repair_normals(&mesh));
             }
             let model = o.model_matrix();
@@ -287,7 +309,10 @@ impl Geometry {
         let x = (c.x * q + 1.0) * self.half_w;
         let y = (1.0 - c.y * q) * self.half_h;
         ScreenVertex {
-            p: Point { x: snap(x), y: snap(y) },
+            p: Point {
+                x: snap(x),
+                y: snap(y),
+            },
             q,
         }
     }
@@ -334,10 +359,18 @@ impl Verts {
     /// The attributes of vertex `i`, computed on first use.
     #[inline]
     fn attrs_of(&self, o: &Prepared, ctx: &ShadeContext, i: usize) -> [f64; MAX_ATTRS] {
-        let na = self.n_attrs;
         let mut out = [0.0; MAX_ATTRS];
+        self.attrs_into(o, ctx, i, &mut out[..self.n_attrs]);
+        out
+    }
+
+    /// Writes the attributes of vertex `i` (all `n_attrs` of them) into
+    /// `out`, computing and caching them on first use.
+    #[inline]
+    fn attrs_into(&self, o: &Prepared, ctx: &ShadeContext, i: usize, out: &mut [f64]) {
+        let na = self.n_attrs;
         if na == 0 {
-            return out;
+            return;
         }
         let slot = &self.attrs[i * na..(i + 1) * na];
         if self.ready[i].load(Ordering::Acquire) {
@@ -346,17 +379,23 @@ impl Verts {
             }
         } else {
             let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
-            ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, &mut out[..na]);
+            ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, out);
             for (v, a) in out.iter().zip(slot) {
                 a.store(v.to_bits(), Ordering::Relaxed);
             }
             self.ready[i].store(true, Ordering::Release);
         }
-        out
     }
 }
 
-fn vertex_stage(o: &Prepared, ctx: &ShadeContext, vp: &DMat4, geo: &Geometry, threads: usize, v: &mut Verts) {
+fn vertex_stage(
+    o: &Prepared,
+    ctx: &ShadeContext,
+    vp: &DMat4,
+    geo: &Geometry,
+    threads: usize,
+    v: &mut Verts,
+) {
     let nv = o.mesh.positions.len();
     let na = ctx.vertex_attr_count(o.two_sided);
     v.screen.resize(nv, ScreenVertex::default());
@@ -383,14 +422,23 @@ fn vertex_stage(o: &Prepared, ctx: &ShadeContext, vp: &DMat4, geo: &Geometry, th
             }
         }
     };
-    let t = if nv < PARALLEL_VERTICES { 1 } else { threads.max(1) };
+    let t = if nv < PARALLEL_VERTICES {
+        1
+    } else {
+        threads.max(1)
+    };
     if t == 1 {
         run(0, &mut v.screen, &mut v.code);
         return;
     }
     let chunk = nv.div_ceil(t);
     std::thread::scope(|s| {
-        for (k, (sc, co)) in v.screen.chunks_mut(chunk).zip(v.code.chunks_mut(chunk)).enumerate() {
+        for (k, (sc, co)) in v
+            .screen
+            .chunks_mut(chunk)
+            .zip(v.code.chunks_mut(chunk))
+            .enumerate()
+        {
             let run = &run;
             s.spawn(move || run(k * chunk, sc, co));
         }
@@ -442,10 +490,18 @@ struct Setup {
     back: bool,
 }
 
-/// One band of rows of the frame.
+/// One band of rows of the frame, with its thread's span buffer.
 struct Band<'a> {
     y0: i32,
     y1: i32,
+    color: &'a mut [[f32; 3]],
+    depth: &'a mut [f32],
+    spans: &'a mut [(i32, i32, i32); SPAN_BUFFER],
+}
+
+/// The pixels a polygon is shaded into.
+struct Target<'a> {
+    y0: i32,
     color: &'a mut [[f32; 3]],
     depth: &'a mut [f32],
 }
@@ -503,6 +559,7 @@ fn raster_stage(
     color: &mut [[f32; 3]],
     depth: &mut [f32],
     bins: &mut Vec<Bins>,
+    background: [f32; 3],
 ) -> u64 {
     let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
     let stage = Stage {
@@ -525,13 +582,20 @@ fn raster_stage(
     let t = threads.clamp(1, nbands.max(1));
     let band_px = BAND_ROWS as usize * w as usize;
     let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
-    for (b, (c, d)) in color.chunks_mut(band_px).zip(depth.chunks_mut(band_px)).enumerate() {
+    let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
+        vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
+    let bands = color
+        .chunks_mut(band_px)
+        .zip(depth.chunks_mut(band_px))
+        .zip(span_buffers.iter_mut());
+    for (b, ((c, d), spans)) in bands.enumerate() {
         let y0 = b as i32 * BAND_ROWS;
         let band = Band {
             y0,
             y1: (y0 + BAND_ROWS).min(h as i32),
             color: c,
             depth: d,
+            spans,
         };
         per_thread[b % t].push((b, band));
     }
@@ -541,6 +605,8 @@ fn raster_stage(
     let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
         let mut fragments = 0;
         for (b, band) in &mut bands {
+            band.color.fill(background);
+            band.depth.fill(0.0);
             for (chunk, cb) in chunks.iter().zip(bins) {
                 fragments += stage.fill_band_from(*chunk, cb, *b, band);
             }
@@ -551,7 +617,10 @@ fn raster_stage(
         return per_thread.into_iter().map(work).sum();
     }
     std::thread::scope(|s| {
-        let handles: Vec<_> = per_thread.into_iter().map(|b| s.spawn(move || work(b))).collect();
+        let handles: Vec<_> = per_thread
+            .into_iter()
+            .map(|b| s.spawn(move || work(b)))
+            .collect();
         handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
     })
 }
@@ -573,7 +642,10 @@ impl Stage<'_> {
         if lo >= hi || first_row(x0).max(0) >= first_row(x1).min(i64::from(self.width)) {
             return None;
         }
-        Some(((lo / i64::from(BAND_ROWS)) as usize, ((hi - 1) / i64::from(BAND_ROWS)) as usize))
+        Some((
+            (lo / i64::from(BAND_ROWS)) as usize,
+            ((hi - 1) / i64::from(BAND_ROWS)) as usize,
+        ))
     }
 
     /// Pass 1 for one chunk: trivial rejection, clipping, back-face culling
@@ -599,8 +671,12 @@ impl Stage<'_> {
                     continue;
                 };
                 let entry = ti as u32 | if back { BACK } else { 0 };
-                for band in &mut bins.per_band[b0..=b1] {
-                    band.push(entry);
+                if b0 == b1 {
+                    bins.per_band[b0].push(entry);
+                } else {
+                    for band in &mut bins.per_band[b0..=b1] {
+                        band.push(entry);
+                    }
                 }
             } else if ca & cb & cc == 0 {
                 self.bin_clipped(o, v, tri, ca | cb | cc, bins);
@@ -631,11 +707,11 @@ impl Stage<'_> {
             q: [0.0; MAX_POLY],
             attrs: [[0.0; MAX_ATTRS]; MAX_POLY],
         };
-        for k in 0..n {
-            let s = self.geo.project(out[k].pos);
+        for (k, v) in out[..n].iter().enumerate() {
+            let s = self.geo.project(v.pos);
             poly.pts[k] = s.p;
             poly.q[k] = s.q;
-            poly.attrs[k] = out[k].attrs;
+            poly.attrs[k] = v.attrs;
         }
         let Some(back) = facing(o, signed_area2(&poly.pts[..n])) else {
             return;
@@ -663,7 +739,15 @@ impl Stage<'_> {
             let index = (e & INDEX_MASK) as usize;
             if e & CLIPPED != 0 {
                 let (poly, tri) = &bins.clipped[index];
-                fragments += self.fill(band, o, v, *tri, back, &poly.pts[..poly.n], Source::Poly(poly));
+                fragments += self.fill(
+                    band,
+                    o,
+                    v,
+                    *tri,
+                    back,
+                    &poly.pts[..poly.n],
+                    Source::Poly(poly),
+                );
             } else {
                 let tri = o.mesh.triangles[index];
                 let idx = tri.map(|i| i as usize);
@@ -675,61 +759,144 @@ impl Stage<'_> {
         fragments
     }
 
-    /// Scan-converts a polygon into one band. The interpolation setup runs
-    /// only once some pixel is covered.
+    /// Scan-converts a polygon into one band: coverage first, into a small
+    /// span buffer; the interpolation setup runs only if a pixel is covered.
     #[allow(clippy::too_many_arguments)]
-    fn fill(&self, band: &mut Band<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, pts: &[Point], src: Source<'_>) -> u64 {
-        let mut setup: Option<Option<Setup>> = None;
-        let width = self.width;
-        let (geo, ctx) = (self.geo, self.ctx);
-        let shading = ctx.shading;
-        let mut fragments = 0u64;
-        let (y0, y1) = (band.y0, band.y1);
-        let depth = &mut *band.depth;
-        let color = &mut *band.color;
-        fill_polygon(pts, (y0, y1), width, |row, x0, x1| {
-            let s = setup.get_or_insert_with(|| make_setup(&src, o, v, tri, back, geo, ctx));
-            let Some(s) = s else { return };
-            let base = ((row - y0) * width) as usize;
-            let mut q = s.basis.at(&s.q, x0, row);
-            // Attribute interpolants at the span start.
-            let mut start = [0.0; 6];
-            let na = match shading {
-                Shading::Flat => 0,
-                Shading::Gouraud => 3,
-                Shading::Phong => 6,
-            };
-            for k in 0..na {
-                start[k] = s.basis.at(&s.attrs[k], x0, row);
-            }
-            for x in x0..x1 {
-                let idx = base + x as usize;
-                let qf = q as f32;
-                if qf > depth[idx] {
-                    depth[idx] = qf;
-                    fragments += 1;
-                    let i = f64::from(x - x0);
-                    let inv = if geo.perspective { 1.0 / q } else { 1.0 };
-                    let at = |k: usize| (start[k] + s.attrs[k].gx * i) * inv;
-                    color[idx] = match shading {
-                        Shading::Flat => s.flat,
-                        Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
-                        Shading::Phong => {
-                            let p = DVec3::new(at(0), at(1), at(2));
-                            let mut nrm = DVec3::new(at(3), at(4), at(5));
-                            if s.back {
-                                nrm = -nrm;
-                            }
-                            ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
-                        }
-                    };
-                }
-                q += s.q.gx;
+    fn fill(
+        &self,
+        band: &mut Band<'_>,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        pts: &[Point],
+        src: Source<'_>,
+    ) -> u64 {
+        let spans = &mut *band.spans;
+        let mut n = 0;
+        let mut setup: Option<Setup> = None;
+        let mut degenerate = false;
+        let mut fragments = 0;
+        let target = Target {
+            y0: band.y0,
+            color: &mut *band.color,
+            depth: &mut *band.depth,
+        };
+        let mut target = target;
+        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
+            spans[n] = (row, x0, x1);
+            n += 1;
+            if n == SPAN_BUFFER {
+                fragments += self.flush(
+                    &mut target,
+                    &spans[..n],
+                    &mut setup,
+                    &mut degenerate,
+                    (o, v, tri, back, &src),
+                );
+                n = 0;
             }
         });
+        if n > 0 {
+            fragments += self.flush(
+                &mut target,
+                &spans[..n],
+                &mut setup,
+                &mut degenerate,
+                (o, v, tri, back, &src),
+            );
+        }
+        fragments
+    }
+
+    /// Shades buffered spans, making the setup on first use.
+    #[inline]
+    fn flush(
+        &self,
+        band: &mut Target<'_>,
+        spans: &[(i32, i32, i32)],
+        setup: &mut Option<Setup>,
+        degenerate: &mut bool,
+        poly: (&Prepared, &Verts, [u32; 3], bool, &Source<'_>),
+    ) -> u64 {
+        let (o, v, tri, back, src) = poly;
+        if *degenerate {
+            return 0;
+        }
+        if setup.is_none() {
+            *setup = make_setup(src, o, v, tri, back, self.geo, self.ctx);
+            if setup.is_none() {
+                *degenerate = true;
+                return 0;
+            }
+        }
+        let Some(s) = setup.as_ref() else { return 0 };
+        let mut fragments = 0;
+        for &(row, x0, x1) in spans {
+            fragments += self.span(band, o, s, row, x0, x1);
+        }
+        fragments
+    }
+
+    /// Depth-tests and shades the pixels `x0..x1` of scan line `row`.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn span(
+        &self,
+        band: &mut Target<'_>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
+        let width = self.width;
+        let base = ((row - band.y0) * width) as usize;
+        let mut q = s.basis.at(&s.q, x0, row);
+        let shading = self.ctx.shading;
+        let na = match shading {
+            Shading::Flat => 0,
+            Shading::Gouraud => 3,
+            Shading::Phong => 6,
+        };
+        // Attribute interpolants at the span start.
+        let mut start = [0.0; 6];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(na) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let depth = &mut band.depth[base + x0 as usize..base + x1 as usize];
+        let color = &mut band.color[base + x0 as usize..base + x1 as usize];
+        let mut fragments = 0;
+        for (i, (d, c)) in depth.iter_mut().zip(color.iter_mut()).enumerate() {
+            let qf = q as f32;
+            if qf > *d {
+                *d = qf;
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                *c = match shading {
+                    Shading::Flat => s.flat,
+                    Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
+                    Shading::Phong => {
+                        let p = DVec3::new(at(0), at(1), at(2));
+                        let mut nrm = DVec3::new(at(3), at(4), at(5));
+                        if s.back {
+                            nrm = -nrm;
+                        }
+                        self.ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
+                    }
+                };
+            }
+            q += s.q.gx;
+        }
         fragments
     }
 }
+
+/// Spans buffered per polygon before shading.
+const SPAN_BUFFER: usize = 32;
 
 /// Whether a polygon of snapped signed area `area2` is drawn, and if so
 /// whether as a back face: `None` for degenerate polygons and culled back
@@ -750,12 +917,23 @@ fn facing(o: &Prepared, area2: i128) -> Option<bool> {
 /// Where a polygon's vertices come from: an unclipped triangle of the
 /// vertex stage's output, or a clipped polygon.
 enum Source<'p> {
-    Tri { idx: [usize; 3], s: [ScreenVertex; 3] },
+    Tri {
+        idx: [usize; 3],
+        s: [ScreenVertex; 3],
+    },
     Poly(&'p Poly),
 }
 
 /// Interpolation planes and per-polygon shading for a polygon.
-fn make_setup(src: &Source<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bool, geo: &Geometry, ctx: &ShadeContext) -> Option<Setup> {
+fn make_setup(
+    src: &Source<'_>,
+    o: &Prepared,
+    v: &Verts,
+    tri: [u32; 3],
+    back: bool,
+    geo: &Geometry,
+    ctx: &ShadeContext,
+) -> Option<Setup> {
     let (offset, count) = match ctx.shading {
         Shading::Flat => (0, 0),
         Shading::Gouraud => (if back && o.two_sided { 3 } else { 0 }, 3),
@@ -771,7 +949,8 @@ fn make_setup(src: &Source<'_>, o: &Prepared, v: &Verts, tri: [u32; 3], back: bo
             for k in 0..3 {
                 q3[k] = s[k].q;
                 if count > 0 {
-                    let a = v.attrs_of(o, ctx, idx[k]);
+                    let mut a = [0.0; 6];
+                    v.attrs_into(o, ctx, idx[k], &mut a[..v.n_attrs]);
                     a3[k][..count].copy_from_slice(&a[offset..offset + count]);
                 }
             }

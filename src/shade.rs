@@ -61,7 +61,14 @@ impl ShadeContext {
     /// Writes a vertex's attributes: Gouraud colours (front, then back for
     /// two-sided objects), or the Phong position and normal.
     #[inline]
-    pub fn vertex_attrs(&self, c: &Coefficients, p: DVec3, n: DVec3, two_sided: bool, out: &mut [f64]) {
+    pub fn vertex_attrs(
+        &self,
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        two_sided: bool,
+        out: &mut [f64],
+    ) {
         match self.shading {
             Shading::Flat => {}
             Shading::Gouraud => {
@@ -93,7 +100,13 @@ impl ShadeContext {
     /// `face_normal` the fallback when `n` vanishes.
     #[inline]
     #[must_use]
-    pub fn phong_color(&self, c: &Coefficients, p: DVec3, n: DVec3, face_normal: DVec3) -> [f32; 3] {
+    pub fn phong_color(
+        &self,
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        face_normal: DVec3,
+    ) -> [f32; 3] {
         let n = n.try_normalize().unwrap_or(face_normal);
         let v = to_eye(self.eye, p, n);
         clamp_rgb(illuminate(&self.lights, c, p, n, v))

@@ -102,9 +102,18 @@ mod tests {
     #[test]
     fn plane_reproduces_vertex_values() {
         let pts = [
-            Point { x: snap(1.5), y: snap(2.5) },
-            Point { x: snap(10.5), y: snap(3.5) },
-            Point { x: snap(4.5), y: snap(12.5) },
+            Point {
+                x: snap(1.5),
+                y: snap(2.5),
+            },
+            Point {
+                x: snap(10.5),
+                y: snap(3.5),
+            },
+            Point {
+                x: snap(4.5),
+                y: snap(12.5),
+            },
         ];
         let b = Basis::new(&pts).unwrap();
         let pl = b.plane(1.0, 2.0, 3.0);

@@ -73,8 +73,14 @@ pub fn signed_area2(pts: &[Point]) -> i128 {
     if pts.len() == 3 {
         // Edge vectors below 2^31, products below 2^62: exact in i64.
         let (a, b, c) = (pts[0], pts[1], pts[2]);
-        let (ex, ey) = (i64::from(b.x) - i64::from(a.x), i64::from(b.y) - i64::from(a.y));
-        let (fx, fy) = (i64::from(c.x) - i64::from(a.x), i64::from(c.y) - i64::from(a.y));
+        let (ex, ey) = (
+            i64::from(b.x) - i64::from(a.x),
+            i64::from(b.y) - i64::from(a.y),
+        );
+        let (fx, fy) = (
+            i64::from(c.x) - i64::from(a.x),
+            i64::from(c.y) - i64::from(a.y),
+        );
         return i128::from(ex * fy - fx * ey);
     }
     let mut a: i128 = 0;
@@ -95,19 +101,15 @@ pub fn is_front(area2: i128) -> bool {
     area2 < 0
 }
 
-/// ceil(n / d) for d > 0.
-#[inline]
-fn ceil_div(n: i64, d: i64) -> i64 {
-    -((-n).div_euclid(d))
-}
-
 /// The first scan line whose pixel centre is at or below fixed-point `y`.
 /// A polygon spanning `ymin..ymax` covers scan lines
 /// `first_row(ymin)..first_row(ymax)`.
 #[inline]
 #[must_use]
 pub fn first_row(y: i32) -> i64 {
-    ceil_div(i64::from(y) - HALF, ONE)
+    // ceil((y − ½)/1) in pixels = −floor((½ − y)/256); an arithmetic shift
+    // is the floor division by 256 for negative numbers too.
+    -((HALF - i64::from(y)) >> SUBPIXEL_BITS)
 }
 
 /// Exact floor division n = q·d + r, 0 ≤ r < d, for d > 0: a quotient
@@ -164,8 +166,19 @@ impl ActiveEdge {
         // the sum fits in i64.
         let n = (i64::from(top.x) - HALF) * dy + (yc - i64::from(top.y)) * dx;
         let (q, r) = floor_div(n, d);
-        let (qs, rs) = if end - row > 1 { floor_div(ONE * dx, d) } else { (0, 0) };
-        ActiveEdge { q, r, qs, rs, d, end }
+        let (qs, rs) = if end - row > 1 {
+            floor_div(ONE * dx, d)
+        } else {
+            (0, 0)
+        };
+        ActiveEdge {
+            q,
+            r,
+            qs,
+            rs,
+            d,
+            end,
+        }
     }
 
     #[inline]
@@ -216,7 +229,12 @@ pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, emit: impl FnMu
 
 /// The fill with edge table and active edge list of capacity `N`.
 #[inline]
-fn fill<const N: usize>(pts: &[Point], rows: (i32, i32), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
+fn fill<const N: usize>(
+    pts: &[Point],
+    rows: (i32, i32),
+    width: i32,
+    mut emit: impl FnMut(i32, i32, i32),
+) {
     let n = pts.len().min(N);
     if n < 3 {
         return;
@@ -233,20 +251,26 @@ fn fill<const N: usize>(pts: &[Point], rows: (i32, i32), width: i32, mut emit: i
     let row_hi = first_row(ymax).min(i64::from(rows.1));
     // No pixel centre inside the bounding box: nothing to fill (most
     // triangles of a finely tessellated mesh end here).
-    let (col_lo, col_hi) = (first_row(xmin).max(0), first_row(xmax).min(i64::from(width)));
+    let (col_lo, col_hi) = (
+        first_row(xmin).max(0),
+        first_row(xmax).min(i64::from(width)),
+    );
     if row_lo >= row_hi || col_lo >= col_hi {
         return;
     }
-    if row_hi - row_lo == 1 && col_hi - col_lo <= SMALL_SPAN {
-        single_row(&pts[..n], row_lo, (col_lo, col_hi), &mut emit);
+    if row_hi - row_lo <= SMALL_ROWS && col_hi - col_lo <= SMALL_SPAN {
+        for row in row_lo..row_hi {
+            single_row(&pts[..n], row, (col_lo, col_hi), &mut emit);
+        }
         return;
     }
     walk::<N>(&pts[..n], (row_lo, row_hi), width, emit);
 }
 
-/// Bounding boxes at most this many pixel centres wide on a single scan
-/// line take the division-free path.
-const SMALL_SPAN: i64 = 4;
+/// Bounding boxes at most this many pixel centres wide and this many scan
+/// lines tall take the division-free path.
+const SMALL_SPAN: i64 = 6;
+const SMALL_ROWS: i64 = 4;
 
 /// The crossings of one scan line found without division: for an edge
 /// with dy > 0, pixel `px` is at or right of the crossing exactly when
@@ -294,7 +318,12 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
 
 /// The general walk: edge table, active edge list, integer DDA.
 #[inline]
-fn walk<const N: usize>(pts: &[Point], rows: (i64, i64), width: i32, mut emit: impl FnMut(i32, i32, i32)) {
+fn walk<const N: usize>(
+    pts: &[Point],
+    rows: (i64, i64),
+    width: i32,
+    mut emit: impl FnMut(i32, i32, i32),
+) {
     let n = pts.len();
     let (row_lo, row_hi) = rows;
     // Edge table, bucketed (sorted) by first scan line.
@@ -316,7 +345,12 @@ fn walk<const N: usize>(pts: &[Point], rows: (i64, i64), width: i32, mut emit: i
         if start >= end {
             continue;
         }
-        let e = TableEdge { top, bottom, start, end };
+        let e = TableEdge {
+            top,
+            bottom,
+            start,
+            end,
+        };
         let mut k = nt;
         while k > 0 && table[k - 1].start > start {
             table[k] = table[k - 1];
@@ -391,7 +425,10 @@ mod tests {
     use super::*;
 
     fn px(x: f64, y: f64) -> Point {
-        Point { x: snap(x), y: snap(y) }
+        Point {
+            x: snap(x),
+            y: snap(y),
+        }
     }
 
     fn coverage(pts: &[Point], w: i32, h: i32, buf: &mut [u32]) {
@@ -438,7 +475,12 @@ mod tests {
         let mut buf = vec![0u32; (w * h) as usize];
         for j in 0..ny {
             for i in 0..nx {
-                let (a, b, c, d) = (grid[j][i], grid[j][i + 1], grid[j + 1][i + 1], grid[j + 1][i]);
+                let (a, b, c, d) = (
+                    grid[j][i],
+                    grid[j][i + 1],
+                    grid[j + 1][i + 1],
+                    grid[j + 1][i],
+                );
                 // Alternate diagonals; both windings.
                 if (i + j) % 2 == 0 {
                     coverage(&[a, b, c], w, h, &mut buf);
@@ -450,7 +492,14 @@ mod tests {
             }
         }
         for (k, c) in buf.iter().enumerate() {
-            assert_eq!(*c, 1, "pixel ({}, {}) written {} times", k as i32 % w, k as i32 / w, c);
+            assert_eq!(
+                *c,
+                1,
+                "pixel ({}, {}) written {} times",
+                k as i32 % w,
+                k as i32 / w,
+                c
+            );
         }
     }
 
@@ -490,7 +539,9 @@ mod tests {
         fill_polygon(&pts, (0, 64), 64, |y, a, b| whole.push((y, a, b)));
         let mut banded = vec![];
         for b in 0..8 {
-            fill_polygon(&pts, (b * 8, b * 8 + 8), 64, |y, a, c| banded.push((y, a, c)));
+            fill_polygon(&pts, (b * 8, b * 8 + 8), 64, |y, a, c| {
+                banded.push((y, a, c))
+            });
         }
         assert_eq!(whole, banded);
     }
@@ -498,21 +549,32 @@ mod tests {
     #[test]
     fn sliver_and_degenerate() {
         let mut n = 0;
-        fill_polygon(&[px(0.0, 0.0), px(10.0, 10.0), px(20.0, 20.0)], (0, 32), 32, |_, _, _| n += 1);
+        fill_polygon(
+            &[px(0.0, 0.0), px(10.0, 10.0), px(20.0, 20.0)],
+            (0, 32),
+            32,
+            |_, _, _| n += 1,
+        );
         assert_eq!(n, 0);
         let mut m = 0;
-        fill_polygon(&[px(0.0, 0.0), px(30.0, 30.0), px(30.0, 30.01)], (0, 32), 32, |_, a, b| m += b - a);
+        fill_polygon(
+            &[px(0.0, 0.0), px(30.0, 30.0), px(30.0, 30.01)],
+            (0, 32),
+            32,
+            |_, a, b| m += b - a,
+        );
         assert!(m <= 1);
     }
 
     #[test]
-    fn single_row_path_matches_the_walk() {
+    fn small_path_matches_the_walk() {
         let mut s = 0xfeed_beef_1234_5678u64;
         let mut checked = 0;
-        for _ in 0..200_000 {
+        for k in 0..300_000 {
+            let (sx, sy) = [(6.0, 2.0), (3.0, 5.0), (8.0, 8.0)][k % 3];
             let mut pt = || {
-                let x = rng(&mut s) * 6.0 + 1.0;
-                let y = rng(&mut s) * 2.0 + 1.0;
+                let x = rng(&mut s) * sx + 1.0;
+                let y = rng(&mut s) * sy + 1.0;
                 px(x, y)
             };
             let tri = [pt(), pt(), pt()];
@@ -527,6 +589,14 @@ mod tests {
     }
 
     #[test]
+    fn first_row_is_the_ceiling() {
+        for y in -2000..2000 {
+            let exact = (f64::from(y - 128) / 256.0).ceil() as i64;
+            assert_eq!(first_row(y), exact, "y = {y}");
+        }
+    }
+
+    #[test]
     fn floor_div_is_exact() {
         let mut s = 0x1234_5678_9abc_def1u64;
         for _ in 0..100_000 {
@@ -536,7 +606,11 @@ mod tests {
             let n = (s as i64) >> (s % 4);
             let d = ((s >> 20) as i64 & ((1 << 39) - 1)).max(1) >> (s % 30);
             let d = d.max(1);
-            assert_eq!(floor_div(n, d), (n.div_euclid(d), n.rem_euclid(d)), "{n} / {d}");
+            assert_eq!(
+                floor_div(n, d),
+                (n.div_euclid(d), n.rem_euclid(d)),
+                "{n} / {d}"
+            );
         }
         assert_eq!(floor_div(-1, 256), (-1, 255));
         assert_eq!(floor_div(i64::MAX / 2, 1), (i64::MAX / 2, 0));

@@ -287,14 +287,22 @@ impl Scene {
     /// camera, materials, lights). [`Scene::from_file`] returns only scenes
     /// that pass; call this on a scene built in code. The renderer calls it.
     pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, msg: String| Err(Error::input(Location::default().field(field), msg));
-        for (name, v) in [("image.width", self.image.width), ("image.height", self.image.height)] {
+        let bad =
+            |field: &str, msg: String| Err(Error::input(Location::default().field(field), msg));
+        for (name, v) in [
+            ("image.width", self.image.width),
+            ("image.height", self.image.height),
+        ] {
             if !(1..=MAX_IMAGE_SIZE).contains(&v) {
                 return bad(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}"));
             }
         }
         let c = &self.camera;
-        for (name, v) in [("camera.eye", c.eye), ("camera.target", c.target), ("camera.up", c.up)] {
+        for (name, v) in [
+            ("camera.eye", c.eye),
+            ("camera.target", c.target),
+            ("camera.up", c.up),
+        ] {
             if !finite3(v) {
                 return bad(name, "must be finite".into());
             }
@@ -304,21 +312,33 @@ impl Scene {
         }
         let view = (c.target - c.eye).normalize();
         if c.up.length_squared() == 0.0 || c.up.normalize().cross(view).length_squared() < 1e-18 {
-            return bad("camera.up", "must be non-zero and not parallel to the view direction".into());
+            return bad(
+                "camera.up",
+                "must be non-zero and not parallel to the view direction".into(),
+            );
         }
         if !(c.fov_y > 0.0 && c.fov_y < 180.0) {
-            return bad("camera.fov_y", format!("must be in (0, 180) degrees, got {}", c.fov_y));
+            return bad(
+                "camera.fov_y",
+                format!("must be in (0, 180) degrees, got {}", c.fov_y),
+            );
         }
         if !(c.near > 0.0 && c.near.is_finite()) {
             return bad("camera.near", format!("must be > 0, got {}", c.near));
         }
         if !(c.far > c.near && c.far.is_finite()) {
-            return bad("camera.far", format!("must be > near ({}), got {}", c.near, c.far));
+            return bad(
+                "camera.far",
+                format!("must be > near ({}), got {}", c.near, c.far),
+            );
         }
         for (i, l) in self.lights.iter().enumerate() {
             let a = l.attenuation;
             if a.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || a == [0.0; 3] {
-                return bad(&format!("lights[{i}].attenuation"), "must be ≥ 0 and not all 0".into());
+                return bad(
+                    &format!("lights[{i}].attenuation"),
+                    "must be ≥ 0 and not all 0".into(),
+                );
             }
             if !finite3(l.intensity) {
                 return bad(&format!("lights[{i}].intensity"), "must be finite".into());
@@ -330,14 +350,20 @@ impl Scene {
                 LightKind::Directional { direction }
                     if !finite3(*direction) || direction.length_squared() == 0.0 =>
                 {
-                    return bad(&format!("lights[{i}].direction"), "must be finite and non-zero".into());
+                    return bad(
+                        &format!("lights[{i}].direction"),
+                        "must be finite and non-zero".into(),
+                    );
                 }
                 _ => {}
             }
         }
         for m in &self.materials {
             if !(m.shininess >= 0.0 && m.shininess.is_finite()) {
-                return bad(&format!("materials.{}.shininess", m.name), "must be ≥ 0".into());
+                return bad(
+                    &format!("materials.{}.shininess", m.name),
+                    "must be ≥ 0".into(),
+                );
             }
         }
         if self.objects.is_empty() {
@@ -345,13 +371,21 @@ impl Scene {
         }
         for (i, o) in self.objects.iter().enumerate() {
             if o.material >= self.materials.len() {
-                return bad(&format!("objects[{i}].material"), format!("no material with index {}", o.material));
+                return bad(
+                    &format!("objects[{i}].material"),
+                    format!("no material with index {}", o.material),
+                );
             }
             if !finite3(o.translate) || !finite3(o.rotate) || !finite3(o.scale) {
                 return bad(&format!("objects[{i}]"), "transform must be finite".into());
             }
             if o.scale.x == 0.0 || o.scale.y == 0.0 || o.scale.z == 0.0 {
                 return bad(&format!("objects[{i}].scale"), "must be non-zero".into());
+            }
+            if let Shape::Mesh(m) = &o.shape {
+                if let Err(msg) = check_mesh(m) {
+                    return bad(&format!("objects[{i}].mesh"), msg);
+                }
             }
         }
         Ok(())
@@ -360,6 +394,31 @@ impl Scene {
 
 /// The largest accepted image width or height.
 pub const MAX_IMAGE_SIZE: u32 = 16384;
+
+/// What the renderer relies on in a mesh: indices in range, finite
+/// positions, normals either absent (computed) or one per position.
+fn check_mesh(m: &Mesh) -> std::result::Result<(), String> {
+    let n = m.positions.len();
+    if let Some(k) = m.positions.iter().position(|p| !p.is_finite()) {
+        return Err(format!("vertex {k} is not finite"));
+    }
+    if !m.normals.is_empty() && m.normals.len() != n {
+        return Err(format!("{} normals for {n} vertices", m.normals.len()));
+    }
+    if let Some(k) = m.normals.iter().position(|p| !p.is_finite()) {
+        return Err(format!("normal {k} is not finite"));
+    }
+    if let Some(t) = m
+        .triangles
+        .iter()
+        .position(|t| t.iter().any(|&i| i as usize >= n))
+    {
+        return Err(format!(
+            "triangle {t} has an index out of range ({n} vertices)"
+        ));
+    }
+    Ok(())
+}
 
 fn finite3(v: DVec3) -> bool {
     v.is_finite()
@@ -372,7 +431,11 @@ impl Scene {
     /// The built-in default scene: a few lit primitives on a plane.
     #[must_use]
     pub fn default_scene() -> Scene {
-        match Scene::from_toml_str(DEFAULT_SCENE_TOML, std::path::Path::new("."), Some(std::path::Path::new("<default scene>"))) {
+        match Scene::from_toml_str(
+            DEFAULT_SCENE_TOML,
+            std::path::Path::new("."),
+            Some(std::path::Path::new("<default scene>")),
+        ) {
             Ok(s) => s,
             // Covered by a unit test: the built-in scene always parses.
             Err(e) => panic!("the built-in default scene is invalid: {e}"),

@@ -1065,6 +1065,11 @@ fn obj_error(e: Error, path: &Path, field: &Field<'_, '_>) -> Error {
             };
             field.err(format!("{inner}: {message}"))
         }
+        // A mesh file that cannot be read is a bad scene value: say where
+        // in the scene it is named.
+        Error::Io { path, source } => {
+            field.err(format!("cannot read {}: {source}", path.display()))
+        }
         other => other,
     }
 }

@@ -11,7 +11,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 use scanline::{Error, Interpolation, Scene, Shading};
 
 #[derive(Parser, Debug)]
-#[command(name = "scanline", version, about = "A deterministic software scanline rasterizer")]
+#[command(
+    name = "scanline",
+    version,
+    about = "A deterministic software scanline rasterizer"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -68,13 +72,20 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
                 let _ = e.print();
-                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand { ExitCode::from(2) } else { ExitCode::SUCCESS };
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
             }
-            let text = e.render().to_string();
-            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
-            eprintln!("{}", first.trim());
+            eprintln!("{}", one_line(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -85,9 +96,30 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("{e}");
-            ExitCode::from(if e.is_input() { 2 } else { 1 })
+            // 2 for bad input; an internal error is a bug, not a failed check,
+            // but it is not a success either: 70 (EX_SOFTWARE).
+            ExitCode::from(if e.is_input() { 2 } else { 70 })
         }
     }
+}
+
+/// clap's message in one line: the error line and the indented lines that
+/// complete it (such as the names of missing arguments), without the usage.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines().skip_while(|l| l.trim().is_empty());
+    let mut out = lines
+        .next()
+        .unwrap_or("invalid arguments")
+        .trim()
+        .to_string();
+    for l in lines {
+        if l.trim().is_empty() || !l.starts_with(' ') {
+            break;
+        }
+        out.push(' ');
+        out.push_str(l.trim());
+    }
+    out
 }
 
 fn render(args: RenderArgs) -> Result<ExitCode, Error> {
