@@ -408,14 +408,12 @@ fn check_mesh(m: &Mesh) -> std::result::Result<(), String> {
     if let Some(k) = m.normals.iter().position(|p| !p.is_finite()) {
         return Err(format!("normal {k} is not finite"));
     }
-    if let Some(t) = m
-        .triangles
-        .iter()
-        .position(|t| t.iter().any(|&i| i as usize >= n))
-    {
-        return Err(format!(
-            "triangle {t} has an index out of range ({n} vertices)"
-        ));
+    for (t, tri) in m.triangles.iter().enumerate() {
+        if let Some(&i) = tri.iter().find(|&&i| i as usize >= n) {
+            return Err(format!(
+                "triangle {t} refers to vertex {i}, but the mesh has {n} vertices"
+            ));
+        }
     }
     Ok(())
 }
