@@ -4,11 +4,11 @@
 //! OBJ, flags, files). Every error is one line on stderr; for scene files
 //! it is `FILE:LINE:COLUMN: FIELD: message`.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
-use scanline::{Error, Interpolation, Scene, Shading};
+use clap::{Parser, Subcommand};
+
+mod render;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -24,47 +24,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Render a scene (or the built-in default scene) to a PNG.
-    Render(RenderArgs),
-}
-
-#[derive(clap::Args, Debug)]
-struct RenderArgs {
-    /// The scene file (TOML). Without it, the built-in default scene.
-    scene: Option<PathBuf>,
-    /// Output PNG.
-    #[arg(short, long)]
-    output: PathBuf,
-    /// Override the image width.
-    #[arg(long)]
-    width: Option<u32>,
-    /// Override the image height.
-    #[arg(long)]
-    height: Option<u32>,
-    /// Override the shading method.
-    #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
-    /// Override the interpolation mode.
-    #[arg(long, value_enum)]
-    interpolation: Option<InterpolationArg>,
-    /// Worker threads (0 = all cores). The output is identical for every value.
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Print triangle counts and stage timings to stderr.
-    #[arg(long)]
-    stats: bool,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum ShadingArg {
-    Flat,
-    Gouraud,
-    Phong,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum InterpolationArg {
-    Perspective,
-    Screen,
+    Render(render::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,7 +50,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Render(args) => render(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(code) => code,
@@ -120,43 +80,4 @@ fn one_line(text: &str) -> String {
         out.push_str(l.trim());
     }
     out
-}
-
-fn render(args: RenderArgs) -> Result<ExitCode, Error> {
-    let mut scene = match &args.scene {
-        Some(path) => Scene::from_file(path)?,
-        None => Scene::default_scene(),
-    };
-    if let Some(w) = args.width {
-        scene.image.width = w;
-    }
-    if let Some(h) = args.height {
-        scene.image.height = h;
-    }
-    if let Some(s) = args.shading {
-        scene.render.shading = match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        };
-    }
-    if let Some(i) = args.interpolation {
-        scene.render.interpolation = match i {
-            InterpolationArg::Perspective => Interpolation::Perspective,
-            InterpolationArg::Screen => Interpolation::Screen,
-        };
-    }
-    if let Some(t) = args.threads {
-        scene.render.threads = t;
-    }
-    let frame = scanline::render(&scene)?;
-    frame.save_png(&args.output)?;
-    if args.stats {
-        let s = &frame.stats;
-        eprintln!(
-            "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms",
-            s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms
-        );
-    }
-    Ok(ExitCode::SUCCESS)
 }
