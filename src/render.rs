@@ -37,7 +37,7 @@ use crate::clip::{ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
 use crate::error::Result;
 use crate::light::{Coefficients, ShadingLight};
 use crate::raster::interp::{Basis, Plane};
-use crate::raster::{fill_polygon, first_row, is_front, signed_area2, snap, Point};
+use crate::raster::{fill_polygon, first_row, is_front, signed_area2, snap, Point, MAX_VERTICES};
 use crate::scene::{tessellate, Interpolation, Mesh, Scene, Shading};
 use crate::shade::{clamp_rgb, face_normal, ShadeContext};
 
@@ -481,6 +481,7 @@ struct Poly {
 }
 
 /// Per-polygon interpolation and shading state, made on its first span.
+#[derive(Default)]
 struct Setup {
     basis: Basis,
     q: Plane,
@@ -497,6 +498,7 @@ struct Band<'a> {
     color: &'a mut [[f32; 3]],
     depth: &'a mut [f32],
     spans: &'a mut [(i32, i32, i32); SPAN_BUFFER],
+    setup: &'a mut Setup,
 }
 
 /// The pixels a polygon is shaded into.
@@ -584,11 +586,13 @@ fn raster_stage(
     let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
     let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
         vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
+    let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
     let bands = color
         .chunks_mut(band_px)
         .zip(depth.chunks_mut(band_px))
-        .zip(span_buffers.iter_mut());
-    for (b, ((c, d), spans)) in bands.enumerate() {
+        .zip(span_buffers.iter_mut())
+        .zip(setups.iter_mut());
+    for (b, (((c, d), spans), setup)) in bands.enumerate() {
         let y0 = b as i32 * BAND_ROWS;
         let band = Band {
             y0,
@@ -596,6 +600,7 @@ fn raster_stage(
             color: c,
             depth: d,
             spans,
+            setup,
         };
         per_thread[b % t].push((b, band));
     }
@@ -774,66 +779,29 @@ impl Stage<'_> {
     ) -> u64 {
         let spans = &mut *band.spans;
         let mut n = 0;
-        let mut setup: Option<Setup> = None;
-        let mut degenerate = false;
-        let mut fragments = 0;
-        let target = Target {
+        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
+            // A convex polygon has at most one span per scan line of the
+            // band; the even-odd rule at most MAX_VERTICES / 2.
+            if n < SPAN_BUFFER {
+                spans[n] = (row, x0, x1);
+                n += 1;
+            }
+        });
+        if n == 0 {
+            return 0;
+        }
+        let setup = &mut *band.setup;
+        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, setup) {
+            return 0;
+        }
+        let mut target = Target {
             y0: band.y0,
             color: &mut *band.color,
             depth: &mut *band.depth,
         };
-        let mut target = target;
-        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
-            spans[n] = (row, x0, x1);
-            n += 1;
-            if n == SPAN_BUFFER {
-                fragments += self.flush(
-                    &mut target,
-                    &spans[..n],
-                    &mut setup,
-                    &mut degenerate,
-                    (o, v, tri, back, &src),
-                );
-                n = 0;
-            }
-        });
-        if n > 0 {
-            fragments += self.flush(
-                &mut target,
-                &spans[..n],
-                &mut setup,
-                &mut degenerate,
-                (o, v, tri, back, &src),
-            );
-        }
-        fragments
-    }
-
-    /// Shades buffered spans, making the setup on first use.
-    #[inline]
-    fn flush(
-        &self,
-        band: &mut Target<'_>,
-        spans: &[(i32, i32, i32)],
-        setup: &mut Option<Setup>,
-        degenerate: &mut bool,
-        poly: (&Prepared, &Verts, [u32; 3], bool, &Source<'_>),
-    ) -> u64 {
-        let (o, v, tri, back, src) = poly;
-        if *degenerate {
-            return 0;
-        }
-        if setup.is_none() {
-            *setup = make_setup(src, o, v, tri, back, self.geo, self.ctx);
-            if setup.is_none() {
-                *degenerate = true;
-                return 0;
-            }
-        }
-        let Some(s) = setup.as_ref() else { return 0 };
         let mut fragments = 0;
-        for &(row, x0, x1) in spans {
-            fragments += self.span(band, o, s, row, x0, x1);
+        for &(row, x0, x1) in &spans[..n] {
+            fragments += self.span(&mut target, o, setup, row, x0, x1);
         }
         fragments
     }
@@ -895,8 +863,10 @@ impl Stage<'_> {
     }
 }
 
-/// Spans buffered per polygon before shading.
-const SPAN_BUFFER: usize = 32;
+/// Spans buffered per polygon and band before shading: one per scan line
+/// of a band for the convex polygons the pipeline makes, and room for the
+/// even-odd rule's worst case.
+const SPAN_BUFFER: usize = BAND_ROWS as usize * MAX_VERTICES / 2;
 
 /// Whether a polygon of snapped signed area `area2` is drawn, and if so
 /// whether as a back face: `None` for degenerate polygons and culled back
@@ -933,7 +903,8 @@ fn make_setup(
     back: bool,
     geo: &Geometry,
     ctx: &ShadeContext,
-) -> Option<Setup> {
+    out: &mut Setup,
+) -> bool {
     let (offset, count) = match ctx.shading {
         Shading::Flat => (0, 0),
         Shading::Gouraud => (if back && o.two_sided { 3 } else { 0 }, 3),
@@ -945,7 +916,9 @@ fn make_setup(
     let mut a3 = [[0.0; 6]; 3];
     let basis = match src {
         Source::Tri { idx, s } => {
-            let basis = Basis::new(&[s[0].p, s[1].p, s[2].p])?;
+            let Some(basis) = Basis::new(&[s[0].p, s[1].p, s[2].p]) else {
+                return false;
+            };
             for k in 0..3 {
                 q3[k] = s[k].q;
                 if count > 0 {
@@ -957,7 +930,9 @@ fn make_setup(
             basis
         }
         Source::Poly(p) => {
-            let basis = Basis::new(&p.pts[..p.n])?;
+            let Some(basis) = Basis::new(&p.pts[..p.n]) else {
+                return false;
+            };
             for (k, &i) in basis.idx.iter().enumerate() {
                 q3[k] = p.q[i];
                 a3[k][..count].copy_from_slice(&p.attrs[i][offset..offset + count]);
@@ -965,12 +940,13 @@ fn make_setup(
             basis
         }
     };
-    let q = basis.plane(q3[0], q3[1], q3[2]);
-    let mut attrs = [Plane::default(); 6];
-    for (k, plane) in attrs.iter_mut().enumerate().take(count) {
-        let w = if geo.perspective { q3 } else { [1.0; 3] };
+    out.q = basis.plane(q3[0], q3[1], q3[2]);
+    let w = if geo.perspective { q3 } else { [1.0; 3] };
+    for (k, plane) in out.attrs.iter_mut().enumerate().take(count) {
         *plane = basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
     }
+    out.basis = basis;
+    out.back = back;
     let (mut fnrm, mut flat) = (DVec3::ZERO, [0.0; 3]);
     if ctx.shading != Shading::Gouraud {
         let p = tri.map(|i| Verts::world(o, i as usize));
@@ -982,12 +958,7 @@ fn make_setup(
             flat = ctx.flat_color(&o.coeffs, fnrm, p);
         }
     }
-    Some(Setup {
-        basis,
-        q,
-        attrs,
-        flat,
-        face_normal: fnrm,
-        back,
-    })
+    out.flat = flat;
+    out.face_normal = fnrm;
+    true
 }

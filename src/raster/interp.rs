@@ -29,7 +29,7 @@ pub struct Plane {
 }
 
 /// The reference point and inverse determinant of a fitted triangle.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Basis {
     /// Index of the reference vertex and the two others.
     pub idx: [usize; 3],

@@ -64,6 +64,16 @@ pub struct Point {
     pub y: i32,
 }
 
+/// The index after `i` around a polygon of `n` vertices (no division).
+#[inline]
+fn next(i: usize, n: usize) -> usize {
+    if i + 1 == n {
+        0
+    } else {
+        i + 1
+    }
+}
+
 /// Twice the signed area of a polygon in fixed-point units (shoelace).
 /// Negative for counter-clockwise polygons in y-up terms, that is
 /// clockwise on screen as seen with y pointing down... see [`is_front`].
@@ -86,7 +96,7 @@ pub fn signed_area2(pts: &[Point]) -> i128 {
     let mut a: i128 = 0;
     for i in 0..pts.len() {
         let p = pts[i];
-        let q = pts[(i + 1) % pts.len()];
+        let q = pts[next(i, pts.len())];
         a += i128::from(p.x) * i128::from(q.y) - i128::from(q.x) * i128::from(p.y);
     }
     a
@@ -284,7 +294,7 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
     let mut xs = [0i64; MAX_VERTICES];
     let mut nx = 0;
     for i in 0..pts.len() {
-        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+        let (a, b) = (pts[i], pts[next(i, pts.len())]);
         if a.y == b.y {
             continue;
         }
@@ -335,7 +345,7 @@ fn walk<const N: usize>(
     }; N];
     let mut nt = 0;
     for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let (a, b) = (pts[i], pts[next(i, n)]);
         if a.y == b.y {
             continue; // horizontal: covered by the half-open row ranges
         }
