@@ -127,6 +127,7 @@ impl Lighting {
                 },
                 intensity: DVec3::ONE,
                 attenuation: [1.0, 0.0, 0.0],
+                shadow: Default::default(),
             }],
             Lighting::TwoPointLights => [DVec3::new(3.0, 3.0, 3.0), DVec3::new(-3.0, 1.0, 2.0)]
                 .into_iter()
@@ -134,6 +135,7 @@ impl Lighting {
                     kind: LightKind::Point { position },
                     intensity: DVec3::ONE,
                     attenuation: [1.0, 0.05, 0.01],
+                    shadow: Default::default(),
                 })
                 .collect(),
         }
@@ -178,6 +180,8 @@ fn scene(mesh: Mesh, lighting: Lighting, threads: usize) -> Scene {
         lights: lighting.lights(),
         materials: vec![material],
         objects: vec![Object::new(shape(mesh), 0)],
+        check: Default::default(),
+        display: Default::default(),
     }
 }
 

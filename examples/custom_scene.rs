@@ -114,6 +114,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
                 intensity: DVec3::new(1.0, 0.95, 0.85),
                 attenuation: [1.0, 0.0, 0.02],
+                shadow: Default::default(),
             },
             Light {
                 kind: LightKind::Directional {
@@ -121,6 +122,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
                 intensity: DVec3::new(0.2, 0.25, 0.4),
                 attenuation: [1.0, 0.0, 0.0],
+                shadow: Default::default(),
             },
         ],
         materials,
@@ -129,6 +131,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             pyramid,
             ball,
         ],
+        check: Default::default(),
+        display: Default::default(),
     };
     // The same checks a scene file gets; `render` runs them too.
     scene.validate()?;

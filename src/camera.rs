@@ -53,17 +53,24 @@ fn rotation(deg: f64, axis: usize) -> DMat4 {
 /// The world-to-view matrix of a camera (right-handed look-at).
 #[must_use]
 pub fn view_matrix(camera: &Camera) -> DMat4 {
-    let f = (camera.target - camera.eye).normalize();
-    let s = f.cross(camera.up).normalize();
+    look_at(camera.eye, camera.target - camera.eye, camera.up)
+}
+
+/// A right-handed look-at matrix from `eye` along `forward` (not zero, not
+/// parallel to `up`): the view looks down its −Z.
+#[must_use]
+pub fn look_at(eye: DVec3, forward: DVec3, up: DVec3) -> DMat4 {
+    let f = forward.normalize();
+    let s = f.cross(up).normalize();
     let u = s.cross(f);
     DMat4::from_cols(
         DVec4::new(s.x, u.x, -f.x, 0.0),
         DVec4::new(s.y, u.y, -f.y, 0.0),
         DVec4::new(s.z, u.z, -f.z, 0.0),
         DVec4::new(
-            -s.dot(camera.eye),
-            -u.dot(camera.eye),
-            f.dot(camera.eye),
+            -s.dot(eye),
+            -u.dot(eye),
+            f.dot(eye),
             1.0,
         ),
     )
@@ -78,6 +85,13 @@ pub fn view_matrix(camera: &Camera) -> DMat4 {
 pub fn projection_matrix(camera: &Camera, width: u32, height: u32) -> DMat4 {
     let t = libm::tan(camera.fov_y.to_radians() * 0.5);
     let aspect = f64::from(width) / f64::from(height);
+    perspective(t, aspect)
+}
+
+/// The perspective projection with tan(fov_y/2) = `t` and the aspect
+/// ratio width/height: x/(aspect·t), y/t, w = −z_view.
+#[must_use]
+pub fn perspective(t: f64, aspect: f64) -> DMat4 {
     DMat4::from_cols(
         DVec4::new(1.0 / (aspect * t), 0.0, 0.0, 0.0),
         DVec4::new(0.0, 1.0 / t, 0.0, 0.0),

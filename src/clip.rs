@@ -19,7 +19,7 @@ use glam::DVec3;
 
 /// Attributes carried by a vertex through clipping (colours, positions,
 /// normals: whatever the shading method interpolates).
-pub const MAX_ATTRS: usize = 8;
+pub const MAX_ATTRS: usize = 64;
 
 /// Screen coordinates stay within ±this many pixels of the image.
 pub const GUARD_BAND_PX: f64 = 2_097_152.0; // 2^21
@@ -47,6 +47,9 @@ pub struct ClipVolume {
     pub gx: f64,
     /// Guard band in y: |y| ≤ gy·w.
     pub gy: f64,
+    /// Orthographic: the third coordinate is depth only and the guard band
+    /// is |x| ≤ gx, |y| ≤ gy (w = 1).
+    pub ortho: bool,
 }
 
 /// Outcode bits, one per plane.
@@ -75,6 +78,7 @@ impl ClipVolume {
             far,
             gx: GUARD_BAND_PX / (f64::from(width) * 0.5),
             gy: GUARD_BAND_PX / (f64::from(height) * 0.5),
+            ortho: false,
         }
     }
 
@@ -83,13 +87,14 @@ impl ClipVolume {
     #[inline]
     #[must_use]
     pub fn distances(&self, p: DVec3) -> [f64; 6] {
+        let w = if self.ortho { 1.0 } else { p.z };
         [
             p.z - self.near,
             self.far - p.z,
-            p.x + self.gx * p.z,
-            self.gx * p.z - p.x,
-            p.y + self.gy * p.z,
-            self.gy * p.z - p.y,
+            p.x + self.gx * w,
+            self.gx * w - p.x,
+            p.y + self.gy * w,
+            self.gy * w - p.y,
         ]
     }
 

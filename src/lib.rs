@@ -3,18 +3,24 @@
 
 pub mod camera;
 pub mod clip;
+pub mod diff;
+pub mod display;
 mod error;
+pub mod font;
+pub mod golden;
 pub mod light;
 mod output;
 pub mod raster;
 mod render;
 pub mod scene;
 pub mod shade;
+pub mod shadow;
 
+pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
-pub use output::{save_rgb8_png, to_byte, write_atomic};
-pub use render::{render, Frame, Renderer, Stats, BAND_ROWS};
-pub use scene::{
-    Camera, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings,
+pub use output::{save_gray_png, save_rgb8_png, to_byte, write_atomic};
+pub use render::{render, DepthMap, Frame, LightMask, Renderer, Stats, BAND_ROWS};
+pub use scene::{Shadow, 
+    Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings,
     Scene, Shading, Shape,
 };

@@ -18,12 +18,14 @@
 //! exponents up to 64 by exact repeated squaring, which is platform
 //! independent too), so results are the same bits on every platform.
 
+use std::sync::Arc;
+
 use glam::DVec3;
 
 use crate::scene::{Light, LightKind, Material};
 
 /// A light resolved for shading: direction normalised once.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Emitter {
     /// A point source.
     Point {
@@ -37,14 +39,36 @@ pub enum Emitter {
         /// Unit vector from any surface point toward the light.
         to_light: DVec3,
     },
+    /// A spot light (Warn's model).
+    Spot {
+        /// World position.
+        position: DVec3,
+        /// a0, a1, a2.
+        attenuation: [f64; 3],
+        /// Unit axis D the light points along.
+        axis: DVec3,
+        /// cos θ_c: points with −L·D below it are outside the cone.
+        cos_cone: f64,
+        /// Exponent p of max(0, −L·D)^p.
+        falloff: f64,
+    },
+    /// A distributed source: point emitters of intensity I_L / count each.
+    Area {
+        /// The emitters' positions (cell centres).
+        emitters: Arc<[DVec3]>,
+        /// a0, a1, a2, for each emitter.
+        attenuation: [f64; 3],
+        /// For a rectangle, the unit normal of the side it emits to.
+        normal: Option<DVec3>,
+    },
 }
 
 /// A light ready for shading.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ShadingLight {
     /// Where the light is.
     pub emitter: Emitter,
-    /// I_L per channel.
+    /// I_L per channel (for an area light, of all its emitters together).
     pub intensity: DVec3,
 }
 
@@ -64,6 +88,28 @@ impl ShadingLight {
             LightKind::Directional { direction } => Emitter::Directional {
                 to_light: (-*direction).try_normalize()?,
             },
+            LightKind::Spot {
+                position,
+                direction,
+                cone,
+                falloff,
+            } => Emitter::Spot {
+                position: *position,
+                attenuation: light.attenuation,
+                axis: direction.try_normalize()?,
+                cos_cone: libm::cos(cone.to_radians()),
+                falloff: *falloff,
+            },
+            LightKind::Area {
+                position,
+                u,
+                v,
+                samples,
+            } => Emitter::Area {
+                emitters: LightKind::area_emitters(*position, *u, *v, *samples).into(),
+                attenuation: light.attenuation,
+                normal: v.and_then(|v| u.cross(v).try_normalize()),
+            },
         };
         Some(ShadingLight {
             emitter,
@@ -71,26 +117,47 @@ impl ShadingLight {
         })
     }
 
-    /// Unit vector from `p` toward the light and the factor f(d)·I_L, or
-    /// `None` where the light has no direction at `p` (a point light at p).
+    /// Unit vector from `p` toward the light and the factor f(d)·I_L (times
+    /// the spot factor), or `None` where the light has no direction at `p`
+    /// (a point light at p) or does not reach it (outside a spot's cone).
+    /// For an area light, `None`: use [`contribution`], which sums its
+    /// emitters.
     #[inline]
     #[must_use]
     pub fn incidence(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
-        match self.emitter {
+        match &self.emitter {
             Emitter::Point {
                 position,
                 attenuation,
+            } => point_incidence(*position, *attenuation, self.intensity, p),
+            Emitter::Directional { to_light } => Some((*to_light, self.intensity)),
+            Emitter::Spot {
+                position,
+                attenuation,
+                axis,
+                cos_cone,
+                falloff,
             } => {
-                let to = position - p;
-                let d = to.length();
-                if d == 0.0 || !d.is_finite() {
+                let (l, il) = point_incidence(*position, *attenuation, self.intensity, p)?;
+                let s = -l.dot(*axis);
+                if s < *cos_cone || s <= 0.0 {
                     return None;
                 }
-                Some((to / d, self.intensity * attenuate(attenuation, d)))
+                Some((l, il * spec_pow(s.min(1.0), *falloff)))
             }
-            Emitter::Directional { to_light } => Some((to_light, self.intensity)),
+            Emitter::Area { .. } => None,
         }
     }
+}
+
+#[inline]
+fn point_incidence(position: DVec3, attenuation: [f64; 3], intensity: DVec3, p: DVec3) -> Option<(DVec3, DVec3)> {
+    let to = position - p;
+    let d = to.length();
+    if d == 0.0 || !d.is_finite() {
+        return None;
+    }
+    Some((to / d, intensity * attenuate(attenuation, d)))
 }
 
 /// f(d) = min(1, 1/(a0 + a1·d + a2·d²)). A zero denominator (possible only
@@ -182,9 +249,33 @@ impl Coefficients {
 #[inline]
 #[must_use]
 pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
-    let Some((l, il)) = light.incidence(p) else {
-        return DVec3::ZERO;
-    };
+    if let Emitter::Area {
+        emitters,
+        attenuation,
+        normal,
+    } = &light.emitter
+    {
+        let il = light.intensity / emitters.len() as f64;
+        let mut sum = DVec3::ZERO;
+        for e in emitters.iter() {
+            if normal.is_some_and(|nrm| (p - *e).dot(nrm) <= 0.0) {
+                continue; // behind a one-sided rectangle
+            }
+            if let Some((l, i)) = point_incidence(*e, *attenuation, il, p) {
+                sum += reflect(c, l, i, n, v);
+            }
+        }
+        return sum;
+    }
+    match light.incidence(p) {
+        Some((l, il)) => reflect(c, l, il, n, v),
+        None => DVec3::ZERO,
+    }
+}
+
+/// k_d·max(0, N·L) + k_s·max(0, N·H)^s, times the incident intensity.
+#[inline]
+fn reflect(c: &Coefficients, l: DVec3, il: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     let ndotl = n.dot(l);
     if ndotl <= 0.0 {
         return DVec3::ZERO;

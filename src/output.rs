@@ -1,17 +1,20 @@
 //! From a rendered [`Frame`] to bytes and files.
 //!
-//! Linear intensities in [0, 1] are stored as byte = round(255·I) (a later
-//! display stage adds intensity levels and gamma). Files are written
+//! A frame is stored through its display stage (module `display`:
+//! intensity levels, gamma, dithering, 8 or 16 bits); the default display
+//! stores linear intensities in [0, 1] as byte = round(255·I), which
+//! [`to_byte`] also computes. Files are written
 //! atomically: encoded to a temporary file beside the target, then renamed
 //! over it, so a failure never leaves a half-written PNG.
 //!
-//! What it does not do: tone mapping, gamma, dithering.
+//! What it does not do: the display mapping itself (module `display`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use image::{ImageEncoder, RgbImage};
 
+use crate::display::DisplayImage;
 use crate::error::{Error, Result};
 use crate::render::Frame;
 
@@ -25,22 +28,25 @@ pub fn to_byte(v: f32) -> u8 {
 }
 
 impl Frame {
-    /// The colour as 8-bit RGB.
+    /// The image as stored: the colour through the frame's display stage
+    /// (levels, lookup table, dithering), 8 or 16 bits per channel.
     #[must_use]
-    pub fn to_rgb8(&self) -> RgbImage {
-        let mut buf = vec![0u8; self.color.len() * 3];
-        for (out, c) in buf.chunks_exact_mut(3).zip(&self.color) {
-            out[0] = to_byte(c[0]);
-            out[1] = to_byte(c[1]);
-            out[2] = to_byte(c[2]);
-        }
-        RgbImage::from_raw(self.width, self.height, buf)
-            .unwrap_or_else(|| RgbImage::new(self.width, self.height))
+    pub fn to_display_image(&self) -> DisplayImage {
+        self.display.apply(self.width, self.height, &self.color)
     }
 
-    /// Writes the colour as an 8-bit RGB PNG, atomically.
+    /// The colour through the display stage as 8-bit RGB (a 16-bit display
+    /// reduced to 8 bits, see [`DisplayImage::to_rgb8`]). With the default
+    /// display this is byte = round(255·I) per channel.
+    #[must_use]
+    pub fn to_rgb8(&self) -> RgbImage {
+        self.to_display_image().to_rgb8()
+    }
+
+    /// Writes the image as a PNG of the display's bit depth (8- or 16-bit
+    /// RGB), atomically.
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<()> {
-        save_rgb8_png(&self.to_rgb8(), path.as_ref())
+        self.to_display_image().save_png(path)
     }
 }
 
@@ -103,4 +109,46 @@ mod tests {
         assert_eq!(to_byte(f32::NAN), 0);
         assert_eq!(to_byte(0.8), 204);
     }
+}
+
+impl crate::render::LightMask {
+    /// The mask as 8-bit grey at the image size: 255 fully lit, 0
+    /// shadowed (or facing away from the light).
+    #[must_use]
+    pub fn mask_image(&self, width: u32, height: u32) -> image::GrayImage {
+        let data = self.mask.iter().map(|m| to_byte(*m)).collect();
+        image::GrayImage::from_raw(width, height, data).unwrap_or_else(|| image::GrayImage::new(width, height))
+    }
+
+    /// The light's depth maps as one 8-bit grey image (views side by side,
+    /// at most six to a row): black near the light, white far or empty.
+    /// `None` when the maps were not kept.
+    #[must_use]
+    pub fn depth_image(&self) -> Option<image::GrayImage> {
+        let size = self.depth_maps.first()?.size;
+        let n = self.depth_maps.len() as u32;
+        let cols = n.min(6);
+        let rows = n.div_ceil(cols);
+        let mut img = image::GrayImage::new(size * cols, size * rows);
+        for (k, map) in self.depth_maps.iter().enumerate() {
+            let (ox, oy) = ((k as u32 % cols) * size, (k as u32 / cols) * size);
+            for (i, d) in map.depth.iter().enumerate() {
+                let (x, y) = (i as u32 % map.size, i as u32 / map.size);
+                img.put_pixel(ox + x, oy + y, image::Luma([to_byte(*d)]));
+            }
+        }
+        Some(img)
+    }
+}
+
+/// Writes a grey image as PNG atomically.
+pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
+    let mut data = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut data)
+        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::L8)
+        .map_err(|e| Error::Image {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    write_atomic(path, &data)
 }

@@ -34,12 +34,13 @@ use glam::{DMat3, DMat4, DVec3};
 
 use crate::camera::{projection_matrix, view_matrix};
 use crate::clip::{ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
-use crate::error::Result;
+use crate::error::{Error, Location, Result};
+use crate::shadow::{self, LightPlan, LightView};
 use crate::light::{Coefficients, ShadingLight};
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{fill_polygon, first_row, is_front, signed_area2, snap, Point, MAX_VERTICES};
 use crate::scene::{tessellate, Interpolation, Mesh, Scene, Shading};
-use crate::shade::{clamp_rgb, face_normal, ShadeContext};
+use crate::shade::{clamp_rgb, face_normal, ShadeContext, MAX_SHADOWED};
 
 /// Rows per band of the raster stage's fixed partition.
 pub const BAND_ROWS: i32 = 32;
@@ -54,12 +55,42 @@ pub struct Frame {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Linear RGB per pixel, each channel in [0, 1].
+    /// Linear RGB per pixel, each channel in [0, 1] (after the display's
+    /// exposure, which the renderer applies to the lights).
     pub color: Vec<[f32; 3]>,
     /// 1/w per pixel (larger is nearer); 0 where nothing was drawn.
     pub depth: Vec<f32>,
+    /// The shadow mask of every light that casts shadows, in scene order.
+    pub masks: Vec<LightMask>,
     /// What the render did and how long it took.
     pub stats: Stats,
+    /// How the colour is shown and stored: the scene's `[display]`,
+    /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
+    pub display: crate::display::Display,
+}
+
+/// One light's shadow mask (a pattern array over the image) and, when
+/// asked for ([`Renderer::keep_light_depth`]), the depth maps of its passes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightMask {
+    /// The light's index in the scene's `[[lights]]`.
+    pub light: usize,
+    /// Per pixel, how much of the light reaches the visible point: 0 fully
+    /// shadowed (or facing away, N·L ≤ 0), 1 lit. 0 on the background.
+    pub mask: Vec<f32>,
+    /// Each view's depth map, `size`² values: distance along the view in
+    /// [0, 1] of its depth range (0 near, 1 far or empty).
+    pub depth_maps: Vec<DepthMap>,
+}
+
+/// A light view's depth map, normalised for display.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthMap {
+    /// Texels per side.
+    pub size: u32,
+    /// Row-major, top row first: 0 at the near plane, 1 at the far plane or
+    /// where nothing was drawn.
+    pub depth: Vec<f32>,
 }
 
 /// Counters and timings of one render. Timings are wall-clock and never
@@ -78,6 +109,8 @@ pub struct Stats {
     pub vertex_ms: f64,
     /// Milliseconds in the raster stage.
     pub raster_ms: f64,
+    /// Milliseconds making shadow masks (light passes and look-ups).
+    pub shadow_ms: f64,
 }
 
 /// Renders a scene.
@@ -95,6 +128,7 @@ pub fn render(scene: &Scene) -> Result<Frame> {
 /// matrices, coefficients and lights resolved. Render it as often as
 /// needed (benchmarks, animations) without preparing again.
 pub struct Renderer {
+    display: crate::display::Display,
     objects: Vec<Prepared>,
     ctx: ShadeContext,
     vp: DMat4,
@@ -105,6 +139,51 @@ pub struct Renderer {
     background: [f32; 3],
     prepare_ms: f64,
     scratch: std::sync::Mutex<Scratch>,
+    /// The shadow-casting lights' plans, in scene order.
+    shadows: Vec<LightPlan>,
+    /// Camera ray basis for reconstructing visible points.
+    rays: Rays,
+    keep_depth: bool,
+}
+
+/// Reconstructs the world point seen at a pixel from its 1/w.
+#[derive(Debug, Clone, Copy)]
+struct Rays {
+    eye: DVec3,
+    forward: DVec3,
+    /// right · aspect · tan(fov/2)
+    right: DVec3,
+    /// up · tan(fov/2)
+    up: DVec3,
+    half_w: f64,
+    half_h: f64,
+}
+
+impl Rays {
+    fn new(camera: &crate::scene::Camera, width: u32, height: u32) -> Self {
+        let f = (camera.target - camera.eye).normalize_or_zero();
+        let r = f.cross(camera.up).normalize_or_zero();
+        let u = r.cross(f);
+        let t = libm::tan(camera.fov_y.to_radians() * 0.5);
+        let a = f64::from(width) / f64::from(height);
+        Rays {
+            eye: camera.eye,
+            forward: f,
+            right: r * (a * t),
+            up: u * t,
+            half_w: f64::from(width) * 0.5,
+            half_h: f64::from(height) * 0.5,
+        }
+    }
+
+    /// The point at view depth 1/q on the ray through pixel (x, y)'s centre.
+    #[inline]
+    fn point(&self, x: usize, y: usize, q: f32) -> DVec3 {
+        let w = 1.0 / f64::from(q);
+        let nx = (x as f64 + 0.5) / self.half_w - 1.0;
+        let ny = 1.0 - (y as f64 + 0.5) / self.half_h;
+        self.eye + (self.forward + self.right * nx + self.up * ny) * w
+    }
 }
 
 /// Buffers kept between frames.
@@ -112,32 +191,77 @@ pub struct Renderer {
 struct Scratch {
     verts: Vec<Verts>,
     bins: Vec<Bins>,
+    /// The shadow mode's per-pixel normals and per-light terms.
+    normal: Vec<[f32; 3]>,
+    terms: Vec<Vec<[f32; 3]>>,
 }
 
 impl Renderer {
     /// Validates and prepares a scene.
     pub fn new(scene: &Scene) -> Result<Self> {
         scene.validate()?;
+        // The display stage: its exposure scales the lights (so it comes
+        // before every clamp), its lookup table is built once here.
+        let display = crate::display::Display::new(&scene.display)?;
+        let exposed = crate::display::expose(scene);
+        let scene = &*exposed;
         let t0 = Instant::now();
         let (w, h) = (scene.image.width, scene.image.height);
+        let mut lights = Vec::new();
+        let mut shadow_slot = Vec::new();
+        let mut casting = Vec::new();
+        for (i, l) in scene.lights.iter().enumerate() {
+            let Some(resolved) = ShadingLight::resolve(l) else {
+                continue;
+            };
+            lights.push(resolved);
+            if l.shadow.enabled {
+                shadow_slot.push(Some(casting.len()));
+                casting.push(i);
+            } else {
+                shadow_slot.push(None);
+            }
+        }
+        if casting.len() > MAX_SHADOWED {
+            return Err(Error::input(
+                Location::default().field(format!("lights[{}].shadows", casting[MAX_SHADOWED])),
+                format!("at most {MAX_SHADOWED} lights may cast shadows"),
+            ));
+        }
         let ctx = ShadeContext {
-            lights: scene
-                .lights
-                .iter()
-                .filter_map(ShadingLight::resolve)
-                .collect(),
+            lights,
             eye: scene.camera.eye,
             shading: scene.render.shading,
+            shadow_slot,
+            shadowed: casting.len(),
         };
         let objects = prepare(scene);
+        let shadows = if casting.is_empty() {
+            Vec::new()
+        } else {
+            let bounds = world_bounds(&objects);
+            casting
+                .iter()
+                .map(|&i| {
+                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(LightPlan {
+                        light: i,
+                        pcf: 0,
+                        bias: [0.0; 2],
+                        emitters: Vec::new(),
+                    })
+                })
+                .collect()
+        };
         let vp = projection_matrix(&scene.camera, w, h) * view_matrix(&scene.camera);
         let geo = Geometry {
             vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
             half_w: f64::from(w) * 0.5,
             half_h: f64::from(h) * 0.5,
             perspective: scene.render.interpolation == Interpolation::Perspective,
+            ortho_far: None,
         };
         Ok(Renderer {
+            display,
             objects,
             ctx,
             vp,
@@ -148,7 +272,18 @@ impl Renderer {
             background: clamp_rgb(scene.image.background),
             prepare_ms: (Instant::now() - t0).as_secs_f64() * 1e3,
             scratch: std::sync::Mutex::new(Scratch::default()),
+            shadows,
+            rays: Rays::new(&scene.camera, w, h),
+            keep_depth: false,
         })
+    }
+
+    /// Whether frames keep each shadow pass's depth map
+    /// ([`LightMask::depth_maps`]): off by default, as the maps are large.
+    #[must_use]
+    pub fn keep_light_depth(mut self, keep: bool) -> Self {
+        self.keep_depth = keep;
+        self
     }
 
     /// Renders one frame.
@@ -159,7 +294,9 @@ impl Renderer {
             height: 0,
             color: Vec::new(),
             depth: Vec::new(),
+            masks: Vec::new(),
             stats: Stats::default(),
+            display: self.display.clone(),
         };
         self.render_into(&mut frame);
         frame
@@ -171,40 +308,64 @@ impl Renderer {
         let (w, h) = (self.width, self.height);
         let threads = self.threads;
         let t1 = Instant::now();
-        let Scratch {
-            mut verts,
-            mut bins,
-        } = match self.scratch.lock() {
+        let mut scratch = match self.scratch.lock() {
             Ok(mut g) => std::mem::take(&mut *g),
             Err(_) => Scratch::default(),
         };
+        let verts = &mut scratch.verts;
         verts.resize_with(self.objects.len(), Verts::default);
         for (o, v) in self.objects.iter().zip(verts.iter_mut()) {
-            vertex_stage(o, &self.ctx, &self.vp, &self.geo, threads, v);
+            let na = self.ctx.vertex_attr_count(o.two_sided);
+            vertex_stage(o, na, &self.vp, &self.geo, threads, v);
         }
         let t2 = Instant::now();
         let npix = w as usize * h as usize;
         frame.width = w;
+        frame.display = self.display.clone();
         frame.height = h;
         // Sized here, cleared band by band by the raster threads.
         frame.color.resize(npix, self.background);
         frame.depth.resize(npix, 0.0);
+        let split = self.ctx.shadowed > 0;
+        if split {
+            scratch.normal.resize(npix, [0.0; 3]);
+            scratch.terms.resize_with(self.ctx.shadowed, Vec::new);
+            for t in &mut scratch.terms {
+                t.resize(npix, [0.0; 3]);
+            }
+        }
+        let targets = Targets {
+            color: &mut frame.color,
+            depth: &mut frame.depth,
+            normal: if split { &mut scratch.normal } else { &mut [] },
+            terms: if split {
+                scratch.terms.iter_mut().map(|t| t.as_mut_slice()).collect()
+            } else {
+                Vec::new()
+            },
+        };
+        let mode = if split { Mode::Split } else { Mode::Color };
         let fragments = raster_stage(
             &self.objects,
-            &verts,
+            &scratch.verts,
             &self.ctx,
             &self.geo,
             threads,
-            w,
-            h,
-            &mut frame.color,
-            &mut frame.depth,
-            &mut bins,
+            (w, h),
+            mode,
+            targets,
+            &mut scratch.bins,
             self.background,
         );
         let t3 = Instant::now();
+        frame.masks.clear();
+        if split {
+            self.shadow_pass(frame, &scratch.normal);
+            self.resolve(frame, &scratch.terms);
+        }
+        let t4 = Instant::now();
         if let Ok(mut g) = self.scratch.lock() {
-            *g = Scratch { verts, bins };
+            *g = scratch;
         }
         let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
         frame.stats = Stats {
@@ -218,7 +379,183 @@ impl Renderer {
             prepare_ms: self.prepare_ms,
             vertex_ms: ms(t1, t2),
             raster_ms: ms(t2, t3),
+            shadow_ms: if split { ms(t3, t4) } else { 0.0 },
         };
+    }
+
+    /// Makes every shadow-casting light's mask: the light's depth passes,
+    /// then a look-up per visible pixel.
+    fn shadow_pass(&self, frame: &mut Frame, normal: &[[f32; 3]]) {
+        let (w, h) = (self.width as usize, self.height as usize);
+        // The visible point and normal of every covered pixel, once.
+        let points: Vec<Option<(DVec3, DVec3)>> = (0..w * h)
+            .map(|i| {
+                let q = frame.depth[i];
+                (q > 0.0).then(|| {
+                    let p = self.rays.point(i % w, i / w, q);
+                    (p, DVec3::from(normal[i].map(f64::from)))
+                })
+            })
+            .collect();
+        let mut face = vec![0u8; w * h];
+        for plan in &self.shadows {
+            let mut mask = vec![0.0f32; w * h];
+            let mut depth_maps = Vec::new();
+            let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            for emitter in &plan.emitters {
+                // Which view each pixel is looked up in, and N·L there
+                // (0 where the emitter cannot light the point).
+                let mut ndotl = vec![0.0f64; w * h];
+                for (i, pn) in points.iter().enumerate() {
+                    let Some((p, n)) = pn else { continue };
+                    if let Some(l) = emitter.toward(*p) {
+                        ndotl[i] = n.dot(l);
+                        face[i] = emitter.view_for(*p) as u8;
+                    }
+                }
+                for (vi, view) in emitter.views.iter().enumerate() {
+                    let map = depth_pass(&self.objects, view, self.threads);
+                    let rows = |y0: usize, out: &mut [f32]| {
+                        for (k, m) in out.iter_mut().enumerate() {
+                            let i = y0 * w + k;
+                            let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                continue;
+                            };
+                            if usize::from(face[i]) == vi {
+                                *m += weight * view.visibility(&map, p, ndotl[i], plan.pcf, plan.bias);
+                            }
+                        }
+                    };
+                    parallel_rows(&mut mask, w, self.threads, rows);
+                    if self.keep_depth {
+                        depth_maps.push(display_depth(view, &map));
+                    }
+                }
+            }
+            frame.masks.push(LightMask {
+                light: plan.light,
+                mask,
+                depth_maps,
+            });
+        }
+    }
+
+    /// colour = clamp(base + Σ mask · term) per pixel.
+    fn resolve(&self, frame: &mut Frame, terms: &[Vec<[f32; 3]>]) {
+        for (i, c) in frame.color.iter_mut().enumerate() {
+            if frame.depth[i] <= 0.0 {
+                continue;
+            }
+            let mut sum = DVec3::from(c.map(f64::from));
+            for (m, t) in frame.masks.iter().zip(terms) {
+                sum += DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+            }
+            *c = clamp_rgb(sum);
+        }
+    }
+}
+
+/// Runs `f(first_row, rows)` over `buf` (rows of `width`) split into
+/// contiguous runs of rows, one per thread. Each element's value depends
+/// only on its own inputs, so the split never changes a result.
+fn parallel_rows(buf: &mut [f32], width: usize, threads: usize, f: impl Fn(usize, &mut [f32]) + Sync) {
+    let rows = buf.len() / width.max(1);
+    let t = threads.clamp(1, rows.max(1));
+    let per = rows.div_ceil(t).max(1) * width;
+    if t == 1 {
+        f(0, buf);
+        return;
+    }
+    std::thread::scope(|s| {
+        for (k, chunk) in buf.chunks_mut(per).enumerate() {
+            let f = &f;
+            s.spawn(move || f(k * per / width, chunk));
+        }
+    });
+}
+
+/// A light view's depth map with depths as 0 (near) .. 1 (far or empty).
+fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
+    let depth = map
+        .iter()
+        .map(|&q| {
+            if q <= 0.0 {
+                return 1.0;
+            }
+            let d = match view.ortho_far {
+                Some(far) => (2.0 - f64::from(q)) * far,
+                None => 1.0 / f64::from(q),
+            };
+            ((d - view.near) / (view.far - view.near)).clamp(0.0, 1.0) as f32
+        })
+        .collect();
+    DepthMap {
+        size: view.size,
+        depth,
+    }
+}
+
+/// A light's hidden-surface pass: the scene rasterized from `view` into a
+/// depth map with the camera pass's rasterizer (depth only, both faces).
+fn depth_pass(objects: &[Prepared], view: &LightView, threads: usize) -> Vec<f32> {
+    let size = view.size;
+    let mut vol = ClipVolume::new(view.near, view.far, size, size);
+    vol.ortho = view.ortho_far.is_some();
+    let geo = Geometry {
+        vol,
+        half_w: f64::from(size) * 0.5,
+        half_h: f64::from(size) * 0.5,
+        perspective: true,
+        ortho_far: view.ortho_far,
+    };
+    let ctx = ShadeContext {
+        lights: Vec::new(),
+        eye: DVec3::ZERO,
+        shading: Shading::Flat,
+        shadow_slot: Vec::new(),
+        shadowed: 0,
+    };
+    let mut verts: Vec<Verts> = objects.iter().map(|_| Verts::default()).collect();
+    for (o, v) in objects.iter().zip(verts.iter_mut()) {
+        vertex_stage(o, 0, &view.matrix, &geo, threads, v);
+    }
+    let mut map = vec![0.0f32; size as usize * size as usize];
+    let mut bins = Vec::new();
+    raster_stage(
+        objects,
+        &verts,
+        &ctx,
+        &geo,
+        threads,
+        (size, size),
+        Mode::Depth,
+        Targets {
+            color: &mut [],
+            depth: &mut map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        &mut bins,
+        [0.0; 3],
+    );
+    map
+}
+
+/// The world-space bounds of every object's vertices.
+fn world_bounds(objects: &[Prepared]) -> shadow::Bounds {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for o in objects {
+        for p in &o.mesh.positions {
+            let w = o.model.transform_point3(*p);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    if lo.x > hi.x {
+        (DVec3::ZERO, DVec3::ZERO)
+    } else {
+        (lo, hi)
     }
 }
 
@@ -289,6 +626,10 @@ struct Geometry {
     half_w: f64,
     half_h: f64,
     perspective: bool,
+    /// For an orthographic view (a directional light's pass), its far
+    /// depth: the stored depth is then q = 2 − d/far, linear in d and so
+    /// in screen space, larger nearer, in (1, 2].
+    ortho_far: Option<f64>,
 }
 
 /// A vertex divided and snapped.
@@ -305,9 +646,12 @@ impl Geometry {
     /// vertices alike.
     #[inline]
     fn project(&self, c: DVec3) -> ScreenVertex {
-        let q = 1.0 / c.z;
-        let x = (c.x * q + 1.0) * self.half_w;
-        let y = (1.0 - c.y * q) * self.half_h;
+        let (q, s) = match self.ortho_far {
+            None => (1.0 / c.z, 1.0 / c.z),
+            Some(far) => (2.0 - c.z / far, 1.0),
+        };
+        let x = (c.x * s + 1.0) * self.half_w;
+        let y = (1.0 - c.y * s) * self.half_h;
         ScreenVertex {
             p: Point {
                 x: snap(x),
@@ -390,14 +734,13 @@ impl Verts {
 
 fn vertex_stage(
     o: &Prepared,
-    ctx: &ShadeContext,
+    na: usize,
     vp: &DMat4,
     geo: &Geometry,
     threads: usize,
     v: &mut Verts,
 ) {
     let nv = o.mesh.positions.len();
-    let na = ctx.vertex_attr_count(o.two_sided);
     v.screen.resize(nv, ScreenVertex::default());
     v.code.resize(nv, 0);
     if v.attrs.len() != nv * na {
@@ -480,15 +823,70 @@ struct Poly {
     attrs: [[f64; MAX_ATTRS]; MAX_POLY],
 }
 
+/// Planes a setup holds: Phong's 6, or in the shadow mode the normal plus
+/// the base colour and one term per shadow-casting light.
+const MAX_PLANES: usize = 3 + 3 * (MAX_SHADOWED + 1);
+
 /// Per-polygon interpolation and shading state, made on its first span.
-#[derive(Default)]
+/// One per band, reused: nothing here is cleared per polygon.
 struct Setup {
     basis: Basis,
     q: Plane,
-    attrs: [Plane; 6],
+    attrs: [Plane; MAX_PLANES],
     flat: [f32; 3],
     face_normal: DVec3,
     back: bool,
+    /// Flat shading in the shadow mode: the base and the terms.
+    flat_split: [DVec3; MAX_SHADOWED + 1],
+    /// Scratch: the fitted vertices' attributes.
+    a3: [[f64; MAX_PLANES]; 3],
+    /// Scratch: one vertex's attributes.
+    gather: [f64; MAX_ATTRS],
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            basis: Basis::default(),
+            q: Plane::default(),
+            attrs: [Plane::default(); MAX_PLANES],
+            flat: [0.0; 3],
+            face_normal: DVec3::ZERO,
+            back: false,
+            flat_split: [DVec3::ZERO; MAX_SHADOWED + 1],
+            a3: [[0.0; MAX_PLANES]; 3],
+            gather: [0.0; MAX_ATTRS],
+        }
+    }
+}
+
+/// The pixels of one band a polygon is shaded into.
+struct Target<'b, 'a> {
+    y0: i32,
+    color: &'b mut [[f32; 3]],
+    depth: &'b mut [f32],
+    normal: &'b mut [[f32; 3]],
+    terms: &'b mut Vec<&'a mut [[f32; 3]]>,
+}
+
+/// What a raster pass writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// Final colours.
+    Color,
+    /// The shadow mode: base colour, normal and per-light terms.
+    Split,
+    /// Depth only (a light's hidden-surface pass): no shading, no culling.
+    Depth,
+}
+
+/// The buffers a raster pass writes, each `width × height` (or empty when
+/// the mode does not write it).
+pub(crate) struct Targets<'f> {
+    pub color: &'f mut [[f32; 3]],
+    pub depth: &'f mut [f32],
+    pub normal: &'f mut [[f32; 3]],
+    pub terms: Vec<&'f mut [[f32; 3]]>,
 }
 
 /// One band of rows of the frame, with its thread's span buffer.
@@ -497,15 +895,10 @@ struct Band<'a> {
     y1: i32,
     color: &'a mut [[f32; 3]],
     depth: &'a mut [f32],
+    normal: &'a mut [[f32; 3]],
+    terms: Vec<&'a mut [[f32; 3]]>,
     spans: &'a mut [(i32, i32, i32); SPAN_BUFFER],
     setup: &'a mut Setup,
-}
-
-/// The pixels a polygon is shaded into.
-struct Target<'a> {
-    y0: i32,
-    color: &'a mut [[f32; 3]],
-    depth: &'a mut [f32],
 }
 
 /// What the raster stage reads, shared by all threads.
@@ -517,6 +910,7 @@ struct Stage<'g> {
     width: i32,
     height: i32,
     nbands: usize,
+    mode: Mode,
 }
 
 fn chunks_of(objects: &[Prepared]) -> Vec<Chunk> {
@@ -549,6 +943,8 @@ fn parallel_for<T: Send>(items: &mut [T], threads: usize, f: impl Fn(&mut T) + S
     });
 }
 
+/// Rasterizes every object into `targets`: bins in parallel, then fills
+/// the bands. Returns the number of fragments that passed the depth test.
 #[allow(clippy::too_many_arguments)]
 fn raster_stage(
     objects: &[Prepared],
@@ -556,10 +952,9 @@ fn raster_stage(
     ctx: &ShadeContext,
     geo: &Geometry,
     threads: usize,
-    w: u32,
-    h: u32,
-    color: &mut [[f32; 3]],
-    depth: &mut [f32],
+    (w, h): (u32, u32),
+    mode: Mode,
+    targets: Targets<'_>,
     bins: &mut Vec<Bins>,
     background: [f32; 3],
 ) -> u64 {
@@ -572,6 +967,7 @@ fn raster_stage(
         width: w as i32,
         height: h as i32,
         nbands,
+        mode,
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
     let chunks = chunks_of(objects);
@@ -587,18 +983,28 @@ fn raster_stage(
     let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
         vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
     let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
-    let bands = color
+    let Targets {
+        color,
+        depth,
+        normal,
+        terms,
+    } = targets;
+    let mut color = color.chunks_mut(band_px);
+    let mut normal = normal.chunks_mut(band_px);
+    let mut terms: Vec<_> = terms.into_iter().map(|t| t.chunks_mut(band_px)).collect();
+    let bands = depth
         .chunks_mut(band_px)
-        .zip(depth.chunks_mut(band_px))
         .zip(span_buffers.iter_mut())
         .zip(setups.iter_mut());
-    for (b, (((c, d), spans), setup)) in bands.enumerate() {
+    for (b, ((d, spans), setup)) in bands.enumerate() {
         let y0 = b as i32 * BAND_ROWS;
         let band = Band {
             y0,
             y1: (y0 + BAND_ROWS).min(h as i32),
-            color: c,
+            color: color.next().unwrap_or_default(),
             depth: d,
+            normal: normal.next().unwrap_or_default(),
+            terms: terms.iter_mut().map(|t| t.next().unwrap_or_default()).collect(),
             spans,
             setup,
         };
@@ -612,6 +1018,10 @@ fn raster_stage(
         for (b, band) in &mut bands {
             band.color.fill(background);
             band.depth.fill(0.0);
+            band.normal.fill([0.0; 3]);
+            for t in &mut band.terms {
+                t.fill([0.0; 3]);
+            }
             for (chunk, cb) in chunks.iter().zip(bins) {
                 fragments += stage.fill_band_from(*chunk, cb, *b, band);
             }
@@ -631,6 +1041,69 @@ fn raster_stage(
 }
 
 impl Stage<'_> {
+    /// The shadow mode's span: depth test, then the base colour (unclamped),
+    /// the unit normal facing the viewer and each shadow-casting light's
+    /// term, for the masks to be applied later.
+    #[allow(clippy::too_many_arguments)]
+    fn span_split(&self, t: &mut Target<'_, '_>, o: &Prepared, s: &Setup, row: i32, x0: i32, x1: i32) -> u64 {
+        let width = self.width;
+        let ctx = self.ctx;
+        let ns = ctx.shadowed;
+        let base_idx = ((row - t.y0) * width) as usize;
+        let mut q = s.basis.at(&s.q, x0, row);
+        let np = match ctx.shading {
+            Shading::Flat => 0,
+            Shading::Gouraud => 3 + ctx.block(),
+            Shading::Phong => 6,
+        };
+        let mut start = [0.0; MAX_PLANES];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let mut terms = [DVec3::ZERO; MAX_SHADOWED];
+        let mut fragments = 0;
+        for (i, x) in (x0..x1).enumerate() {
+            let idx = base_idx + x as usize;
+            let qf = q as f32;
+            if qf > t.depth[idx] {
+                t.depth[idx] = qf;
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
+                let (base, nrm) = match ctx.shading {
+                    Shading::Flat => {
+                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
+                        (s.flat_split[0], s.face_normal)
+                    }
+                    Shading::Gouraud => {
+                        for (k, term) in terms[..ns].iter_mut().enumerate() {
+                            *term = v3(6 + 3 * k);
+                        }
+                        let n = v3(0).try_normalize().unwrap_or(s.face_normal);
+                        (v3(3), if s.back { -n } else { n })
+                    }
+                    Shading::Phong => {
+                        let p = v3(0);
+                        let n = if s.back { -v3(3) } else { v3(3) };
+                        let n = n.try_normalize().unwrap_or(s.face_normal);
+                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
+                        (ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]), n)
+                    }
+                };
+                t.color[idx] = base.as_vec3().to_array();
+                t.normal[idx] = nrm.as_vec3().to_array();
+                for (buf, term) in t.terms.iter_mut().zip(&terms[..ns]) {
+                    buf[idx] = term.as_vec3().to_array();
+                }
+            }
+            q += s.q.gx;
+        }
+        fragments
+    }
+
     /// Bands `b0..=b1` covered by rows `lo..hi` and columns `cl..ch`
     /// clamped to the image, or `None` when no pixel centre can be covered.
     #[inline]
@@ -669,7 +1142,7 @@ impl Stage<'_> {
             let (ca, cb, cc) = (v.code[a], v.code[b], v.code[c]);
             if ca | cb | cc == 0 {
                 let pts = [v.screen[a].p, v.screen[b].p, v.screen[c].p];
-                let Some(back) = facing(o, signed_area2(&pts)) else {
+                let Some(back) = facing(o, signed_area2(&pts), self.mode) else {
                     continue;
                 };
                 let Some((b0, b1)) = self.bands_of(&pts) else {
@@ -718,7 +1191,7 @@ impl Stage<'_> {
             poly.q[k] = s.q;
             poly.attrs[k] = v.attrs;
         }
-        let Some(back) = facing(o, signed_area2(&poly.pts[..n])) else {
+        let Some(back) = facing(o, signed_area2(&poly.pts[..n]), self.mode) else {
             return;
         };
         let Some((b0, b1)) = self.bands_of(&poly.pts[..n]) else {
@@ -790,18 +1263,33 @@ impl Stage<'_> {
         if n == 0 {
             return 0;
         }
-        let setup = &mut *band.setup;
-        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, setup) {
+        let Band {
+            y0,
+            color,
+            depth,
+            normal,
+            terms,
+            spans,
+            setup,
+            ..
+        } = band;
+        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, self.mode, setup) {
             return 0;
         }
         let mut target = Target {
-            y0: band.y0,
-            color: &mut *band.color,
-            depth: &mut *band.depth,
+            y0: *y0,
+            color,
+            depth,
+            normal,
+            terms,
         };
         let mut fragments = 0;
         for &(row, x0, x1) in &spans[..n] {
-            fragments += self.span(&mut target, o, setup, row, x0, x1);
+            fragments += match self.mode {
+                Mode::Color => self.span(&mut target, o, setup, row, x0, x1),
+                Mode::Split => self.span_split(&mut target, o, setup, row, x0, x1),
+                Mode::Depth => span_depth(&mut target, setup, self.width, row, x0, x1),
+            };
         }
         fragments
     }
@@ -811,7 +1299,7 @@ impl Stage<'_> {
     #[allow(clippy::too_many_arguments)]
     fn span(
         &self,
-        band: &mut Target<'_>,
+        band: &mut Target<'_, '_>,
         o: &Prepared,
         s: &Setup,
         row: i32,
@@ -863,6 +1351,22 @@ impl Stage<'_> {
     }
 }
 
+/// Depth only: the light passes.
+fn span_depth(t: &mut Target<'_, '_>, s: &Setup, width: i32, row: i32, x0: i32, x1: i32) -> u64 {
+    let base = ((row - t.y0) * width) as usize;
+    let mut q = s.basis.at(&s.q, x0, row);
+    let mut fragments = 0;
+    for d in &mut t.depth[base + x0 as usize..base + x1 as usize] {
+        let qf = q as f32;
+        if qf > *d {
+            *d = qf;
+            fragments += 1;
+        }
+        q += s.q.gx;
+    }
+    fragments
+}
+
 /// Spans buffered per polygon and band before shading: one per scan line
 /// of a band for the convex polygons the pipeline makes, and room for the
 /// even-odd rule's worst case.
@@ -872,12 +1376,14 @@ const SPAN_BUFFER: usize = BAND_ROWS as usize * MAX_VERTICES / 2;
 /// whether as a back face: `None` for degenerate polygons and culled back
 /// faces.
 #[inline]
-fn facing(o: &Prepared, area2: i128) -> Option<bool> {
+fn facing(o: &Prepared, area2: i128, mode: Mode) -> Option<bool> {
     if area2 == 0 {
         return None;
     }
     let back = is_front(area2) == o.mirrored;
-    if back && !o.two_sided {
+    // A light's pass keeps both faces: a one-sided surface still casts a
+    // shadow from behind.
+    if back && !o.two_sided && mode != Mode::Depth {
         None
     } else {
         Some(back)
@@ -894,7 +1400,23 @@ enum Source<'p> {
     Poly(&'p Poly),
 }
 
-/// Interpolation planes and per-polygon shading for a polygon.
+/// The attribute indices a setup interpolates, as (first, count) runs.
+fn setup_runs(ctx: &ShadeContext, mode: Mode, o: &Prepared, back: bool) -> [(usize, usize); 2] {
+    let flip = back && o.two_sided;
+    match (mode, ctx.shading) {
+        (Mode::Depth, _) | (_, Shading::Flat) => [(0, 0), (0, 0)],
+        (_, Shading::Phong) => [(0, 6), (0, 0)],
+        (Mode::Color, Shading::Gouraud) => [(if flip { 3 } else { 0 }, 3), (0, 0)],
+        (Mode::Split, Shading::Gouraud) => {
+            let b = ctx.block();
+            [(0, 3), (if flip { 3 + b } else { 3 }, b)]
+        }
+    }
+}
+
+/// Interpolation planes and per-polygon shading for a polygon, made in
+/// place. `false` for a polygon with no area.
+#[allow(clippy::too_many_arguments)]
 fn make_setup(
     src: &Source<'_>,
     o: &Prepared,
@@ -903,17 +1425,14 @@ fn make_setup(
     back: bool,
     geo: &Geometry,
     ctx: &ShadeContext,
+    mode: Mode,
     out: &mut Setup,
 ) -> bool {
-    let (offset, count) = match ctx.shading {
-        Shading::Flat => (0, 0),
-        Shading::Gouraud => (if back && o.two_sided { 3 } else { 0 }, 3),
-        Shading::Phong => (0, 6),
-    };
+    let runs = setup_runs(ctx, mode, o, back);
+    let count = runs[0].1 + runs[1].1;
     // The three vertices the planes are fitted through: 1/w and the
     // attributes in use.
     let mut q3 = [0.0; 3];
-    let mut a3 = [[0.0; 6]; 3];
     let basis = match src {
         Source::Tri { idx, s } => {
             let Some(basis) = Basis::new(&[s[0].p, s[1].p, s[2].p]) else {
@@ -922,9 +1441,12 @@ fn make_setup(
             for k in 0..3 {
                 q3[k] = s[k].q;
                 if count > 0 {
-                    let mut a = [0.0; 6];
-                    v.attrs_into(o, ctx, idx[k], &mut a[..v.n_attrs]);
-                    a3[k][..count].copy_from_slice(&a[offset..offset + count]);
+                    v.attrs_into(o, ctx, idx[k], &mut out.gather[..v.n_attrs]);
+                    let mut at = 0;
+                    for &(first, len) in &runs {
+                        out.a3[k][at..at + len].copy_from_slice(&out.gather[first..first + len]);
+                        at += len;
+                    }
                 }
             }
             basis
@@ -935,30 +1457,41 @@ fn make_setup(
             };
             for (k, &i) in basis.idx.iter().enumerate() {
                 q3[k] = p.q[i];
-                a3[k][..count].copy_from_slice(&p.attrs[i][offset..offset + count]);
+                let mut at = 0;
+                for &(first, len) in &runs {
+                    out.a3[k][at..at + len].copy_from_slice(&p.attrs[i][first..first + len]);
+                    at += len;
+                }
             }
             basis
         }
     };
     out.q = basis.plane(q3[0], q3[1], q3[2]);
     let w = if geo.perspective { q3 } else { [1.0; 3] };
+    let a3 = &out.a3;
     for (k, plane) in out.attrs.iter_mut().enumerate().take(count) {
         *plane = basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
     }
     out.basis = basis;
     out.back = back;
-    let (mut fnrm, mut flat) = (DVec3::ZERO, [0.0; 3]);
-    if ctx.shading != Shading::Gouraud {
-        let p = tri.map(|i| Verts::world(o, i as usize));
-        fnrm = face_normal(p);
-        if o.mirrored != back {
-            fnrm = -fnrm;
-        }
-        if ctx.shading == Shading::Flat {
-            flat = ctx.flat_color(&o.coeffs, fnrm, p);
+    if mode == Mode::Depth || (mode == Mode::Color && ctx.shading == Shading::Gouraud) {
+        return true;
+    }
+    let p = tri.map(|i| Verts::world(o, i as usize));
+    let mut fnrm = face_normal(p);
+    if o.mirrored != back {
+        fnrm = -fnrm;
+    }
+    out.face_normal = fnrm;
+    if ctx.shading == Shading::Flat {
+        if mode == Mode::Split {
+            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+            let view = (ctx.eye - centroid).try_normalize().unwrap_or(fnrm);
+            let (head, tail) = out.flat_split.split_at_mut(1);
+            head[0] = ctx.split_illuminate(&o.coeffs, centroid, fnrm, view, &mut tail[..ctx.shadowed]);
+        } else {
+            out.flat = ctx.flat_color(&o.coeffs, fnrm, p);
         }
     }
-    out.flat = flat;
-    out.face_normal = fnrm;
     true
 }

@@ -18,7 +18,10 @@
 
 use glam::DVec3;
 
-use crate::light::{illuminate, Coefficients, ShadingLight};
+use crate::light::{contribution, illuminate, Coefficients, ShadingLight};
+
+/// The most lights that may cast shadows in one scene.
+pub const MAX_SHADOWED: usize = 8;
 use crate::scene::Shading;
 
 /// What the shading stage needs about the scene.
@@ -30,6 +33,14 @@ pub struct ShadeContext {
     pub eye: DVec3,
     /// The shading method.
     pub shading: Shading,
+    /// For each of `lights`, its slot among the shadow-casting lights, or
+    /// `None` when it casts none.
+    pub shadow_slot: Vec<Option<usize>>,
+    /// How many lights cast shadows. Zero: colours are final when shaded.
+    /// Otherwise shading is split (the deferred shadow mode): the ambient
+    /// term plus every light that casts no shadow (the base), and each
+    /// shadow-casting light's term apart, combined per pixel with its mask.
+    pub shadowed: usize,
 }
 
 /// Unit vector from `p` to the eye, or `fallback` when `p` is the eye.
@@ -48,14 +59,50 @@ pub fn clamp_rgb(c: DVec3) -> [f32; 3] {
 
 impl ShadeContext {
     /// How many attributes each vertex carries for this shading method.
+    ///
+    /// In the shadow mode, Gouraud vertices carry their normal (for the
+    /// masks' facing test and bias), then the base colour and one term per
+    /// shadow-casting light, then the same for the back face of a two-sided
+    /// object. See [`ShadeContext::block`].
     #[must_use]
     pub fn vertex_attr_count(&self, two_sided: bool) -> usize {
+        if self.shadowed > 0 && self.shading == Shading::Gouraud {
+            return 3 + self.block() * if two_sided { 2 } else { 1 };
+        }
         match self.shading {
             Shading::Flat => 0,
             Shading::Gouraud if two_sided => 6,
             Shading::Gouraud => 3,
             Shading::Phong => 6,
         }
+    }
+
+    /// The shadow mode's per-side Gouraud block: base colour plus one RGB
+    /// term per shadow-casting light.
+    #[must_use]
+    pub fn block(&self) -> usize {
+        3 * (self.shadowed + 1)
+    }
+
+    /// The model split for the shadow mode: returns the base (ambient plus
+    /// the lights that cast no shadow) and writes each shadow-casting
+    /// light's term into `terms[slot]`. Not clamped.
+    #[inline]
+    pub fn split_illuminate(&self, c: &Coefficients, p: DVec3, n: DVec3, v: DVec3, terms: &mut [DVec3]) -> DVec3 {
+        let mut base = c.ambient;
+        for t in terms.iter_mut() {
+            *t = DVec3::ZERO;
+        }
+        if c.has_diffuse || c.has_specular {
+            for (light, slot) in self.lights.iter().zip(&self.shadow_slot) {
+                let term = contribution(light, c, p, n, v);
+                match slot {
+                    Some(k) => terms[*k] = term,
+                    None => base += term,
+                }
+            }
+        }
+        base
     }
 
     /// Writes a vertex's attributes: Gouraud colours (front, then back for
@@ -69,6 +116,10 @@ impl ShadeContext {
         two_sided: bool,
         out: &mut [f64],
     ) {
+        if self.shadowed > 0 && self.shading == Shading::Gouraud {
+            self.split_vertex_attrs(c, p, n, two_sided, out);
+            return;
+        }
         match self.shading {
             Shading::Flat => {}
             Shading::Gouraud => {
@@ -83,6 +134,24 @@ impl ShadeContext {
             Shading::Phong => {
                 out[..3].copy_from_slice(&p.to_array());
                 out[3..6].copy_from_slice(&n.to_array());
+            }
+        }
+    }
+
+    /// Shadow-mode Gouraud attributes: normal, then per side the base and
+    /// each shadow-casting light's term, unclamped (the sum is clamped per
+    /// pixel after the masks are applied).
+    fn split_vertex_attrs(&self, c: &Coefficients, p: DVec3, n: DVec3, two_sided: bool, out: &mut [f64]) {
+        out[..3].copy_from_slice(&n.to_array());
+        let v = to_eye(self.eye, p, n);
+        let mut terms = [DVec3::ZERO; MAX_SHADOWED];
+        let sides: &[f64] = if two_sided { &[1.0, -1.0] } else { &[1.0] };
+        for (k, side) in sides.iter().enumerate() {
+            let at = 3 + k * self.block();
+            let base = self.split_illuminate(c, p, n * *side, v, &mut terms[..self.shadowed]);
+            out[at..at + 3].copy_from_slice(&base.to_array());
+            for (j, t) in terms[..self.shadowed].iter().enumerate() {
+                out[at + 3 + 3 * j..at + 6 + 3 * j].copy_from_slice(&t.to_array());
             }
         }
     }

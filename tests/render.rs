@@ -43,6 +43,8 @@ fn empty_scene(width: u32, height: u32, material: Material) -> Scene {
         lights: Vec::new(),
         materials: vec![material],
         objects: Vec::new(),
+        check: Default::default(),
+        display: Default::default(),
     }
 }
 
@@ -58,6 +60,7 @@ fn directional(direction: DVec3, intensity: f64) -> Light {
         kind: LightKind::Directional { direction },
         intensity: DVec3::splat(intensity),
         attenuation: [1.0, 0.0, 0.0],
+        shadow: Default::default(),
     }
 }
 

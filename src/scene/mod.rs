@@ -43,6 +43,28 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// The objects; at least one is required.
     pub objects: Vec<Object>,
+    /// `[check]`: this scene's tolerances for `scanline check`. Default:
+    /// none (the suite's).
+    pub check: CheckSettings,
+    /// `[display]`: how the linear image is shown and stored (intensity
+    /// levels, gamma, exposure, dithering, bit depth). Default: the plain
+    /// byte = round(255·I).
+    pub display: crate::display::DisplaySettings,
+}
+
+/// `[check]`: per-scene overrides of the tolerance `scanline check`
+/// compares the scene's render with its golden image under (see
+/// `scanline::golden::scene_tolerance`). Not used by the renderer.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CheckSettings {
+    /// `max_delta`: a pixel fails when a channel differs by more than this
+    /// many levels, 0..=65535. Default `None`: the suite's (0 unless the
+    /// command line says otherwise).
+    pub max_delta: Option<u16>,
+    /// `fail_over`: the check fails when more than this many pixels fail.
+    /// Default `None`: the suite's (0 unless the command line says
+    /// otherwise).
+    pub fail_over: Option<u32>,
 }
 
 /// `[image]`: the output image.
@@ -112,12 +134,66 @@ pub struct RenderSettings {
 pub struct Light {
     /// What kind of light and where.
     pub kind: LightKind,
-    /// Intensity I_L per channel. Default 1.
+    /// Intensity I_L per channel. Default 1. An area light's emitters each
+    /// get I_L / (nx·ny).
     pub intensity: DVec3,
     /// Attenuation coefficients a0, a1, a2 of
     /// f(d) = min(1, 1/(a0 + a1·d + a2·d²)). Default [1, 0, 0]. All ≥ 0,
     /// not all 0. Ignored by directional lights (f = 1).
     pub attenuation: [f64; 3],
+    /// Shadow casting. Default: none.
+    pub shadow: Shadow,
+}
+
+impl Light {
+    /// A white point light at `position`, unattenuated, casting no shadow.
+    #[must_use]
+    pub fn point(position: DVec3) -> Self {
+        Light {
+            kind: LightKind::Point { position },
+            intensity: DVec3::ONE,
+            attenuation: [1.0, 0.0, 0.0],
+            shadow: Shadow::default(),
+        }
+    }
+
+    /// A white directional light travelling along `direction`.
+    #[must_use]
+    pub fn directional(direction: DVec3) -> Self {
+        Light {
+            kind: LightKind::Directional { direction },
+            ..Light::point(DVec3::ZERO)
+        }
+    }
+}
+
+/// How a light casts shadows (module `shadow`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shadow {
+    /// Whether the light casts shadows (`shadows`). Default false: no
+    /// light pass and no mask memory.
+    pub enabled: bool,
+    /// Shadow-map resolution per view (`shadow_map`), texels per side.
+    /// Default `None`: 2·max(width, height) clamped to 1024..=8192.
+    pub map_size: Option<u32>,
+    /// Percentage-closer filtering kernel radius (`pcf`): (2r+1)² depth
+    /// comparisons per look-up. Default 0 (one comparison).
+    pub pcf: u32,
+    /// Depth bias (`shadow_bias = [constant, slope]`) in shadow-map texels:
+    /// constant + slope·(pcf + 1)·tan θ, θ the angle between the normal and
+    /// the light. Default [1, 1].
+    pub bias: [f64; 2],
+}
+
+impl Default for Shadow {
+    fn default() -> Self {
+        Shadow {
+            enabled: false,
+            map_size: None,
+            pcf: 0,
+            bias: [1.0, 1.0],
+        }
+    }
 }
 
 /// The kinds of light source.
@@ -134,6 +210,52 @@ pub enum LightKind {
         /// Direction of travel (need not be unit; not zero).
         direction: DVec3,
     },
+    /// A spot light (Warn's model): a point source aimed along `direction`,
+    /// intensity scaled by max(0, −L·D)^falloff inside the cone
+    /// (−L·D ≥ cos cone), 0 outside.
+    Spot {
+        /// World-space position.
+        position: DVec3,
+        /// The axis the light points along (not zero).
+        direction: DVec3,
+        /// The cone's half-angle θ_c in degrees, in (0, 90].
+        cone: f64,
+        /// The exponent p, ≥ 0. Default 1.
+        falloff: f64,
+    },
+    /// A distributed source: an nx × ny grid of point emitters at the cell
+    /// centres of a rectangle (edges `u`, `v`, emitting only to the side
+    /// u × v faces) or of a segment (`u` only, ny = 1).
+    Area {
+        /// Centre of the rectangle or segment.
+        position: DVec3,
+        /// First edge (full length), not zero.
+        u: DVec3,
+        /// Second edge (full length) for a rectangle; `None` for a segment.
+        v: Option<DVec3>,
+        /// Emitters along `u` and along `v`, each ≥ 1.
+        samples: [u32; 2],
+    },
+}
+
+impl LightKind {
+    /// The point emitters of an area light, or the light itself: position
+    /// and (for a rectangle) the unit normal of the side it emits to.
+    /// Fixed, deterministic pattern: cell centres.
+    #[must_use]
+    pub fn area_emitters(position: DVec3, u: DVec3, v: Option<DVec3>, samples: [u32; 2]) -> Vec<DVec3> {
+        let (nx, ny) = (samples[0].max(1), if v.is_some() { samples[1].max(1) } else { 1 });
+        let v = v.unwrap_or(DVec3::ZERO);
+        let mut out = Vec::with_capacity((nx * ny) as usize);
+        for j in 0..ny {
+            for i in 0..nx {
+                let a = (f64::from(i) + 0.5) / f64::from(nx) - 0.5;
+                let b = (f64::from(j) + 0.5) / f64::from(ny) - 0.5;
+                out.push(position + u * a + v * b);
+            }
+        }
+        out
+    }
 }
 
 /// A material of the classic model, in RGB-coefficient form.
@@ -289,6 +411,7 @@ impl Scene {
     pub fn validate(&self) -> Result<()> {
         let bad =
             |field: &str, msg: String| Err(Error::input(Location::default().field(field), msg));
+        self.display.validate()?;
         for (name, v) in [
             ("image.width", self.image.width),
             ("image.height", self.image.height),
@@ -343,19 +466,19 @@ impl Scene {
             if !finite3(l.intensity) {
                 return bad(&format!("lights[{i}].intensity"), "must be finite".into());
             }
-            match &l.kind {
-                LightKind::Point { position } if !finite3(*position) => {
-                    return bad(&format!("lights[{i}].position"), "must be finite".into());
+            if let Err((field, msg)) = check_light_kind(&l.kind) {
+                return bad(&format!("lights[{i}].{field}"), msg.into());
+            }
+            if l.shadow.bias.iter().any(|b| !(b.is_finite() && *b >= 0.0)) {
+                return bad(&format!("lights[{i}].shadow_bias"), "must be ≥ 0".into());
+            }
+            if let Some(m) = l.shadow.map_size {
+                if !(16..=16384).contains(&m) {
+                    return bad(&format!("lights[{i}].shadow_map"), format!("must be in 16..=16384, got {m}"));
                 }
-                LightKind::Directional { direction }
-                    if !finite3(*direction) || direction.length_squared() == 0.0 =>
-                {
-                    return bad(
-                        &format!("lights[{i}].direction"),
-                        "must be finite and non-zero".into(),
-                    );
-                }
-                _ => {}
+            }
+            if l.shadow.pcf > 16 {
+                return bad(&format!("lights[{i}].pcf"), format!("must be in 0..=16, got {}", l.shadow.pcf));
             }
         }
         for m in &self.materials {
@@ -394,6 +517,47 @@ impl Scene {
 
 /// The largest accepted image width or height.
 pub const MAX_IMAGE_SIZE: u32 = 16384;
+
+/// Checks a light's geometry: finite, non-zero directions, cone and
+/// falloff in range.
+fn check_light_kind(kind: &LightKind) -> std::result::Result<(), (&'static str, &'static str)> {
+    let nonzero = |v: DVec3| finite3(v) && v.length_squared() > 0.0;
+    match kind {
+        LightKind::Point { position } if !finite3(*position) => Err(("position", "must be finite")),
+        LightKind::Directional { direction } if !nonzero(*direction) => {
+            Err(("direction", "must be finite and non-zero"))
+        }
+        LightKind::Spot { position, direction, cone, falloff } => {
+            if !finite3(*position) {
+                Err(("position", "must be finite"))
+            } else if !nonzero(*direction) {
+                Err(("direction", "must be finite and non-zero"))
+            } else if !(*cone > 0.0 && *cone <= 90.0) {
+                Err(("cone", "must be in (0, 90] degrees"))
+            } else if !(falloff.is_finite() && *falloff >= 0.0) {
+                Err(("falloff", "must be ≥ 0"))
+            } else {
+                Ok(())
+            }
+        }
+        LightKind::Area { position, u, v, samples } => {
+            if !finite3(*position) {
+                Err(("position", "must be finite"))
+            } else if !nonzero(*u) {
+                Err(("u", "must be finite and non-zero"))
+            } else if v.is_some_and(|v| !nonzero(v) || u.cross(v).length_squared() == 0.0) {
+                Err(("v", "must be finite, non-zero and not parallel to u"))
+            } else if samples[0] == 0 || samples[1] == 0 || samples[0] > 64 || samples[1] > 64 {
+                Err(("samples", "each must be in 1..=64"))
+            } else if v.is_none() && samples[1] != 1 {
+                Err(("samples", "a segment light has one row: samples = [n, 1]"))
+            } else {
+                Ok(())
+            }
+        }
+        _ => Ok(()),
+    }
+}
 
 /// What the renderer relies on in a mesh: indices in range, finite
 /// positions, normals either absent (computed) or one per position.

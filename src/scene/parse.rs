@@ -22,7 +22,7 @@ use toml::de::{DeFloat, DeInteger, DeTable, DeValue};
 use toml::Spanned;
 
 use super::{
-    Camera, ImageSettings, Interpolation, Light, LightKind, Material, Object, RenderSettings,
+    Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Object, RenderSettings, Shadow,
     Scene, Shading, Shape, MAX_IMAGE_SIZE,
 };
 use crate::error::{Error, Location, Result};
@@ -31,6 +31,9 @@ use crate::error::{Error, Location, Result};
 type Value<'i> = Spanned<DeValue<'i>>;
 /// A spanned TOML key.
 type Key<'i> = Spanned<Cow<'i, str>>;
+
+/// `[display]`, in its own file (`parse/display.rs`).
+mod display;
 
 const TOP_KEYS: &[&str] = &[
     "image",
@@ -41,6 +44,7 @@ const TOP_KEYS: &[&str] = &[
     "materials",
     "objects",
     "check",
+    "display",
 ];
 const SHAPES: &[&str] = &["mesh", "sphere", "plane", "cube", "cylinder", "torus"];
 const OBJECT_KEYS: &[&str] = &[
@@ -504,13 +508,18 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         Some(f) => decode_render(&f.table()?)?,
         None => default_render(),
     };
+    let display = match root.get("display") {
+        Some(f) => display::decode_display(&f.table()?)?,
+        None => crate::display::DisplaySettings::default(),
+    };
     let ambient = match root.get("ambient") {
         Some(f) => decode_ambient(&f.table()?)?,
         None => DVec3::ZERO,
     };
-    if let Some(f) = root.get("check") {
-        decode_check(&f.table()?)?;
-    }
+    let check = match root.get("check") {
+        Some(f) => decode_check(&f.table()?)?,
+        None => CheckSettings::default(),
+    };
     let mut materials = decode_materials(&root)?;
     let lights = decode_lights(&root)?;
     let objects = decode_objects(&root, &mut materials)?;
@@ -522,6 +531,8 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         lights,
         materials: materials.list,
         objects,
+        check,
+        display,
     })
 }
 
@@ -664,15 +675,21 @@ fn decode_ambient(t: &Table<'_, '_>) -> Result<DVec3> {
     t.triple_or("intensity", DVec3::ZERO)
 }
 
-/// `[check]`: accepted and checked, its values are not used yet.
-fn decode_check(t: &Table<'_, '_>) -> Result<()> {
+/// `[check]`: the tolerances of `scanline check` for this scene.
+fn decode_check(t: &Table<'_, '_>) -> Result<CheckSettings> {
     t.allow(&["max_delta", "fail_over"])?;
-    for key in ["max_delta", "fail_over"] {
-        if let Some(f) = t.get(key) {
-            f.count(0)?;
-        }
-    }
-    Ok(())
+    let max_delta = match t.get("max_delta") {
+        Some(f) => Some(u16::try_from(f.int_in(0, u16::MAX.into())?).unwrap_or(u16::MAX)),
+        None => None,
+    };
+    let fail_over = match t.get("fail_over") {
+        Some(f) => Some(f.count(0)?),
+        None => None,
+    };
+    Ok(CheckSettings {
+        max_delta,
+        fail_over,
+    })
 }
 
 /// The scene's materials while objects are decoded.
@@ -811,7 +828,20 @@ fn decode_lights(root: &Table<'_, '_>) -> Result<Vec<Light>> {
 enum LightType {
     Point,
     Directional,
+    Spot,
+    Area,
 }
+
+/// Keys every light accepts.
+const LIGHT_KEYS: [&str; 7] = [
+    "type",
+    "intensity",
+    "attenuation",
+    "shadows",
+    "shadow_map",
+    "pcf",
+    "shadow_bias",
+];
 
 /// One `[[lights]]` table.
 fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
@@ -820,20 +850,31 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
             &[
                 ("point", LightType::Point),
                 ("directional", LightType::Directional),
+                ("spot", LightType::Spot),
+                ("area", LightType::Area),
             ],
             "light type",
         )?,
         None => LightType::Point,
     };
-    let (own, other, type_name) = match light_type {
-        LightType::Point => ("position", "direction", "point"),
-        LightType::Directional => ("direction", "position", "directional"),
+    let (own, type_name): (&[&str], &str) = match light_type {
+        LightType::Point => (&["position"], "point"),
+        LightType::Directional => (&["direction"], "directional"),
+        LightType::Spot => (&["position", "direction", "cone", "falloff"], "spot"),
+        LightType::Area => (&["position", "u", "v", "samples"], "area"),
     };
-    if let Some((key, _)) = t.map.get_key_value(other) {
-        let message = format!("{other:?} is not used by {type_name} lights (use {own:?})");
-        return Err(t.ctx.error(&key.span(), &t.key_path(other), message));
+    // A key of another light type gets its own message, not "unknown".
+    for other in ["position", "direction", "cone", "falloff", "u", "v", "samples"] {
+        if own.contains(&other) {
+            continue;
+        }
+        if let Some((key, _)) = t.map.get_key_value(other) {
+            let message = format!("{other:?} is not used by {type_name} lights");
+            return Err(t.ctx.error(&key.span(), &t.key_path(other), message));
+        }
     }
-    t.allow(&["type", own, "intensity", "attenuation"])?;
+    let allowed: Vec<&str> = LIGHT_KEYS.iter().chain(own).copied().collect();
+    t.allow(&allowed)?;
     let kind = match light_type {
         LightType::Point => LightKind::Point {
             position: t.require("position")?.triple()?,
@@ -841,15 +882,102 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
         LightType::Directional => LightKind::Directional {
             direction: decode_direction(t)?,
         },
+        LightType::Spot => decode_spot(t)?,
+        LightType::Area => decode_area(t)?,
     };
     Ok(Light {
         kind,
         intensity: t.triple_or("intensity", DVec3::ONE)?,
         attenuation: decode_attenuation(t)?,
+        shadow: decode_shadow(t)?,
     })
 }
 
-/// A directional light's `direction`: required, non-zero.
+/// A spot light: position, direction, cone half-angle, falloff exponent.
+fn decode_spot(t: &Table<'_, '_>) -> Result<LightKind> {
+    let cone_field = t.require("cone")?;
+    let cone = cone_field.number()?;
+    if !(cone > 0.0 && cone <= 90.0) {
+        return Err(cone_field.err(format!("must be in (0, 90] degrees (the cone's half-angle), got {cone}")));
+    }
+    let falloff = match t.get("falloff") {
+        Some(f) => {
+            let v = f.number()?;
+            if let Some(message) = non_negative_check(v) {
+                return Err(f.err(message));
+            }
+            v
+        }
+        None => 1.0,
+    };
+    Ok(LightKind::Spot {
+        position: t.require("position")?.triple()?,
+        direction: decode_direction(t)?,
+        cone,
+        falloff,
+    })
+}
+
+/// An area light: a rectangle (`u` and `v`) or a segment (`u` only).
+fn decode_area(t: &Table<'_, '_>) -> Result<LightKind> {
+    let position = t.require("position")?.triple()?;
+    let u_field = t.require("u")?;
+    let u = u_field.triple()?;
+    if u.length_squared() == 0.0 {
+        return Err(u_field.err("must be non-zero"));
+    }
+    let v = match t.get("v") {
+        Some(f) => {
+            let v = f.triple()?;
+            if u.cross(v).length_squared() == 0.0 {
+                return Err(f.err("must be non-zero and not parallel to u"));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    let samples = match t.get("samples") {
+        Some(f) => {
+            let [a, b] = f.numbers::<2>(positive_check)?;
+            let ok = |x: f64| x.fract() == 0.0 && (1.0..=64.0).contains(&x);
+            if !ok(a) || !ok(b) {
+                return Err(f.err("must be two integers in 1..=64"));
+            }
+            if v.is_none() && b != 1.0 {
+                return Err(f.err("a segment light (no `v`) has one row: samples = [n, 1]"));
+            }
+            [a as u32, b as u32]
+        }
+        None if v.is_some() => [4, 4],
+        None => [8, 1],
+    };
+    Ok(LightKind::Area {
+        position,
+        u,
+        v,
+        samples,
+    })
+}
+
+/// The shadow keys of a light.
+fn decode_shadow(t: &Table<'_, '_>) -> Result<Shadow> {
+    let mut shadow = Shadow::default();
+    if let Some(f) = t.get("shadows") {
+        shadow.enabled = f.boolean()?;
+    }
+    if let Some(f) = t.get("shadow_map") {
+        shadow.map_size = Some(f.int_in(16, 16384)? as u32);
+    }
+    if let Some(f) = t.get("pcf") {
+        shadow.pcf = f.int_in(0, 16)? as u32;
+    }
+    if let Some(f) = t.get("shadow_bias") {
+        shadow.bias = f.numbers::<2>(non_negative_check)?;
+    }
+    Ok(shadow)
+}
+
+/// A light's `direction`: required, non-zero.
 fn decode_direction(t: &Table<'_, '_>) -> Result<DVec3> {
     let field = t.require("direction")?;
     let direction = field.triple()?;
@@ -1229,6 +1357,13 @@ material = "red"
         );
         assert_eq!(s.ambient, DVec3::new(0.2, 0.3, 0.4));
         assert_eq!(
+            s.check,
+            CheckSettings {
+                max_delta: Some(2),
+                fail_over: Some(10)
+            }
+        );
+        assert_eq!(
             s.lights,
             vec![
                 Light {
@@ -1237,6 +1372,7 @@ material = "red"
                     },
                     intensity: DVec3::new(1.0, 0.5, 0.25),
                     attenuation: [1.0, 0.5, 0.25],
+                    shadow: Default::default(),
                 },
                 Light {
                     kind: LightKind::Directional {
@@ -1244,6 +1380,7 @@ material = "red"
                     },
                     intensity: DVec3::ONE,
                     attenuation: [1.0, 0.0, 0.0],
+                    shadow: Default::default(),
                 },
             ]
         );
@@ -1422,7 +1559,7 @@ material = "red"
             e,
             format!(
                 "s.toml:{AFTER}:2: imgae: unknown key \"imgae\" (expected one of: image, camera, render, ambient, \
-                 lights, materials, objects, check)"
+                 lights, materials, objects, check, display)"
             )
         );
         let e = err(&min_with("radius = 1 }", "radius = 1, radiu = 2 }"));
@@ -1732,6 +1869,40 @@ material = "red"
         ))
         .unwrap();
         assert_eq!(s.render.shading, Shading::Flat);
+        assert_eq!(
+            s.check,
+            CheckSettings {
+                max_delta: Some(0),
+                fail_over: Some(7)
+            }
+        );
+    }
+
+    #[test]
+    fn check_tolerances() {
+        assert_eq!(parse(MIN).unwrap().check, CheckSettings::default());
+        let s = parse(&min_plus("[check]\nmax_delta = 65535\n")).unwrap();
+        assert_eq!(
+            s.check,
+            CheckSettings {
+                max_delta: Some(65535),
+                fail_over: None
+            }
+        );
+        assert_eq!(
+            err(&min_plus("[check]\nmax_delta = 65536\n")),
+            format!(
+                "s.toml:{}:13: check.max_delta: must be in 0..=65535, got 65536",
+                AFTER + 1
+            )
+        );
+        assert_eq!(
+            err(&min_plus("[check]\nmax_delta = 1.5\n")),
+            format!(
+                "s.toml:{}:13: check.max_delta: expected an integer, found a float",
+                AFTER + 1
+            )
+        );
     }
 
     #[test]

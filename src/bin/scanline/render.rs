@@ -31,6 +31,14 @@ pub struct RenderArgs {
     /// Print triangle counts and stage timings to stderr.
     #[arg(long)]
     stats: bool,
+    /// Write each shadow-casting light's mask (`light-K.png`, 255 = lit)
+    /// and depth maps (`light-K-depth.png`) into this folder, K being the
+    /// light's 0-based index in `[[lights]]`.
+    #[arg(long, value_name = "DIR")]
+    masks: Option<PathBuf>,
+    /// The display stage: override the scene's [display].
+    #[command(flatten)]
+    display: crate::display::DisplayFlags,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -44,6 +52,23 @@ pub enum ShadingArg {
 pub enum InterpolationArg {
     Perspective,
     Screen,
+}
+
+/// Writes `light-K.png` and `light-K-depth.png` for every mask.
+fn write_masks(frame: &scanline::Frame, dir: &std::path::Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::Io {
+        path: dir.to_path_buf(),
+        source: e,
+    })?;
+    for m in &frame.masks {
+        let k = m.light;
+        let mask = m.mask_image(frame.width, frame.height);
+        scanline::save_gray_png(&mask, &dir.join(format!("light-{k}.png")))?;
+        if let Some(depth) = m.depth_image() {
+            scanline::save_gray_png(&depth, &dir.join(format!("light-{k}-depth.png")))?;
+        }
+    }
+    Ok(())
 }
 
 /// Runs the command.
@@ -74,13 +99,18 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     if let Some(t) = args.threads {
         scene.render.threads = t;
     }
-    let frame = scanline::render(&scene)?;
+    args.display.apply_checked(&mut scene.display)?;
+    let renderer = scanline::Renderer::new(&scene)?.keep_light_depth(args.masks.is_some());
+    let frame = renderer.render();
     frame.save_png(&args.output)?;
+    if let Some(dir) = &args.masks {
+        write_masks(&frame, dir)?;
+    }
     if args.stats {
         let s = &frame.stats;
         eprintln!(
-            "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms",
-            s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms
+            "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
+            s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms, s.shadow_ms
         );
     }
     Ok(ExitCode::SUCCESS)

@@ -1,0 +1,552 @@
+//! Shadows: a hidden-surface pass from each light, stored as per-light
+//! masks (pattern arrays) over the camera image.
+//!
+//! For every light with `shadows = true` the renderer plans one or more
+//! *views* ([`LightView`]) and rasterizes the scene into a depth map from
+//! each with the same scanline fill and 1/w (or orthographic linear) depth
+//! buffer as the camera pass — one rasterizer, two uses (module `render`,
+//! mode `Depth`: no shading, no back-face culling, so one-sided surfaces
+//! still cast shadows). Then every visible camera pixel is reprojected into
+//! the map and compared with the depth stored there:
+//!
+//! ```text
+//!  directional  one orthographic view, fitted to the receivers
+//!               (scene bounds ∩ camera frustum), extended toward the light
+//!               to take in every caster
+//!  spot         one perspective view along the axis (cone ≤ 80°),
+//!               else the six faces of a cube
+//!  point        six cube faces (90° plus a margin for the PCF kernel)
+//!  area         nx × ny point emitters at the cell centres, each with its
+//!               own six faces (a rectangle skips faces wholly behind it);
+//!               the emitters' visibilities are averaged: a penumbra
+//! ```
+//!
+//! The mask of light K is one value per pixel in [0, 1]: how much of the
+//! light reaches the visible point; 0 where the point faces away from the
+//! light (N·L ≤ 0), is outside a spot's cone or behind a one-sided
+//! rectangle. Lighting reads the masks (the renderer's shadow mode): a
+//! shadowed point keeps its ambient term and loses the light's diffuse and
+//! specular terms, `I = base + Σ_K mask_K · term_K`.
+//!
+//! **Gouraud and the pixel-precise boundary.** The mask is per pixel, so a
+//! shadow edge may cross a triangle. In the shadow mode Gouraud shading
+//! interpolates, per vertex, the base colour (ambient plus the lights that
+//! cast no shadow) and each shadow-casting light's unshadowed term
+//! separately; the mask multiplies the interpolated term at each pixel, so
+//! the boundary is exactly where the mask changes. The sum is clamped per
+//! pixel, after the masks (plain Gouraud clamps per vertex).
+//!
+//! **Bias.** A receiver at view depth d is lit by a texel storing occluder
+//! depth d_o when d ≤ d_o + b, with b = t·(c + s·(pcf + 1)·tan θ): t the
+//! texel's world size at the receiver, θ the angle between the normal and
+//! the light (tan θ capped at 20), c and s the light's `shadow_bias`
+//! (default 1 and 1 texel). Within a texel a plane's depth changes by at
+//! most (√2/2)·t·tan θ between the texel centre, where the map is sampled,
+//! and the receiver, and by (pcf + √2/2)·t·tan θ across a PCF kernel: the
+//! slope term covers that, so a plane lit at grazing angles shows no acne;
+//! the constant term covers rounding. The gap this leaves where an object
+//! stands on a floor is about b along the light, one or two texels at
+//! ordinary angles: with the default map of twice the image resolution,
+//! under a pixel.
+//!
+//! **PCF.** `pcf = r` compares (2r+1)² texels around the receiver's texel
+//! (nearest, no bilinear weights) and averages: a soft edge of about 2r
+//! texels. Everything is deterministic: fixed kernels, fixed emitter grid.
+//!
+//! What it does not do: tinted shadows through transparent surfaces (a
+//! later feature, as a separate layer), or any lighting: it produces masks.
+
+use glam::{DMat4, DVec3, DVec4};
+
+use crate::camera::{look_at, perspective};
+use crate::scene::{Camera, Light, LightKind};
+
+/// One view a light's depth pass is rendered from (square, `size`²).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightView {
+    /// World → clip: (x, y, ·, w) with w the depth along the view axis;
+    /// for a perspective view x/w, y/w are in [−1, 1] across the map, for
+    /// an orthographic one x, y are.
+    pub matrix: DMat4,
+    /// `Some(far)` for an orthographic view: the map stores 2 − d/far.
+    pub ortho_far: Option<f64>,
+    /// Near clipping depth.
+    pub near: f64,
+    /// Far clipping depth.
+    pub far: f64,
+    /// Texels per side.
+    pub size: u32,
+    /// World size of one texel: everywhere (orthographic) or at depth 1
+    /// (perspective).
+    pub texel: f64,
+    /// For a cube face, its axis: a point is looked up in the face whose
+    /// axis is nearest its direction from the emitter.
+    pub axis: Option<DVec3>,
+}
+
+/// One emitter of a light: where it is and the views of its pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmitterPlan {
+    /// Position (`None` for a directional light).
+    pub position: Option<DVec3>,
+    /// Unit vector toward a directional light.
+    pub to_light: Option<DVec3>,
+    /// A one-sided rectangle's emitting side.
+    pub one_sided: Option<DVec3>,
+    /// A spot light's unit axis and cos of its cone.
+    pub spot: Option<(DVec3, f64)>,
+    /// The views (one, or cube faces).
+    pub views: Vec<LightView>,
+}
+
+/// Everything needed to make one light's mask.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightPlan {
+    /// The light's index in the scene's `[[lights]]`.
+    pub light: usize,
+    /// PCF kernel radius.
+    pub pcf: u32,
+    /// Constant and slope bias, in texels.
+    pub bias: [f64; 2],
+    /// The emitters (one for all but area lights).
+    pub emitters: Vec<EmitterPlan>,
+}
+
+/// An axis-aligned box.
+pub type Bounds = (DVec3, DVec3);
+
+/// The default map size for an image: 2·max(width, height) in 1024..=8192.
+#[must_use]
+pub fn default_map_size(width: u32, height: u32) -> u32 {
+    (2 * width.max(height)).clamp(1024, 8192)
+}
+
+/// Plans the views of light `index` of a scene whose geometry lies in
+/// `bounds`, seen by `camera` at `width`×`height`. `None` when the light
+/// has nothing to shadow (the camera sees none of the scene).
+#[must_use]
+pub fn plan(light: &Light, index: usize, camera: &Camera, (width, height): (u32, u32), bounds: Bounds) -> Option<LightPlan> {
+    let size = light.shadow.map_size.unwrap_or_else(|| default_map_size(width, height));
+    let pcf = light.shadow.pcf;
+    let emitters = match &light.kind {
+        LightKind::Directional { direction } => {
+            let view = fit_directional(camera, (width, height), bounds, *direction, size, pcf)?;
+            vec![EmitterPlan {
+                position: None,
+                to_light: (-*direction).try_normalize(),
+                one_sided: None,
+                spot: None,
+                views: vec![view],
+            }]
+        }
+        LightKind::Point { position } => vec![point_emitter(*position, bounds, size, pcf, None)],
+        LightKind::Spot {
+            position,
+            direction,
+            cone,
+            ..
+        } => {
+            let axis = direction.try_normalize()?;
+            let cos_cone = libm::cos(cone.to_radians());
+            let views = if *cone <= 80.0 {
+                vec![spot_view(*position, axis, *cone, bounds, size, pcf)]
+            } else {
+                cube_views(*position, bounds, size, pcf, None)
+            };
+            vec![EmitterPlan {
+                position: Some(*position),
+                to_light: None,
+                one_sided: None,
+                spot: Some((axis, cos_cone)),
+                views,
+            }]
+        }
+        LightKind::Area {
+            position,
+            u,
+            v,
+            samples,
+        } => {
+            let normal = v.and_then(|v| u.cross(v).try_normalize());
+            // Emitters share the penumbra's work: half the resolution each
+            // by default (an explicit `shadow_map` is taken as given).
+            let size = light.shadow.map_size.unwrap_or((size / 2).max(512));
+            LightKind::area_emitters(*position, *u, *v, *samples)
+                .into_iter()
+                .map(|e| point_emitter(e, bounds, size, pcf, normal))
+                .collect()
+        }
+    };
+    Some(LightPlan {
+        light: index,
+        pcf,
+        bias: light.shadow.bias,
+        emitters,
+    })
+}
+
+fn point_emitter(position: DVec3, bounds: Bounds, size: u32, pcf: u32, one_sided: Option<DVec3>) -> EmitterPlan {
+    EmitterPlan {
+        position: Some(position),
+        to_light: None,
+        one_sided,
+        spot: None,
+        views: cube_views(position, bounds, size, pcf, one_sided),
+    }
+}
+
+/// tan of the half field of view widened by the PCF kernel plus a texel,
+/// so look-ups near a view's edge still find their neighbours.
+fn widened(t: f64, size: u32, pcf: u32) -> f64 {
+    t * (1.0 + 2.0 * f64::from(pcf + 2) / f64::from(size))
+}
+
+/// Depth range from `origin` covering every corner of `bounds`.
+fn depth_range(origin: DVec3, bounds: Bounds) -> (f64, f64) {
+    let far = corners(bounds)
+        .iter()
+        .map(|c| (*c - origin).length())
+        .fold(0.0, f64::max);
+    let far = far * 1.01 + 1e-9;
+    (far * 1e-6, far)
+}
+
+fn corners((lo, hi): Bounds) -> [DVec3; 8] {
+    std::array::from_fn(|i| {
+        DVec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
+/// An up vector not parallel to `axis`.
+fn up_for(axis: DVec3) -> DVec3 {
+    if axis.y.abs() < 0.9 {
+        DVec3::Y
+    } else {
+        DVec3::X
+    }
+}
+
+fn perspective_view(origin: DVec3, axis: DVec3, t: f64, bounds: Bounds, size: u32, face: bool) -> LightView {
+    let (near, far) = depth_range(origin, bounds);
+    LightView {
+        matrix: perspective(t, 1.0) * look_at(origin, axis, up_for(axis)),
+        ortho_far: None,
+        near,
+        far,
+        size,
+        texel: 2.0 * t / f64::from(size),
+        axis: face.then_some(axis),
+    }
+}
+
+/// The six faces of a cube around `origin` (+X, −X, +Y, −Y, +Z, −Z),
+/// leaving out faces wholly behind a one-sided emitter.
+fn cube_views(origin: DVec3, bounds: Bounds, size: u32, pcf: u32, one_sided: Option<DVec3>) -> Vec<LightView> {
+    let t = widened(1.0, size, pcf);
+    let axes = [DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z];
+    axes.iter()
+        .filter(|axis| {
+            one_sided.is_none_or(|n| {
+                let (r, u) = (axis.cross(up_for(**axis)), up_for(**axis));
+                [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                    .iter()
+                    .any(|(a, b)| (**axis + (r * *a + u * *b) * t).dot(n) > 0.0)
+            })
+        })
+        .map(|axis| perspective_view(origin, *axis, t, bounds, size, true))
+        .collect()
+}
+
+fn spot_view(origin: DVec3, axis: DVec3, cone: f64, bounds: Bounds, size: u32, pcf: u32) -> LightView {
+    let t = widened(libm::tan(cone.to_radians()), size, pcf);
+    perspective_view(origin, axis, t, bounds, size, false)
+}
+
+/// A convex polygon clipped to the half-space n·x + d ≥ 0.
+fn clip_polygon(poly: &[DVec3], plane: (DVec3, f64)) -> Vec<DVec3> {
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    let dist = |p: DVec3| plane.0.dot(p) + plane.1;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (da, db) = (dist(a), dist(b));
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
+}
+
+/// The faces of a convex hexahedron given as 8 corners in `corners()`
+/// order (bit 0 = x, bit 1 = y, bit 2 = z).
+fn box_faces(c: &[DVec3; 8]) -> [[DVec3; 4]; 6] {
+    [
+        [c[0], c[2], c[6], c[4]],
+        [c[1], c[5], c[7], c[3]],
+        [c[0], c[4], c[5], c[1]],
+        [c[2], c[3], c[7], c[6]],
+        [c[0], c[1], c[3], c[2]],
+        [c[4], c[6], c[7], c[5]],
+    ]
+}
+
+/// Inward half-spaces of a convex hexahedron's faces.
+fn half_spaces(c: &[DVec3; 8]) -> Vec<(DVec3, f64)> {
+    let centre = c.iter().copied().sum::<DVec3>() / 8.0;
+    box_faces(c)
+        .iter()
+        .filter_map(|f| {
+            let n = (f[1] - f[0]).cross(f[2] - f[0]).try_normalize()?;
+            let n = if n.dot(centre - f[0]) < 0.0 { -n } else { n };
+            Some((n, -n.dot(f[0])))
+        })
+        .collect()
+}
+
+/// The vertices of the intersection of two convex hexahedra.
+fn intersection(a: &[DVec3; 8], b: &[DVec3; 8]) -> Vec<DVec3> {
+    let mut out = Vec::new();
+    for (faces, planes) in [(box_faces(a), half_spaces(b)), (box_faces(b), half_spaces(a))] {
+        for f in faces {
+            let mut poly = f.to_vec();
+            for p in &planes {
+                poly = clip_polygon(&poly, *p);
+                if poly.is_empty() {
+                    break;
+                }
+            }
+            out.extend(poly);
+        }
+    }
+    out
+}
+
+/// The camera frustum's corners (near/far, corners() order), its far
+/// plane pulled in to the farthest corner of `bounds`.
+fn frustum_corners(camera: &Camera, (width, height): (u32, u32), bounds: Bounds) -> Option<[DVec3; 8]> {
+    let f = (camera.target - camera.eye).try_normalize()?;
+    let r = f.cross(camera.up).try_normalize()?;
+    let u = r.cross(f);
+    let deepest = corners(bounds)
+        .iter()
+        .map(|c| (*c - camera.eye).dot(f))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let far = camera.far.min(deepest);
+    if far <= camera.near {
+        return None;
+    }
+    let t = libm::tan(camera.fov_y.to_radians() * 0.5);
+    let a = f64::from(width) / f64::from(height);
+    Some(std::array::from_fn(|i| {
+        let d = if i & 4 == 0 { camera.near } else { far };
+        let x = if i & 1 == 0 { -1.0 } else { 1.0 };
+        let y = if i & 2 == 0 { -1.0 } else { 1.0 };
+        camera.eye + (f + r * (x * a * t) + u * (y * t)) * d
+    }))
+}
+
+/// The orthographic view of a directional light travelling along
+/// `direction`, fitted to what the camera can see of the scene.
+fn fit_directional(camera: &Camera, image: (u32, u32), bounds: Bounds, direction: DVec3, size: u32, pcf: u32) -> Option<LightView> {
+    let fwd = direction.try_normalize()?;
+    let frustum = frustum_corners(camera, image, bounds)?;
+    let receivers = intersection(&corners(bounds), &frustum);
+    if receivers.is_empty() {
+        return None;
+    }
+    let up = fwd.cross(up_for(fwd)).cross(fwd).normalize();
+    let right = fwd.cross(up);
+    let (mut x0, mut x1, mut y0, mut y1, mut d1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN, f64::MIN);
+    for p in &receivers {
+        x0 = x0.min(p.dot(right));
+        x1 = x1.max(p.dot(right));
+        y0 = y0.min(p.dot(up));
+        y1 = y1.max(p.dot(up));
+        d1 = d1.max(p.dot(fwd));
+    }
+    // Toward the light: every caster in the scene bounds.
+    let d_cast = corners(bounds).iter().map(|c| c.dot(fwd)).fold(f64::MAX, f64::min);
+    let extent = (x1 - x0).max(y1 - y0).max(1e-12);
+    let margin = extent * f64::from(pcf + 2) / f64::from(size);
+    let (hx, hy) = ((x1 - x0) * 0.5 + margin, (y1 - y0) * 0.5 + margin);
+    let (cx, cy) = ((x0 + x1) * 0.5, (y0 + y1) * 0.5);
+    let depth_span = (d1 - d_cast).max(extent * 1e-6);
+    let d0 = d_cast - depth_span * 0.01 - 1e-9;
+    let far = (d1 - d0) + depth_span * 0.01 + 1e-9;
+    let rows = [
+        (right / hx, -cx / hx),
+        (up / hy, -cy / hy),
+        (DVec3::ZERO, 0.0),
+        (fwd, -d0),
+    ];
+    let m = DMat4::from_cols(
+        DVec4::new(rows[0].0.x, rows[1].0.x, rows[2].0.x, rows[3].0.x),
+        DVec4::new(rows[0].0.y, rows[1].0.y, rows[2].0.y, rows[3].0.y),
+        DVec4::new(rows[0].0.z, rows[1].0.z, rows[2].0.z, rows[3].0.z),
+        DVec4::new(rows[0].1, rows[1].1, rows[2].1, rows[3].1),
+    );
+    Some(LightView {
+        matrix: m,
+        ortho_far: Some(far),
+        near: 0.0,
+        far,
+        size,
+        texel: 2.0 * hx.max(hy) / f64::from(size),
+        axis: None,
+    })
+}
+
+impl EmitterPlan {
+    /// Unit vector from `p` toward the emitter, and whether the emitter
+    /// can light `p` at all (in the cone, in front of a rectangle).
+    #[must_use]
+    pub fn toward(&self, p: DVec3) -> Option<DVec3> {
+        let l = match (self.position, self.to_light) {
+            (Some(e), _) => (e - p).try_normalize()?,
+            (None, Some(l)) => l,
+            (None, None) => return None,
+        };
+        if let Some(n) = self.one_sided {
+            if l.dot(n) >= 0.0 {
+                return None; // p is behind the emitting side
+            }
+        }
+        if let Some((axis, cos_cone)) = self.spot {
+            if -l.dot(axis) < cos_cone {
+                return None;
+            }
+        }
+        Some(l)
+    }
+
+    /// The index of the view that `p` is looked up in.
+    #[must_use]
+    pub fn view_for(&self, p: DVec3) -> usize {
+        let (Some(e), true) = (self.position, self.views.len() > 1) else {
+            return 0;
+        };
+        let d = p - e;
+        let mut best = (0, f64::MIN);
+        for (i, v) in self.views.iter().enumerate() {
+            let s = v.axis.map_or(f64::MIN, |a| a.dot(d));
+            if s > best.1 {
+                best = (i, s);
+            }
+        }
+        best.0
+    }
+}
+
+impl LightView {
+    /// How much of the light reaches `p` through this view's depth `map`,
+    /// in [0, 1], for a receiver with N·L = `ndotl` > 0. A point outside
+    /// the view is lit (nothing there was rasterized to shadow it).
+    #[must_use]
+    pub fn visibility(&self, map: &[f32], p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> f32 {
+        let c = self.matrix * p.extend(1.0);
+        let d = c.w;
+        let (x, y, texel) = match self.ortho_far {
+            Some(_) => (c.x, c.y, self.texel),
+            None if d > 0.0 => (c.x / d, c.y / d, self.texel * d),
+            None => return 1.0,
+        };
+        if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
+            return 1.0;
+        }
+        let n = i64::from(self.size);
+        let u = ((x + 1.0) * 0.5 * self.size as f64) as i64;
+        let v = ((1.0 - y) * 0.5 * self.size as f64) as i64;
+        let ndotl = ndotl.clamp(1e-6, 1.0);
+        let tan = ((1.0 - ndotl * ndotl).max(0.0).sqrt() / ndotl).min(20.0);
+        let b = texel * (bias[0] + bias[1] * f64::from(pcf + 1) * tan);
+        let r = i64::from(pcf);
+        let mut lit = 0u32;
+        for dy in -r..=r {
+            let ty = (v + dy).clamp(0, n - 1);
+            for dx in -r..=r {
+                let tx = (u + dx).clamp(0, n - 1);
+                let q = map[(ty * n + tx) as usize];
+                let occluder = match self.ortho_far {
+                    _ if q <= 0.0 => f64::INFINITY,
+                    Some(far) => (2.0 - f64::from(q)) * far,
+                    None => 1.0 / f64::from(q),
+                };
+                lit += u32::from(d <= occluder + b);
+            }
+        }
+        let k = (2 * r + 1) * (2 * r + 1);
+        lit as f32 / k as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera() -> Camera {
+        Camera {
+            eye: DVec3::new(0.0, 3.0, 6.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            fov_y: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+
+    #[test]
+    fn default_map_size_is_clamped() {
+        assert_eq!(default_map_size(320, 240), 1024);
+        assert_eq!(default_map_size(1920, 1080), 3840);
+        assert_eq!(default_map_size(8000, 10), 8192);
+    }
+
+    #[test]
+    fn directional_fit_contains_the_visible_receivers() {
+        let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
+        let view = fit_directional(&camera(), (400, 300), bounds, DVec3::new(0.3, -1.0, 0.2), 1024, 1).unwrap();
+        // The centre of the floor is visible and must map inside the view.
+        let c = view.matrix * DVec4::new(0.0, 0.0, 0.0, 1.0);
+        assert!(c.x.abs() < 1.0 && c.y.abs() < 1.0);
+        assert!(c.w > 0.0 && c.w < view.far);
+        // A caster high above, toward the light, is in front of the map's near plane.
+        let top = view.matrix * DVec4::new(0.0, 1.0, 0.0, 1.0);
+        assert!(top.w >= 0.0);
+    }
+
+    #[test]
+    fn cube_faces_cover_every_direction_once() {
+        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 256, 0, None);
+        assert_eq!(e.views.len(), 6);
+        for d in [DVec3::X, DVec3::new(0.3, -0.9, 0.1), DVec3::new(-0.5, 0.5, 0.7)] {
+            let v = &e.views[e.view_for(d)];
+            let c = v.matrix * d.extend(1.0);
+            assert!(c.w > 0.0 && (c.x / c.w).abs() <= 1.0 && (c.y / c.w).abs() <= 1.0, "{d}");
+        }
+    }
+
+    #[test]
+    fn one_sided_rectangle_skips_the_face_behind() {
+        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 256, 0, Some(-DVec3::Y));
+        assert_eq!(e.views.len(), 5);
+        assert!(e.toward(DVec3::new(0.0, 1.0, 0.0)).is_none());
+        assert!(e.toward(DVec3::new(0.0, -1.0, 0.0)).is_some());
+    }
+
+    #[test]
+    fn empty_map_is_lit_and_a_near_occluder_shadows() {
+        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 64, 0, None);
+        let view = &e.views[e.view_for(-DVec3::Y)];
+        let mut map = vec![0.0f32; 64 * 64];
+        let p = DVec3::new(0.0, -1.0, 0.0);
+        assert_eq!(view.visibility(&map, p, 1.0, 0, [1.0, 1.0]), 1.0);
+        map.fill(1.0 / 0.5); // an occluder at depth 0.5
+        assert_eq!(view.visibility(&map, p, 1.0, 0, [1.0, 1.0]), 0.0);
+    }
+}
