@@ -109,6 +109,10 @@ const SPHERE_10K: Mesh = Mesh {
 enum Lighting {
     Directional,
     TwoPointLights,
+    /// The directional light casting shadows: one fitted orthographic pass.
+    ShadowedDirectional,
+    /// One point light at (3, 3, 3) casting shadows: six cube-face passes.
+    ShadowedPoint,
 }
 
 impl Lighting {
@@ -116,6 +120,8 @@ impl Lighting {
         match self {
             Lighting::Directional => "directional",
             Lighting::TwoPointLights => "two-point-lights",
+            Lighting::ShadowedDirectional => "directional-shadows",
+            Lighting::ShadowedPoint => "point-shadows",
         }
     }
 
@@ -138,6 +144,16 @@ impl Lighting {
                     shadow: Default::default(),
                 })
                 .collect(),
+            Lighting::ShadowedDirectional => {
+                let mut l = Lighting::Directional.lights();
+                l[0].shadow.enabled = true;
+                l
+            }
+            Lighting::ShadowedPoint => {
+                let mut l = Light::point(DVec3::new(3.0, 3.0, 3.0));
+                l.shadow.enabled = true;
+                vec![l]
+            }
         }
     }
 }
@@ -465,13 +481,31 @@ fn bench_scanline(c: &mut Criterion) {
         (SPHERE_1M, Lighting::Directional, 0, ""),
         (SPHERE_1M, Lighting::TwoPointLights, 0, ""),
         (SPHERE_1M, Lighting::Directional, 1, "/1-thread"),
+        (SPHERE_1M, Lighting::ShadowedDirectional, 0, ""),
+        (SPHERE_1M, Lighting::ShadowedPoint, 0, ""),
         (SPHERE_10K, Lighting::Directional, 0, ""),
         (SPHERE_10K, Lighting::TwoPointLights, 0, ""),
     ];
     for (mesh, lighting, threads, suffix) in cases {
         let renderer = Renderer::new(&scene(mesh, lighting, threads)).expect("valid scene");
+        // Frames reuse their buffers, as euc's do below.
+        let mut frame = renderer.render();
+        if matches!(lighting, Lighting::ShadowedDirectional | Lighting::ShadowedPoint) {
+            let s = &frame.stats;
+            eprintln!(
+                "{}/{}: vertex {:.1} ms, raster {:.1} ms, shadow passes and look-ups {:.1} ms",
+                mesh.name,
+                lighting.name(),
+                s.vertex_ms,
+                s.raster_ms,
+                s.shadow_ms
+            );
+        }
         group.bench_function(format!("{}/{}{suffix}", mesh.name, lighting.name()), |b| {
-            b.iter(|| black_box(renderer.render()));
+            b.iter(|| {
+                renderer.render_into(&mut frame);
+                black_box(&frame.color);
+            });
         });
     }
     group.finish();

@@ -168,9 +168,6 @@ pub fn plan(light: &Light, index: usize, camera: &Camera, (width, height): (u32,
             samples,
         } => {
             let normal = v.and_then(|v| u.cross(v).try_normalize());
-            // Emitters share the penumbra's work: half the resolution each
-            // by default (an explicit `shadow_map` is taken as given).
-            let size = light.shadow.map_size.unwrap_or((size / 2).max(512));
             LightKind::area_emitters(*position, *u, *v, *samples)
                 .into_iter()
                 .map(|e| point_emitter(e, bounds, size, pcf, normal))
