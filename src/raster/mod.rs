@@ -269,8 +269,14 @@ fn fill<const N: usize>(
         return;
     }
     if row_hi - row_lo <= SMALL_ROWS && col_hi - col_lo <= SMALL_SPAN {
-        for row in row_lo..row_hi {
-            single_row(&pts[..n], row, (col_lo, col_hi), &mut emit);
+        if let [a, b, c] = pts[..n] {
+            for row in row_lo..row_hi {
+                single_row3([a, b, c], row, (col_lo, col_hi), &mut emit);
+            }
+        } else {
+            for row in row_lo..row_hi {
+                single_row(&pts[..n], row, (col_lo, col_hi), &mut emit);
+            }
         }
         return;
     }
@@ -323,6 +329,38 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
             emit(row as i32, xs[i] as i32, xs[i + 1] as i32);
         }
         i += 2;
+    }
+}
+
+/// [`single_row`] for a triangle, without data-dependent branches (tiny
+/// triangles make those unpredictable): every edge's crossing is counted
+/// over a fixed [`SMALL_SPAN`] columns with the ones past the box masked
+/// off, and exactly two edges are active on a scan line through a
+/// triangle, so the span runs from the smaller crossing to the larger.
+#[inline]
+fn single_row3(pts: [Point; 3], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i32, i32, i32)) {
+    let yc = row * ONE + HALF;
+    let ncols = cols.1 - cols.0;
+    let (mut lo, mut hi, mut active) = (i64::MAX, i64::MIN, 0);
+    for i in 0..3 {
+        let (a, b) = (pts[i], pts[next(i, 3)]);
+        let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
+        let on = (a.y != b.y) & (first_row(top.y) <= row) & (row < first_row(bottom.y));
+        let dy = i64::from(bottom.y) - i64::from(top.y);
+        let dx = i64::from(bottom.x) - i64::from(top.x);
+        let rhs = (yc - i64::from(top.y)) * dx;
+        let mut px = cols.0;
+        let mut ex = cols.0 * ONE + HALF - i64::from(top.x);
+        for k in 0..SMALL_SPAN {
+            px += i64::from((ex * dy < rhs) & (k < ncols));
+            ex += ONE;
+        }
+        lo = if on { lo.min(px) } else { lo };
+        hi = if on { hi.max(px) } else { hi };
+        active += i32::from(on);
+    }
+    if active == 2 && lo < hi {
+        emit(row as i32, lo as i32, hi as i32);
     }
 }
 
