@@ -95,22 +95,6 @@ fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bytes_round_to_nearest() {
-        assert_eq!(to_byte(0.0), 0);
-        assert_eq!(to_byte(1.0), 255);
-        assert_eq!(to_byte(0.5), 128);
-        assert_eq!(to_byte(2.0), 255);
-        assert_eq!(to_byte(-1.0), 0);
-        assert_eq!(to_byte(f32::NAN), 0);
-        assert_eq!(to_byte(0.8), 204);
-    }
-}
-
 impl crate::render::LightMask {
     /// The mask as 8-bit grey at the image size: 255 fully lit, 0
     /// shadowed (or facing away from the light).
@@ -151,4 +135,20 @@ pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
             message: e.to_string(),
         })?;
     write_atomic(path, &data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bytes_round_to_nearest() {
+        assert_eq!(to_byte(0.0), 0);
+        assert_eq!(to_byte(1.0), 255);
+        assert_eq!(to_byte(0.5), 128);
+        assert_eq!(to_byte(2.0), 255);
+        assert_eq!(to_byte(-1.0), 0);
+        assert_eq!(to_byte(f32::NAN), 0);
+        assert_eq!(to_byte(0.8), 204);
+    }
 }

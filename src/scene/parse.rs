@@ -22,8 +22,8 @@ use toml::de::{DeFloat, DeInteger, DeTable, DeValue};
 use toml::Spanned;
 
 use super::{
-    Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Object, RenderSettings, Shadow,
-    Scene, Shading, Shape, MAX_IMAGE_SIZE,
+    Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Object,
+    RenderSettings, Scene, Shading, Shadow, Shape, MAX_IMAGE_SIZE,
 };
 use crate::error::{Error, Location, Result};
 
@@ -637,16 +637,12 @@ fn decode_clip_range(t: &Table<'_, '_>) -> Result<(f64, f64)> {
 
 /// The `[render]` defaults.
 fn default_render() -> RenderSettings {
-    RenderSettings {
-        shading: Shading::default(),
-        interpolation: Interpolation::default(),
-        threads: 0,
-    }
+    RenderSettings::default()
 }
 
 /// `[render]`.
 fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
-    t.allow(&["shading", "interpolation", "threads"])?;
+    t.allow(&["shading", "interpolation", "threads", "medium_ior"])?;
     let mut render = default_render();
     if let Some(f) = t.get("shading") {
         let options = [
@@ -665,6 +661,10 @@ fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
     }
     if let Some(f) = t.get("threads") {
         render.threads = usize::try_from(f.count(0)?).unwrap_or(usize::MAX);
+    }
+    if let Some(f) = t.get("medium_ior") {
+        let v = f.number()?;
+        render.medium_ior = positive_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
     }
     Ok(render)
 }
@@ -787,6 +787,9 @@ fn decode_material(name: &str, t: &Table<'_, '_>) -> Result<Material> {
         "shininess",
         "diffuse_color",
         "specular_color",
+        "kt",
+        "ior",
+        "thickness",
     ])?;
     let mut m = Material::new(name);
     m.ka = t.triple_or("ka", DVec3::ZERO)?;
@@ -798,6 +801,21 @@ fn decode_material(name: &str, t: &Table<'_, '_>) -> Result<Material> {
     }
     m.diffuse_color = t.triple_or("diffuse_color", DVec3::ONE)?;
     m.specular_color = t.triple_or("specular_color", DVec3::ONE)?;
+    if let Some(f) = t.get("kt") {
+        let v = f.number()?;
+        if !(0.0..=1.0).contains(&v) {
+            return Err(f.err(format!("must be in [0, 1], got {v}")));
+        }
+        m.kt = v;
+    }
+    if let Some(f) = t.get("ior") {
+        let v = f.number()?;
+        m.ior = positive_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
+    }
+    if let Some(f) = t.get("thickness") {
+        let v = f.number()?;
+        m.thickness = Some(non_negative_check(v).map_or(Ok(v), |message| Err(f.err(message)))?);
+    }
     Ok(m)
 }
 
@@ -1352,7 +1370,8 @@ material = "red"
             RenderSettings {
                 shading: Shading::Phong,
                 interpolation: Interpolation::Screen,
-                threads: 3
+                threads: 3,
+                medium_ior: 1.0,
             }
         );
         assert_eq!(s.ambient, DVec3::new(0.2, 0.3, 0.4));
@@ -1822,10 +1841,38 @@ material = "red"
                 AFTER + 2
             )
         );
-        let e = err(&min_plus("[[lights]]\ntype = \"spot\"\n"));
+        let e = err(&min_plus("[[lights]]\ntype = \"laser\"\n"));
         assert_eq!(
             e,
-            format!("s.toml:{}:8: lights[0].type: unknown light type \"spot\" (expected one of: point, directional)", AFTER + 1)
+            format!("s.toml:{}:8: lights[0].type: unknown light type \"laser\" (expected one of: point, directional, spot, area)", AFTER + 1)
+        );
+        let e = err(&min_plus(
+            "[[lights]]\ntype = \"spot\"\nposition = 1\ndirection = [0, -1, 0]\ncone = 95\n",
+        ));
+        assert_eq!(
+            e,
+            format!(
+                "s.toml:{}:8: lights[0].cone: must be in (0, 90] degrees (the cone's half-angle), got 95",
+                AFTER + 4
+            )
+        );
+        let e = err(&min_plus(
+            "[[lights]]\ntype = \"area\"\nposition = 1\nu = [1, 0, 0]\nsamples = [4, 2]\n",
+        ));
+        assert_eq!(
+            e,
+            format!(
+                "s.toml:{}:11: lights[0].samples: a segment light (no `v`) has one row: samples = [n, 1]",
+                AFTER + 4
+            )
+        );
+        let e = err(&min_plus("[[lights]]\nposition = 1\ncone = 30\n"));
+        assert_eq!(
+            e,
+            format!(
+                "s.toml:{}:1: lights[0].cone: \"cone\" is not used by point lights",
+                AFTER + 2
+            )
         );
         let e = err(&min_plus(
             "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n",
@@ -1840,7 +1887,7 @@ material = "red"
         let e = err(&min_plus("[[lights]]\nposition = 1\ndirection = 1\n"));
         assert_eq!(
             e,
-            format!("s.toml:{}:1: lights[0].direction: \"direction\" is not used by point lights (use \"position\")", AFTER + 2)
+            format!("s.toml:{}:1: lights[0].direction: \"direction\" is not used by point lights", AFTER + 2)
         );
         let e = err(&format!("lights = 3\n{MIN}"));
         assert_eq!(
@@ -1903,6 +1950,46 @@ material = "red"
                 AFTER + 1
             )
         );
+    }
+
+    #[test]
+    fn transparency_keys() {
+        let s = parse(MIN).unwrap();
+        assert_eq!((s.materials[0].kt, s.materials[0].ior, s.materials[0].thickness), (0.0, 1.0, None));
+        assert_eq!(s.render.medium_ior, 1.0);
+        let s = parse(&min_with("kd = 1", "kd = 1\nkt = 0.75\nior = 1.5\nthickness = 0.02"))
+            .unwrap();
+        let m = &s.materials[0];
+        assert_eq!((m.kt, m.ior, m.thickness), (0.75, 1.5, Some(0.02)));
+        assert!(m.is_transparent());
+        let s = parse(&min_plus("[render]\nmedium_ior = 1.33\n")).unwrap();
+        assert_eq!(s.render.medium_ior, 1.33);
+        for (from, to, at, msg) in [
+            ("kd = 1", "kd = 1\nkt = 1.5", "12:6: materials.m.kt", "must be in [0, 1], got 1.5"),
+            ("kd = 1", "kd = 1\nkt = -0.1", "12:6: materials.m.kt", "must be in [0, 1], got -0.1"),
+            ("kd = 1", "kd = 1\nior = 0", "12:7: materials.m.ior", "must be > 0, got 0"),
+            ("kd = 1", "kd = 1\nthickness = -1", "12:13: materials.m.thickness", "must be >= 0, got -1"),
+            ("kd = 1", "kd = 1\nkt = \"glass\"", "12:6: materials.m.kt", "expected a number, found a string"),
+        ] {
+            assert_eq!(err(&min_with(from, to)), format!("s.toml:{at}: {msg}"));
+        }
+        assert_eq!(
+            err(&min_plus("[render]\nmedium_ior = -1\n")),
+            format!("s.toml:{}:14: render.medium_ior: must be > 0, got -1", AFTER + 1)
+        );
+        // A scene built in code is held to the same rules.
+        let mut s = parse(MIN).unwrap();
+        s.materials[0].kt = f64::NAN;
+        assert!(s.validate().unwrap_err().to_string().contains("materials.m.kt"));
+        s.materials[0].kt = 0.5;
+        s.materials[0].ior = f64::INFINITY;
+        assert!(s.validate().unwrap_err().to_string().contains("materials.m.ior"));
+        s.materials[0].ior = 1.5;
+        s.materials[0].thickness = Some(-0.5);
+        assert!(s.validate().unwrap_err().to_string().contains("materials.m.thickness"));
+        s.materials[0].thickness = None;
+        s.render.medium_ior = 0.0;
+        assert!(s.validate().unwrap_err().to_string().contains("render.medium_ior"));
     }
 
     #[test]
