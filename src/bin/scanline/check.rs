@@ -1,0 +1,356 @@
+//! `scanline check SCENES_DIR --golden GOLDEN_DIR`: render every scene of a
+//! folder and compare each with its golden PNG.
+//!
+//! ```text
+//! SCENES_DIR/*.toml (sorted) ─ workers (--jobs, default: cores) take the
+//!   next scene: load, render (1 thread each when several run at once; the
+//!   pixels are the same for every thread count), compare with
+//!   GOLDEN_DIR/<stem>.png under the suite tolerance + the scene's [check]
+//!   ─ results printed in file order as soon as every earlier one is in
+//!   ─ total line, REPORT_DIR/index.html
+//! ```
+//!
+//! The suite tolerance is exact (`--max-delta 0`, `--fail-over 0`) unless
+//! flags say otherwise; a scene's `[check] max_delta` / `fail_over`
+//! override it. `--bless` writes the render of every failing or missing
+//! scene as its golden. Exit codes: 0 all pass (or were blessed), 1 some
+//! scene fails, 2 a scene cannot be read or rendered, or bad flags/folders.
+//! The progress bar is drawn only when stdout is a terminal.
+//!
+//! The comparing and the page are the library's (`scanline::golden`); this
+//! file schedules, prints and decides the exit code.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use scanline::diff::{self, FailOver, Ignore, Image, Tolerance};
+use scanline::golden::report::{write_report, ReportScene};
+use scanline::golden::{compare_with_golden, scene_tolerance, GoldenStatus};
+use scanline::{Error, Location, Scene};
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// Folder of scene files; every `*.toml` in it is a scene.
+    scenes: PathBuf,
+    /// Folder of golden images, one `<scene file stem>.png` per scene.
+    #[arg(long, value_name = "DIR")]
+    golden: PathBuf,
+    /// Folder to write the HTML report (index.html) into.
+    #[arg(long, value_name = "DIR", default_value = "report")]
+    report: PathBuf,
+    /// Write the renders of failing and missing scenes as their goldens.
+    #[arg(long)]
+    bless: bool,
+    /// pixelmatch's matching threshold in [0, 1].
+    #[arg(long, default_value_t = 0.1, value_name = "T")]
+    threshold: f64,
+    /// Count anti-aliased pixels as different.
+    #[arg(long)]
+    include_aa: bool,
+    /// Levels a channel may differ by (default 0; a scene's
+    /// `[check] max_delta` overrides).
+    #[arg(long, value_name = "LEVELS")]
+    max_delta: Option<u16>,
+    /// Failing pixels allowed per scene (default 0; a scene's
+    /// `[check] fail_over` overrides).
+    #[arg(long, value_name = "PIXELS", conflicts_with = "fail_over_percent")]
+    fail_over: Option<u64>,
+    /// Failing pixels allowed per scene, in percent of its pixels.
+    #[arg(long, value_name = "P")]
+    fail_over_percent: Option<f64>,
+    /// Scenes rendered at once (default: the number of cores).
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
+}
+
+/// What happened to one scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Status {
+    Pass,
+    Fail,
+    Blessed,
+    Error,
+}
+
+impl Status {
+    fn label(self) -> &'static str {
+        match self {
+            Status::Pass => "PASS",
+            Status::Fail => "FAIL",
+            Status::Blessed => "BLESS",
+            Status::Error => "ERROR",
+        }
+    }
+}
+
+/// One scene's result: its line and its part of the report.
+struct SceneResult {
+    status: Status,
+    message: String,
+    report: ReportScene,
+}
+
+/// Runs the command.
+pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
+    let fail_over = match (args.fail_over, args.fail_over_percent) {
+        (_, Some(p)) => FailOver::Percent(p),
+        (Some(n), None) => FailOver::Pixels(n),
+        (None, None) => FailOver::Pixels(0),
+    };
+    let base = Tolerance::EXACT
+        .with_threshold(args.threshold)
+        .with_include_aa(args.include_aa)
+        .with_max_delta(Some(args.max_delta.unwrap_or(0)))
+        .with_fail_over(fail_over);
+    base.validate().map_err(crate::diff::flag_error)?;
+    let scenes = scene_files(&args.scenes)?;
+    if !args.golden.is_dir() && !args.bless {
+        return Err(Error::input(
+            Location::file(&args.golden),
+            "the golden folder does not exist (create it, or run with --bless)",
+        ));
+    }
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let jobs = args.jobs.unwrap_or(cores).clamp(1, scenes.len());
+    let names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
+    let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
+
+    let start = Instant::now();
+    let progress = Progress::new(scenes.len() as u64);
+    let mut results: Vec<Option<SceneResult>> = (0..scenes.len()).map(|_| None).collect();
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = mpsc::channel::<(usize, SceneResult)>();
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let (next, scenes, names, args, base) = (&next, &scenes, &names, &args, &base);
+            s.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= scenes.len() {
+                    break;
+                }
+                let r = check_scene(&scenes[i], &names[i], args, base, jobs > 1);
+                if tx.send((i, r)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        let mut printed = 0;
+        for (i, r) in rx {
+            results[i] = Some(r);
+            progress.tick(&names[i]);
+            while let Some(Some(r)) = results.get(printed) {
+                progress.line(&format!(
+                    "{:<5} {:<width$}  {}",
+                    r.status.label(),
+                    names[printed],
+                    r.message
+                ));
+                printed += 1;
+            }
+        }
+    });
+    progress.finish();
+    let results: Vec<SceneResult> = results.into_iter().flatten().collect();
+
+    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let (passed, failed, blessed, errors) = (
+        count(Status::Pass),
+        count(Status::Fail),
+        count(Status::Blessed),
+        count(Status::Error),
+    );
+    let mut total = format!("{} scenes: {passed} passed, {failed} failed", results.len());
+    if blessed > 0 {
+        total.push_str(&format!(", {blessed} blessed"));
+    }
+    if errors > 0 {
+        total.push_str(&format!(", {errors} could not be rendered"));
+    }
+    total.push_str(&format!(" in {:.2} s", start.elapsed().as_secs_f64()));
+    let report: Vec<ReportScene> = results.into_iter().map(|r| r.report).collect();
+    let title = format!("scanline check: {}", args.scenes.display());
+    let page = write_report(&args.report, &title, &total, &report)?;
+    println!("check: {total}; report: {}", page.display());
+    Ok(if errors > 0 {
+        ExitCode::from(2)
+    } else if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Every `*.toml` in the folder, sorted by file name.
+fn scene_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::input(
+            Location::file(dir),
+            "no scene files (*.toml) in this folder",
+        ));
+    }
+    Ok(files)
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Loads, renders and compares one scene (and blesses it if asked).
+fn check_scene(
+    path: &Path,
+    name: &str,
+    args: &CheckArgs,
+    base: &Tolerance,
+    single_thread: bool,
+) -> SceneResult {
+    let error = |message: String| SceneResult {
+        status: Status::Error,
+        report: ReportScene {
+            name: name.to_string(),
+            passed: false,
+            message: message.clone(),
+            ..ReportScene::default()
+        },
+        message,
+    };
+    let mut scene = match Scene::from_file(path) {
+        Ok(s) => s,
+        Err(e) => return error(e.to_string()),
+    };
+    if single_thread {
+        scene.render.threads = 1;
+    }
+    let frame = match scanline::render(&scene) {
+        Ok(f) => f,
+        Err(e) => return error(format!("{}: {e}", path.display())),
+    };
+    let actual = Image::from(&frame);
+    let tolerance = scene_tolerance(*base, &scene.check);
+    let golden_path = args.golden.join(format!("{name}.png"));
+    let checked = compare_with_golden(&golden_path, &actual, &tolerance);
+    let (passed, mut message, golden, comparison_ok) = match &checked {
+        Ok(c) => (
+            c.passed(),
+            c.describe(),
+            c.golden.clone(),
+            matches!(c.status, GoldenStatus::Compared(_)),
+        ),
+        Err(e) => (false, format!("cannot read the golden: {e}"), None, false),
+    };
+    if passed {
+        return SceneResult {
+            status: Status::Pass,
+            report: ReportScene {
+                name: name.to_string(),
+                passed: true,
+                message: message.clone(),
+                ..ReportScene::default()
+            },
+            message,
+        };
+    }
+    if args.bless {
+        let written = std::fs::create_dir_all(&args.golden)
+            .map_err(|source| Error::Io {
+                path: args.golden.clone(),
+                source,
+            })
+            .and_then(|()| actual.save_png(&golden_path));
+        return match written {
+            Ok(()) => {
+                let message = format!("wrote {} (was: {message})", golden_path.display());
+                SceneResult {
+                    status: Status::Blessed,
+                    report: ReportScene {
+                        name: name.to_string(),
+                        passed: true,
+                        message: message.clone(),
+                        ..ReportScene::default()
+                    },
+                    message,
+                }
+            }
+            Err(e) => error(format!("cannot bless: {e}")),
+        };
+    }
+    if matches!(checked, Ok(ref c) if matches!(c.status, GoldenStatus::Missing)) {
+        message.push_str(" (run with --bless to create it)");
+    }
+    let png = |img: &Image| img.encode_png().ok();
+    let diff_png = match (&golden, comparison_ok) {
+        (Some(g), true) => diff::diff_image(g, &actual, &tolerance, &Ignore::NONE)
+            .ok()
+            .and_then(|d| png(&Image::from(&d))),
+        _ => None,
+    };
+    SceneResult {
+        status: Status::Fail,
+        report: ReportScene {
+            name: name.to_string(),
+            passed: false,
+            message: message.clone(),
+            expected: golden.as_ref().and_then(png),
+            actual: png(&actual),
+            diff: diff_png,
+        },
+        message,
+    }
+}
+
+/// The progress bar on a terminal; plain lines otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    fn new(len: u64) -> Self {
+        if !std::io::stdout().is_terminal() {
+            return Progress { bar: None };
+        }
+        let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stdout());
+        if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} scenes  {msg}") {
+            bar.set_style(style);
+        }
+        Progress { bar: Some(bar) }
+    }
+
+    /// One more scene done.
+    fn tick(&self, name: &str) {
+        if let Some(bar) = &self.bar {
+            bar.inc(1);
+            bar.set_message(name.to_string());
+        }
+    }
+
+    /// A line above the bar (or just a line).
+    fn line(&self, text: &str) {
+        match &self.bar {
+            Some(bar) => bar.println(text),
+            None => println!("{text}"),
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! `scanline diff A.png B.png`: compare two images, print the metrics,
+//! exit 0 within tolerance, 1 different, 2 bad input.
+//!
+//! A thin shell over `scanline::diff`: flags become a `Tolerance` and an
+//! `Ignore`, the library measures and judges, this prints. The report goes
+//! to stdout (with `--json`, one JSON object and nothing else; the failing
+//! verdict then also goes to stderr as one line). Errors are one line on
+//! stderr (printed by `main`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use scanline::diff::{self, FailOver, Ignore, Image, Mask, Region, Tolerance};
+use scanline::{Error, Location};
+
+#[derive(clap::Args, Debug)]
+pub struct DiffArgs {
+    /// The expected image (PNG: 8- or 16-bit, grey, RGB or RGBA).
+    a: PathBuf,
+    /// The actual image (PNG), the same size as A.
+    b: PathBuf,
+    /// pixelmatch's matching threshold in [0, 1]; smaller is more sensitive.
+    #[arg(long, default_value_t = 0.1, value_name = "T")]
+    threshold: f64,
+    /// Count anti-aliased pixels as different (pixelmatch's includeAA).
+    #[arg(long)]
+    include_aa: bool,
+    /// Fail only when more than PIXELS pixels fail (default 0).
+    #[arg(long, value_name = "PIXELS", conflicts_with = "fail_over_percent")]
+    fail_over: Option<u64>,
+    /// Fail only when more than P percent of the compared pixels fail.
+    #[arg(long, value_name = "P")]
+    fail_over_percent: Option<f64>,
+    /// A pixel also fails when a channel differs by more than LEVELS.
+    #[arg(long, value_name = "LEVELS")]
+    max_delta: Option<u16>,
+    /// Write a diff image: A in faded grey, failing pixels red,
+    /// anti-aliasing yellow, ignored pixels tinted blue.
+    #[arg(long, value_name = "PNG")]
+    out: Option<PathBuf>,
+    /// Make --out a heat map of the per-pixel difference with a colour bar.
+    #[arg(long, requires = "out")]
+    heatmap: bool,
+    /// Ignore a region (repeatable).
+    #[arg(long, value_name = "X,Y,W,H")]
+    ignore: Vec<Region>,
+    /// Compare only where this PNG is not black (or transparent).
+    #[arg(long, value_name = "PNG")]
+    mask: Option<PathBuf>,
+    /// Print every metric, the tolerance and the verdict as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Skip SSIM (the slowest metric).
+    #[arg(long)]
+    no_ssim: bool,
+}
+
+/// Runs the command.
+pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
+    let fail_over = match (args.fail_over, args.fail_over_percent) {
+        (_, Some(p)) => FailOver::Percent(p),
+        (Some(n), None) => FailOver::Pixels(n),
+        (None, None) => FailOver::Pixels(0),
+    };
+    let tolerance = Tolerance::DEFAULT
+        .with_threshold(args.threshold)
+        .with_include_aa(args.include_aa)
+        .with_max_delta(args.max_delta)
+        .with_fail_over(fail_over);
+    tolerance.validate().map_err(flag_error)?;
+    let a = Image::load_png(&args.a)?;
+    let b = Image::load_png(&args.b)?;
+    if a.dimensions() != b.dimensions() {
+        return Err(Error::input(
+            Location::file(&args.b),
+            format!(
+                "the images differ in size: {} is {}x{}, {} is {}x{}",
+                args.a.display(),
+                a.width(),
+                a.height(),
+                args.b.display(),
+                b.width(),
+                b.height()
+            ),
+        ));
+    }
+    let mask = match &args.mask {
+        Some(path) => {
+            let m = Mask::load(path)?;
+            if m.dimensions() != a.dimensions() {
+                let (w, h) = m.dimensions();
+                return Err(Error::input(
+                    Location::file(path),
+                    format!(
+                        "the mask is {w}x{h}, the images are {}x{}",
+                        a.width(),
+                        a.height()
+                    ),
+                ));
+            }
+            Some(m)
+        }
+        None => None,
+    };
+    let ignore = Ignore {
+        regions: args.ignore.clone(),
+        mask,
+    };
+    let mut metrics = diff::metrics(&a, &b, &tolerance, &ignore).map_err(flag_error)?;
+    if !args.no_ssim {
+        metrics.ssim = Some(diff::ssim(&a, &b, &ignore)?);
+    }
+    let comparison = diff::Comparison::new(metrics, tolerance);
+    if let Some(out) = &args.out {
+        let image = if args.heatmap {
+            diff::heatmap_image(&a, &b, &ignore)?
+        } else {
+            diff::diff_image(&a, &b, &tolerance, &ignore)?
+        };
+        scanline::save_rgb8_png(&image, out)?;
+    }
+    let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
+    if args.json {
+        println!("{}", comparison.to_json(Some([&pa, &pb])));
+        if !comparison.passed {
+            eprintln!("{}", comparison.verdict());
+        }
+    } else {
+        println!("{pa} vs {pb}");
+        println!("{}", comparison.report());
+    }
+    Ok(if comparison.passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// A library error about a value that came from a flag, named as the flag.
+pub fn flag_error(e: Error) -> Error {
+    match e {
+        Error::Input { location, message } => {
+            let flag = match location.field.as_deref() {
+                Some("threshold") => "--threshold".to_string(),
+                Some("fail_over_percent") => "--fail-over-percent".to_string(),
+                Some("ignore") => "--ignore".to_string(),
+                Some(other) => other.to_string(),
+                None => return Error::Input { location, message },
+            };
+            Error::input(Location::default().field(flag), message)
+        }
+        other => other,
+    }
+}
