@@ -191,6 +191,7 @@ fn scene(mesh: Mesh, lighting: Lighting, threads: usize) -> Scene {
             shading: Shading::Gouraud,
             interpolation: Interpolation::Perspective,
             threads,
+            medium_ior: 1.0,
         },
         ambient: DVec3::splat(0.1),
         lights: lighting.lights(),
@@ -198,6 +199,7 @@ fn scene(mesh: Mesh, lighting: Lighting, threads: usize) -> Scene {
         objects: vec![Object::new(shape(mesh), 0)],
         check: Default::default(),
         display: Default::default(),
+        overlay: Default::default(),
     }
 }
 
@@ -490,7 +492,10 @@ fn bench_scanline(c: &mut Criterion) {
         let renderer = Renderer::new(&scene(mesh, lighting, threads)).expect("valid scene");
         // Frames reuse their buffers, as euc's do below.
         let mut frame = renderer.render();
-        if matches!(lighting, Lighting::ShadowedDirectional | Lighting::ShadowedPoint) {
+        if matches!(
+            lighting,
+            Lighting::ShadowedDirectional | Lighting::ShadowedPoint
+        ) {
             let s = &frame.stats;
             eprintln!(
                 "{}/{}: vertex {:.1} ms, raster {:.1} ms, shadow passes and look-ups {:.1} ms",

@@ -105,6 +105,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             shading: Shading::Phong,
             interpolation: Interpolation::Perspective,
             threads: 0,
+            medium_ior: 1.0,
         },
         ambient: DVec3::splat(0.2),
         lights: vec![
@@ -133,6 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ],
         check: Default::default(),
         display: Default::default(),
+        overlay: Default::default(),
     };
     // The same checks a scene file gets; `render` runs them too.
     scene.validate()?;

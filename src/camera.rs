@@ -67,12 +67,7 @@ pub fn look_at(eye: DVec3, forward: DVec3, up: DVec3) -> DMat4 {
         DVec4::new(s.x, u.x, -f.x, 0.0),
         DVec4::new(s.y, u.y, -f.y, 0.0),
         DVec4::new(s.z, u.z, -f.z, 0.0),
-        DVec4::new(
-            -s.dot(eye),
-            -u.dot(eye),
-            f.dot(eye),
-            1.0,
-        ),
+        DVec4::new(-s.dot(eye), -u.dot(eye), f.dot(eye), 1.0),
     )
 }
 
@@ -100,9 +95,107 @@ pub fn perspective(t: f64, aspect: f64) -> DMat4 {
     )
 }
 
+/// The camera's pixel rays: the world point seen at a pixel from its
+/// depth 1/w, and back from a world point to the pixel it is seen at.
+/// Used by the passes that work on visible points (shadow masks,
+/// transparency).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rays {
+    /// The eye.
+    pub eye: DVec3,
+    /// Unit view axis.
+    pub forward: DVec3,
+    /// right · aspect · tan(fov/2)
+    pub right: DVec3,
+    /// up · tan(fov/2)
+    pub up: DVec3,
+    width: u32,
+    height: u32,
+    half_w: f64,
+    half_h: f64,
+}
+
+impl Rays {
+    pub(crate) fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        let f = (camera.target - camera.eye).normalize_or_zero();
+        let r = f.cross(camera.up).normalize_or_zero();
+        let u = r.cross(f);
+        let t = libm::tan(camera.fov_y.to_radians() * 0.5);
+        let a = f64::from(width) / f64::from(height);
+        Rays {
+            eye: camera.eye,
+            forward: f,
+            right: r * (a * t),
+            up: u * t,
+            width,
+            height,
+            half_w: f64::from(width) * 0.5,
+            half_h: f64::from(height) * 0.5,
+        }
+    }
+
+    /// The point at view depth 1/q on the ray through pixel (x, y)'s centre.
+    #[inline]
+    pub(crate) fn point(&self, x: usize, y: usize, q: f32) -> DVec3 {
+        let w = 1.0 / f64::from(q);
+        let nx = (x as f64 + 0.5) / self.half_w - 1.0;
+        let ny = 1.0 - (y as f64 + 0.5) / self.half_h;
+        self.eye + (self.forward + self.right * nx + self.up * ny) * w
+    }
+
+    /// The pixel (x, y) whose square contains the projection of `p`, or
+    /// `None` when `p` is not in front of the eye or projects outside the
+    /// image (or is not finite).
+    #[inline]
+    pub(crate) fn pixel_of(&self, p: DVec3) -> Option<(usize, usize)> {
+        let d = p - self.eye;
+        let w = d.dot(self.forward);
+        if w.is_nan() || w <= 0.0 {
+            return None;
+        }
+        let nx = d.dot(self.right) / (w * self.right.length_squared());
+        let ny = d.dot(self.up) / (w * self.up.length_squared());
+        let sx = (nx + 1.0) * self.half_w;
+        let sy = (1.0 - ny) * self.half_h;
+        let inside =
+            sx >= 0.0 && sx < f64::from(self.width) && sy >= 0.0 && sy < f64::from(self.height);
+        // In range and ≥ 0, so truncation is the floor.
+        inside.then_some((sx as usize, sy as usize))
+    }
+
+    /// The world size of a pixel at view depth `w`.
+    #[inline]
+    pub(crate) fn pixel_size(&self, w: f64) -> f64 {
+        2.0 * w * self.up.length() / f64::from(self.height)
+    }
+
+    /// Depth along the view axis of a world point.
+    #[inline]
+    pub(crate) fn depth_of(&self, p: DVec3) -> f64 {
+        (p - self.eye).dot(self.forward)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rays_round_trip_pixels() {
+        let rays = Rays::new(&cam(), 64, 48);
+        for (x, y) in [(0, 0), (63, 47), (10, 20), (32, 24)] {
+            let p = rays.point(x, y, 0.25);
+            assert!((rays.depth_of(p) - 4.0).abs() < 1e-12);
+            assert_eq!(rays.pixel_of(p), Some((x, y)));
+        }
+        assert_eq!(
+            rays.pixel_of(DVec3::new(0.0, 0.0, 6.0)),
+            None,
+            "behind the eye"
+        );
+        assert_eq!(rays.pixel_of(DVec3::new(100.0, 0.0, 0.0)), None, "outside");
+        assert_eq!(rays.pixel_of(DVec3::NAN), None);
+    }
 
     fn cam() -> Camera {
         Camera {

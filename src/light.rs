@@ -151,7 +151,12 @@ impl ShadingLight {
 }
 
 #[inline]
-fn point_incidence(position: DVec3, attenuation: [f64; 3], intensity: DVec3, p: DVec3) -> Option<(DVec3, DVec3)> {
+fn point_incidence(
+    position: DVec3,
+    attenuation: [f64; 3],
+    intensity: DVec3,
+    p: DVec3,
+) -> Option<(DVec3, DVec3)> {
     let to = position - p;
     let d = to.length();
     if d == 0.0 || !d.is_finite() {

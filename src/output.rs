@@ -101,7 +101,8 @@ impl crate::render::LightMask {
     #[must_use]
     pub fn mask_image(&self, width: u32, height: u32) -> image::GrayImage {
         let data = self.mask.iter().map(|m| to_byte(*m)).collect();
-        image::GrayImage::from_raw(width, height, data).unwrap_or_else(|| image::GrayImage::new(width, height))
+        image::GrayImage::from_raw(width, height, data)
+            .unwrap_or_else(|| image::GrayImage::new(width, height))
     }
 
     /// The light's depth maps as one 8-bit grey image (views side by side,
@@ -129,7 +130,12 @@ impl crate::render::LightMask {
 pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
     let mut data = Vec::new();
     image::codecs::png::PngEncoder::new(&mut data)
-        .write_image(img.as_raw(), img.width(), img.height(), image::ExtendedColorType::L8)
+        .write_image(
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::L8,
+        )
         .map_err(|e| Error::Image {
             path: path.to_path_buf(),
             message: e.to_string(),

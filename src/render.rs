@@ -13,6 +13,13 @@
 //!        snapped area, clips the rest in homogeneous space, scan-converts
 //!        into its bands, depth-tests (1/w, nearer wins, ties keep the
 //!        first) and shades the fragments that pass
+//!
+//!  (only for a scene with transparent materials, module `transparency`:)
+//!   opaque objects in the raster stage as above; then the transparent
+//!   ones through the same stage in mode `Fragments`, which appends the
+//!   fragments in front of the opaque depth to per-band lists instead of
+//!   writing colour; the lists are sorted, and composited per pixel after
+//!   the shadow masks
 //! ```
 //!
 //! Determinism: every pixel's value depends only on the triangles that
@@ -32,15 +39,16 @@ use std::time::Instant;
 
 use glam::{DMat3, DMat4, DVec3};
 
-use crate::camera::{projection_matrix, view_matrix};
+use crate::camera::{projection_matrix, view_matrix, Rays};
 use crate::clip::{ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
 use crate::error::{Error, Location, Result};
-use crate::shadow::{self, LightPlan, LightView};
 use crate::light::{Coefficients, ShadingLight};
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{fill_polygon, first_row, is_front, signed_area2, snap, Point, MAX_VERTICES};
 use crate::scene::{tessellate, Interpolation, Mesh, Scene, Shading};
 use crate::shade::{clamp_rgb, face_normal, ShadeContext, MAX_SHADOWED};
+use crate::shadow::{self, LightPlan, LightView};
+use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics, ShadowFragment};
 
 /// Rows per band of the raster stage's fixed partition.
 pub const BAND_ROWS: i32 = 32;
@@ -58,7 +66,9 @@ pub struct Frame {
     /// Linear RGB per pixel, each channel in [0, 1] (after the display's
     /// exposure, which the renderer applies to the lights).
     pub color: Vec<[f32; 3]>,
-    /// 1/w per pixel (larger is nearer); 0 where nothing was drawn.
+    /// 1/w per pixel (larger is nearer) of the nearest opaque surface (the
+    /// z-buffer; transparent surfaces do not write it); 0 where no opaque
+    /// surface was drawn.
     pub depth: Vec<f32>,
     /// The shadow mask of every light that casts shadows, in scene order.
     pub masks: Vec<LightMask>,
@@ -75,9 +85,16 @@ pub struct Frame {
 pub struct LightMask {
     /// The light's index in the scene's `[[lights]]`.
     pub light: usize,
-    /// Per pixel, how much of the light reaches the visible point: 0 fully
-    /// shadowed (or facing away, N·L ≤ 0), 1 lit. 0 on the background.
+    /// Per pixel, how much of the light reaches the visible opaque point: 0
+    /// fully shadowed (or facing away, N·L ≤ 0), 1 lit; behind transparent
+    /// occluders the product of their k_t. 0 on the background.
     pub mask: Vec<f32>,
+    /// Per pixel, the colour transparent occluders filter the light with
+    /// (the product of their tints, see `transparency::tint`), multiplied
+    /// into the light's term with the mask; 1 where no tinted surface is
+    /// in the way. Empty (meaning 1 everywhere) unless the scene has a
+    /// transparent material with a coloured diffuse term.
+    pub tint: Vec<[f32; 3]>,
     /// Each view's depth map, `size`² values: distance along the view in
     /// [0, 1] of its depth range (0 near, 1 far or empty).
     pub depth_maps: Vec<DepthMap>,
@@ -111,6 +128,13 @@ pub struct Stats {
     pub raster_ms: f64,
     /// Milliseconds making shadow masks (light passes and look-ups).
     pub shadow_ms: f64,
+    /// Transparent fragments kept in the per-pixel lists (in front of the
+    /// opaque depth, at most `transparency::MAX_LAYERS` per pixel).
+    pub transparent_fragments: u64,
+    /// Milliseconds in the transparency pass (fragment lists, sorting,
+    /// refraction and blending; the fragments' shadow look-ups are in
+    /// `shadow_ms`).
+    pub transparency_ms: f64,
 }
 
 /// Renders a scene.
@@ -144,46 +168,18 @@ pub struct Renderer {
     /// Camera ray basis for reconstructing visible points.
     rays: Rays,
     keep_depth: bool,
-}
-
-/// Reconstructs the world point seen at a pixel from its 1/w.
-#[derive(Debug, Clone, Copy)]
-struct Rays {
-    eye: DVec3,
-    forward: DVec3,
-    /// right · aspect · tan(fov/2)
-    right: DVec3,
-    /// up · tan(fov/2)
-    up: DVec3,
-    half_w: f64,
-    half_h: f64,
-}
-
-impl Rays {
-    fn new(camera: &crate::scene::Camera, width: u32, height: u32) -> Self {
-        let f = (camera.target - camera.eye).normalize_or_zero();
-        let r = f.cross(camera.up).normalize_or_zero();
-        let u = r.cross(f);
-        let t = libm::tan(camera.fov_y.to_radians() * 0.5);
-        let a = f64::from(width) / f64::from(height);
-        Rays {
-            eye: camera.eye,
-            forward: f,
-            right: r * (a * t),
-            up: u * t,
-            half_w: f64::from(width) * 0.5,
-            half_h: f64::from(height) * 0.5,
-        }
-    }
-
-    /// The point at view depth 1/q on the ray through pixel (x, y)'s centre.
-    #[inline]
-    fn point(&self, x: usize, y: usize, q: f32) -> DVec3 {
-        let w = 1.0 / f64::from(q);
-        let nx = (x as f64 + 0.5) / self.half_w - 1.0;
-        let ny = 1.0 - (y as f64 + 0.5) / self.half_h;
-        self.eye + (self.forward + self.right * nx + self.up * ny) * w
-    }
+    /// Per object, its optical values (k_t = 0: opaque).
+    optics: Vec<Optics>,
+    /// Whether any object is transparent: only then do the fragment
+    /// passes run and fragment lists exist.
+    transparent: bool,
+    /// Whether a transparent object filters light with a colour: only
+    /// then do the masks get a tint layer.
+    tinted: bool,
+    /// η of the surrounding medium.
+    medium_ior: f64,
+    /// The camera's far distance.
+    far: f64,
 }
 
 /// Buffers kept between frames.
@@ -235,7 +231,37 @@ impl Renderer {
             shadow_slot,
             shadowed: casting.len(),
         };
-        let objects = prepare(scene);
+        let mut objects = prepare(scene);
+        let optics = Optics::ranked(
+            scene
+                .objects
+                .iter()
+                .map(|o| {
+                    let m = &scene.materials[o.material];
+                    Optics {
+                        kt: m.kt,
+                        ior: m.ior,
+                        thickness: m.thickness,
+                        tint: transparency::tint(m.diffuse()),
+                        rank: 0,
+                    }
+                })
+                .collect(),
+        );
+        for (o, optic) in objects.iter_mut().zip(&optics) {
+            o.rank = optic.rank;
+            // Gouraud colours carry no normal: a transparent object's
+            // vertices get theirs after the colours, for refraction (the
+            // shadow mode's Gouraud attributes start with it anyway).
+            if o.transparent && ctx.shading == Shading::Gouraud && ctx.shadowed == 0 {
+                o.normal_at = Some(ctx.vertex_attr_count(o.two_sided));
+            }
+        }
+        let transparent = objects.iter().any(|o| o.transparent);
+        let tinted = objects
+            .iter()
+            .zip(&optics)
+            .any(|(o, optic)| o.transparent && optic.tint != DVec3::ONE);
         let shadows = if casting.is_empty() {
             Vec::new()
         } else {
@@ -243,12 +269,14 @@ impl Renderer {
             casting
                 .iter()
                 .map(|&i| {
-                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(LightPlan {
-                        light: i,
-                        pcf: 0,
-                        bias: [0.0; 2],
-                        emitters: Vec::new(),
-                    })
+                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
+                        LightPlan {
+                            light: i,
+                            pcf: 0,
+                            bias: [0.0; 2],
+                            emitters: Vec::new(),
+                        },
+                    )
                 })
                 .collect()
         };
@@ -275,6 +303,11 @@ impl Renderer {
             shadows,
             rays: Rays::new(&scene.camera, w, h),
             keep_depth: false,
+            optics,
+            transparent,
+            tinted,
+            medium_ior: scene.render.medium_ior,
+            far: scene.camera.far,
         })
     }
 
@@ -315,7 +348,8 @@ impl Renderer {
         let verts = &mut scratch.verts;
         verts.resize_with(self.objects.len(), Verts::default);
         for (o, v) in self.objects.iter().zip(verts.iter_mut()) {
-            let na = self.ctx.vertex_attr_count(o.two_sided);
+            let extra = if o.normal_at.is_some() { 3 } else { 0 };
+            let na = self.ctx.vertex_attr_count(o.two_sided) + extra;
             vertex_stage(o, na, &self.vp, &self.geo, threads, v);
         }
         let t2 = Instant::now();
@@ -345,6 +379,13 @@ impl Renderer {
             },
         };
         let mode = if split { Mode::Split } else { Mode::Color };
+        // Transparent objects are left out of the z-buffer: their own pass
+        // follows.
+        let which = if self.transparent {
+            Which::Opaque
+        } else {
+            Which::All
+        };
         let fragments = raster_stage(
             &self.objects,
             &scratch.verts,
@@ -353,17 +394,39 @@ impl Renderer {
             threads,
             (w, h),
             mode,
+            which,
             targets,
+            Sinks::None,
             &mut scratch.bins,
             self.background,
         );
         let t3 = Instant::now();
+        let mut layers = self
+            .transparent
+            .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
+        let t4 = Instant::now();
         frame.masks.clear();
         if split {
-            self.shadow_pass(frame, &scratch.normal);
+            let fragment_masks = self.shadow_pass(frame, &scratch.normal, layers.as_ref());
             self.resolve(frame, &scratch.terms);
+            if let Some(layers) = &mut layers {
+                resolve_fragments(layers, &fragment_masks);
+            }
         }
-        let t4 = Instant::now();
+        let t5 = Instant::now();
+        if let Some(layers) = &layers {
+            let composite = Composite {
+                layers,
+                optics: &self.optics,
+                rays: &self.rays,
+                far: self.far,
+                medium_ior: self.medium_ior,
+                width: w as usize,
+                height: h as usize,
+            };
+            composite.run(&mut frame.color, &frame.depth, threads);
+        }
+        let t6 = Instant::now();
         if let Ok(mut g) = self.scratch.lock() {
             *g = scratch;
         }
@@ -379,13 +442,62 @@ impl Renderer {
             prepare_ms: self.prepare_ms,
             vertex_ms: ms(t1, t2),
             raster_ms: ms(t2, t3),
-            shadow_ms: if split { ms(t3, t4) } else { 0.0 },
+            shadow_ms: if split { ms(t4, t5) } else { 0.0 },
+            transparent_fragments: layers.as_ref().map_or(0, |l| l.len() as u64),
+            transparency_ms: if self.transparent {
+                ms(t3, t4) + ms(t5, t6)
+            } else {
+                0.0
+            },
         };
     }
 
+    /// The transparent objects through the raster stage in mode
+    /// `Fragments`: their fragments in front of the opaque `depth`, in
+    /// per-pixel lists (module `transparency`).
+    fn fragment_pass(
+        &self,
+        depth: &mut [f32],
+        verts: &[Verts],
+        bins: &mut Vec<Bins>,
+    ) -> Layers<Fragment> {
+        let (w, h) = (self.width, self.height);
+        let band_px = BAND_ROWS as usize * w as usize;
+        let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
+        let mut bands: Vec<BandLayers<Fragment>> = (0..nbands)
+            .map(|_| BandLayers::new(band_px, self.ctx.shadowed))
+            .collect();
+        raster_stage(
+            &self.objects,
+            verts,
+            &self.ctx,
+            &self.geo,
+            self.threads,
+            (w, h),
+            Mode::Fragments,
+            Which::Transparent,
+            Targets {
+                color: &mut [],
+                depth,
+                normal: &mut [],
+                terms: Vec::new(),
+            },
+            Sinks::Camera(&mut bands),
+            bins,
+            self.background,
+        );
+        Layers::finish(bands, (w as usize, h as usize), self.threads)
+    }
+
     /// Makes every shadow-casting light's mask: the light's depth passes,
-    /// then a look-up per visible pixel.
-    fn shadow_pass(&self, frame: &mut Frame, normal: &[[f32; 3]]) {
+    /// then a look-up per visible pixel, and per transparent fragment of
+    /// `layers` (returned, in the same order as `frame.masks`).
+    fn shadow_pass(
+        &self,
+        frame: &mut Frame,
+        normal: &[[f32; 3]],
+        layers: Option<&Layers<Fragment>>,
+    ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
         // The visible point and normal of every covered pixel, once.
         let points: Vec<Option<(DVec3, DVec3)>> = (0..w * h)
@@ -397,10 +509,31 @@ impl Renderer {
                 })
             })
             .collect();
+        // The transparent fragments are receivers too.
+        let frag_points: Vec<(DVec3, DVec3)> = layers.map_or_else(Vec::new, |l| {
+            l.fragments()
+                .iter()
+                .map(|f| {
+                    let i = f.pixel as usize;
+                    (
+                        self.rays.point(i % w, i / w, f.q),
+                        DVec3::from(f.normal.map(f64::from)),
+                    )
+                })
+                .collect()
+        });
+        let nf = frag_points.len();
         let mut face = vec![0u8; w * h];
+        let mut frag_face = vec![0u8; nf];
+        let mut fragment_masks = Vec::new();
         for plan in &self.shadows {
             let mut mask = vec![0.0f32; w * h];
             let mut depth_maps = Vec::new();
+            // Tinted scenes: Σ weight·(light through) and Σ weight·(RGB
+            // through), per pixel and per fragment; the tint is the ratio.
+            let mut light = Light::new(if self.tinted { w * h } else { 0 });
+            let mut frag_mask = vec![0.0f32; nf];
+            let mut frag_light = Light::new(if self.tinted { nf } else { 0 });
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
             for emitter in &plan.emitters {
                 // Which view each pixel is looked up in, and N·L there
@@ -413,20 +546,88 @@ impl Renderer {
                         face[i] = emitter.view_for(*p) as u8;
                     }
                 }
+                let mut frag_ndotl = vec![0.0f64; nf];
+                for (i, (p, n)) in frag_points.iter().enumerate() {
+                    if let Some(l) = emitter.toward(*p) {
+                        frag_ndotl[i] = n.dot(l);
+                        frag_face[i] = emitter.view_for(*p) as u8;
+                    }
+                }
                 for (vi, view) in emitter.views.iter().enumerate() {
-                    let map = depth_pass(&self.objects, view, self.threads);
-                    let rows = |y0: usize, out: &mut [f32]| {
-                        for (k, m) in out.iter_mut().enumerate() {
-                            let i = y0 * w + k;
-                            let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
-                                continue;
-                            };
-                            if usize::from(face[i]) == vi {
-                                *m += weight * view.visibility(&map, p, ndotl[i], plan.pcf, plan.bias);
+                    let (map, deep) =
+                        depth_pass(&self.objects, view, self.threads, self.transparent);
+                    let deep = deep.filter(|d| !d.is_empty());
+                    // Light through at p: the scalar and the RGB fraction.
+                    let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+                        match &deep {
+                            Some(deep) => view.transmission(
+                                &map,
+                                p,
+                                ndotl,
+                                plan.pcf,
+                                plan.bias,
+                                |texel, d, b| {
+                                    transparency::transmittance(
+                                        deep,
+                                        &self.optics,
+                                        view,
+                                        texel,
+                                        d,
+                                        b,
+                                    )
+                                },
+                            ),
+                            None => {
+                                let v =
+                                    f64::from(view.visibility(&map, p, ndotl, plan.pcf, plan.bias));
+                                (v, DVec3::splat(v))
                             }
                         }
                     };
-                    parallel_rows(&mut mask, w, self.threads, rows);
+                    if deep.is_none() && !self.tinted {
+                        // Nothing transparent in this view: the plain masks.
+                        let rows = |y0: usize, out: &mut [f32]| {
+                            for (k, m) in out.iter_mut().enumerate() {
+                                let i = y0 * w + k;
+                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                    continue;
+                                };
+                                if usize::from(face[i]) == vi {
+                                    *m += weight
+                                        * view.visibility(&map, p, ndotl[i], plan.pcf, plan.bias);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut mask, w, self.threads, rows);
+                    } else {
+                        let mut got = vec![(0.0f64, DVec3::ZERO); w * h];
+                        let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
+                            for (k, g) in out.iter_mut().enumerate() {
+                                let i = y0 * w + k;
+                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                    continue;
+                                };
+                                if usize::from(face[i]) == vi {
+                                    *g = look(p, ndotl[i]);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut got, w, self.threads, rows);
+                        light.add(&mut mask, &got, weight);
+                    }
+                    if nf > 0 {
+                        let mut got = vec![(0.0f64, DVec3::ZERO); nf];
+                        let each = |start: usize, out: &mut [(f64, DVec3)]| {
+                            for (k, g) in out.iter_mut().enumerate() {
+                                let i = start + k;
+                                if frag_ndotl[i] > 0.0 && usize::from(frag_face[i]) == vi {
+                                    *g = look(frag_points[i].0, frag_ndotl[i]);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut got, 1, self.threads, each);
+                        frag_light.add(&mut frag_mask, &got, weight);
+                    }
                     if self.keep_depth {
                         depth_maps.push(display_depth(view, &map));
                     }
@@ -436,11 +637,17 @@ impl Renderer {
                 light: plan.light,
                 mask,
                 depth_maps,
+                tint: light.tint(),
+            });
+            fragment_masks.push(FragmentMask {
+                mask: frag_mask,
+                tint: frag_light.tint(),
             });
         }
+        fragment_masks
     }
 
-    /// colour = clamp(base + Σ mask · term) per pixel.
+    /// colour = clamp(base + Σ mask · tint · term) per pixel.
     fn resolve(&self, frame: &mut Frame, terms: &[Vec<[f32; 3]>]) {
         for (i, c) in frame.color.iter_mut().enumerate() {
             if frame.depth[i] <= 0.0 {
@@ -448,17 +655,98 @@ impl Renderer {
             }
             let mut sum = DVec3::from(c.map(f64::from));
             for (m, t) in frame.masks.iter().zip(terms) {
-                sum += DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+                let term = DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+                sum += match m.tint.get(i) {
+                    Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                    None => term,
+                };
             }
             *c = clamp_rgb(sum);
         }
     }
 }
 
+/// One shadow-casting light's mask and tint over the transparent
+/// fragments (in the order of their lists).
+struct FragmentMask {
+    mask: Vec<f32>,
+    /// Empty when the scene has no tinted transparency.
+    tint: Vec<[f32; 3]>,
+}
+
+/// The accumulated light through transparent occluders of a tinted scene:
+/// Σ weight·(scalar) and Σ weight·(RGB) per receiver. Empty otherwise.
+struct Light {
+    plain: Vec<f64>,
+    rgb: Vec<DVec3>,
+}
+
+impl Light {
+    fn new(n: usize) -> Self {
+        Light {
+            plain: vec![0.0; n],
+            rgb: vec![DVec3::ZERO; n],
+        }
+    }
+
+    /// Adds one view's look-ups `got` with `weight` to `mask` (rounded as
+    /// the plain masks are) and, when tinted, to the sums.
+    fn add(&mut self, mask: &mut [f32], got: &[(f64, DVec3)], weight: f32) {
+        let w64 = f64::from(weight);
+        for (i, (m, (t, rgb))) in mask.iter_mut().zip(got).enumerate() {
+            *m += weight * (*t as f32);
+            if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
+                *p += w64 * t;
+                *c += *rgb * w64;
+            }
+        }
+    }
+
+    /// The tint layer: RGB over scalar (1 where no light got through);
+    /// exactly 1 wherever no tinted surface was in the way.
+    fn tint(&self) -> Vec<[f32; 3]> {
+        self.plain
+            .iter()
+            .zip(&self.rgb)
+            .map(|(p, c)| {
+                if *p > 0.0 {
+                    (*c / *p)
+                        .clamp(DVec3::ZERO, DVec3::ONE)
+                        .as_vec3()
+                        .to_array()
+                } else {
+                    [1.0; 3]
+                }
+            })
+            .collect()
+    }
+}
+
+/// The shadow mode's I_reflect of every transparent fragment:
+/// clamp(base + Σ mask · tint · term), replacing the stored base.
+fn resolve_fragments(layers: &mut Layers<Fragment>, masks: &[FragmentMask]) {
+    for i in 0..layers.len() {
+        let mut sum = DVec3::from(layers.fragments()[i].color.map(f64::from));
+        for (m, t) in masks.iter().zip(layers.extra(i)) {
+            let term = DVec3::from(t.map(f64::from)) * f64::from(m.mask[i]);
+            sum += match m.tint.get(i) {
+                Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                None => term,
+            };
+        }
+        layers.fragments_mut()[i].color = clamp_rgb(sum);
+    }
+}
+
 /// Runs `f(first_row, rows)` over `buf` (rows of `width`) split into
 /// contiguous runs of rows, one per thread. Each element's value depends
 /// only on its own inputs, so the split never changes a result.
-fn parallel_rows(buf: &mut [f32], width: usize, threads: usize, f: impl Fn(usize, &mut [f32]) + Sync) {
+fn parallel_rows<T: Send>(
+    buf: &mut [T],
+    width: usize,
+    threads: usize,
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
     let rows = buf.len() / width.max(1);
     let t = threads.clamp(1, rows.max(1));
     let per = rows.div_ceil(t).max(1) * width;
@@ -497,7 +785,15 @@ fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
 
 /// A light's hidden-surface pass: the scene rasterized from `view` into a
 /// depth map with the camera pass's rasterizer (depth only, both faces).
-fn depth_pass(objects: &[Prepared], view: &LightView, threads: usize) -> Vec<f32> {
+/// With `transparent` objects in the scene, only the opaque ones are
+/// written to the map; the transparent ones' fragments in front of it are
+/// returned as per-texel lists.
+fn depth_pass(
+    objects: &[Prepared],
+    view: &LightView,
+    threads: usize,
+    transparent: bool,
+) -> (Vec<f32>, Option<Layers<ShadowFragment>>) {
     let size = view.size;
     let mut vol = ClipVolume::new(view.near, view.far, size, size);
     vol.ortho = view.ortho_far.is_some();
@@ -529,16 +825,56 @@ fn depth_pass(objects: &[Prepared], view: &LightView, threads: usize) -> Vec<f32
         threads,
         (size, size),
         Mode::Depth,
+        if transparent {
+            Which::Opaque
+        } else {
+            Which::All
+        },
         Targets {
             color: &mut [],
             depth: &mut map,
             normal: &mut [],
             terms: Vec::new(),
         },
+        Sinks::None,
         &mut bins,
         [0.0; 3],
     );
-    map
+    if !transparent {
+        return (map, None);
+    }
+    let band_px = BAND_ROWS as usize * size as usize;
+    let mut bands: Vec<BandLayers<ShadowFragment>> = (0..(size as usize)
+        .div_ceil(BAND_ROWS as usize))
+        .map(|_| BandLayers::new(band_px, 0))
+        .collect();
+    raster_stage(
+        objects,
+        &verts,
+        &ctx,
+        &geo,
+        threads,
+        (size, size),
+        Mode::DepthFragments,
+        Which::Transparent,
+        Targets {
+            color: &mut [],
+            depth: &mut map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        Sinks::Light(&mut bands),
+        &mut bins,
+        [0.0; 3],
+    );
+    (
+        map,
+        Some(Layers::finish(
+            bands,
+            (size as usize, size as usize),
+            threads,
+        )),
+    )
 }
 
 /// The world-space bounds of every object's vertices.
@@ -576,13 +912,23 @@ struct Prepared {
     two_sided: bool,
     /// The model matrix mirrors (negative determinant): winding flips.
     mirrored: bool,
+    /// Its index in the scene.
+    id: usize,
+    /// Its material has k_t > 0: drawn by the fragment passes only.
+    transparent: bool,
+    /// `transparency::Optics::rank` of its material.
+    rank: u32,
+    /// For a transparent Gouraud object outside the shadow mode, where its
+    /// vertex normal follows the colours among the vertex attributes.
+    normal_at: Option<usize>,
 }
 
 fn prepare(scene: &Scene) -> Vec<Prepared> {
     scene
         .objects
         .iter()
-        .map(|o| {
+        .enumerate()
+        .map(|(id, o)| {
             let mut mesh = tessellate(&o.shape);
             if mesh.normals.len() != mesh.positions.len() || mesh.normals.contains(&DVec3::ZERO) {
                 mesh = Arc::new(repair_normals(&mesh));
@@ -596,6 +942,10 @@ fn prepare(scene: &Scene) -> Vec<Prepared> {
                 coeffs: Coefficients::new(&scene.materials[o.material], scene.ambient),
                 two_sided: o.two_sided,
                 mirrored: m3.determinant() < 0.0,
+                id,
+                transparent: scene.materials[o.material].is_transparent(),
+                rank: 0,
+                normal_at: None,
             }
         })
         .collect()
@@ -724,6 +1074,9 @@ impl Verts {
         } else {
             let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
             ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, out);
+            if let Some(k) = o.normal_at {
+                out[k..k + 3].copy_from_slice(&n.to_array());
+            }
             for (v, a) in out.iter().zip(slot) {
                 a.store(v.to_bits(), Ordering::Relaxed);
             }
@@ -878,6 +1231,72 @@ enum Mode {
     Split,
     /// Depth only (a light's hidden-surface pass): no shading, no culling.
     Depth,
+    /// The camera's transparency pass: fragments in front of the depth
+    /// are shaded (as `Color`, or as `Split` in the shadow mode) and
+    /// appended to the band's fragment list; the frame is not written.
+    Fragments,
+    /// A light's transparency pass: fragments in front of the depth map
+    /// are appended to the band's list; no shading, no culling.
+    DepthFragments,
+}
+
+impl Mode {
+    /// Whether the mode appends to fragment lists rather than writing the
+    /// frame (which it then only reads the depth of).
+    fn appends(self) -> bool {
+        matches!(self, Mode::Fragments | Mode::DepthFragments)
+    }
+
+    /// Whether both faces are drawn whatever the object says.
+    fn all_faces(self) -> bool {
+        matches!(self, Mode::Depth | Mode::DepthFragments)
+    }
+}
+
+/// Which objects a raster pass draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Which {
+    /// Every object (a scene without transparency).
+    All,
+    /// Those with k_t = 0.
+    Opaque,
+    /// Those with k_t > 0.
+    Transparent,
+}
+
+impl Which {
+    fn takes(self, o: &Prepared) -> bool {
+        match self {
+            Which::All => true,
+            Which::Opaque => !o.transparent,
+            Which::Transparent => o.transparent,
+        }
+    }
+}
+
+/// Where the fragment modes append: one list per band.
+enum Sinks<'s> {
+    None,
+    Camera(&'s mut [BandLayers<Fragment>]),
+    Light(&'s mut [BandLayers<ShadowFragment>]),
+}
+
+impl<'s> Sinks<'s> {
+    /// One [`Sink`] per band, in band order.
+    fn per_band(self) -> Box<dyn Iterator<Item = Sink<'s>> + 's> {
+        match self {
+            Sinks::None => Box::new(std::iter::repeat_with(|| Sink::None)),
+            Sinks::Camera(b) => Box::new(b.iter_mut().map(Sink::Camera)),
+            Sinks::Light(b) => Box::new(b.iter_mut().map(Sink::Light)),
+        }
+    }
+}
+
+/// A band's fragment list, if the pass makes fragments.
+enum Sink<'a> {
+    None,
+    Camera(&'a mut BandLayers<Fragment>),
+    Light(&'a mut BandLayers<ShadowFragment>),
 }
 
 /// The buffers a raster pass writes, each `width × height` (or empty when
@@ -897,6 +1316,7 @@ struct Band<'a> {
     depth: &'a mut [f32],
     normal: &'a mut [[f32; 3]],
     terms: Vec<&'a mut [[f32; 3]]>,
+    sink: Sink<'a>,
     spans: &'a mut [(i32, i32, i32); SPAN_BUFFER],
     setup: &'a mut Setup,
 }
@@ -913,9 +1333,12 @@ struct Stage<'g> {
     mode: Mode,
 }
 
-fn chunks_of(objects: &[Prepared]) -> Vec<Chunk> {
+fn chunks_of(objects: &[Prepared], which: Which) -> Vec<Chunk> {
     let mut chunks = Vec::new();
     for (object, o) in objects.iter().enumerate() {
+        if !which.takes(o) {
+            continue;
+        }
         let n = o.mesh.triangles.len();
         let mut start = 0;
         while start < n {
@@ -943,8 +1366,10 @@ fn parallel_for<T: Send>(items: &mut [T], threads: usize, f: impl Fn(&mut T) + S
     });
 }
 
-/// Rasterizes every object into `targets`: bins in parallel, then fills
-/// the bands. Returns the number of fragments that passed the depth test.
+/// Rasterizes the objects `which` selects into `targets` (or, in the
+/// fragment modes, into `sinks`, reading the targets' depth): bins in
+/// parallel, then fills the bands. Returns the number of fragments that
+/// passed the depth test.
 #[allow(clippy::too_many_arguments)]
 fn raster_stage(
     objects: &[Prepared],
@@ -954,7 +1379,9 @@ fn raster_stage(
     threads: usize,
     (w, h): (u32, u32),
     mode: Mode,
+    which: Which,
     targets: Targets<'_>,
+    sinks: Sinks<'_>,
     bins: &mut Vec<Bins>,
     background: [f32; 3],
 ) -> u64 {
@@ -970,7 +1397,7 @@ fn raster_stage(
         mode,
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
-    let chunks = chunks_of(objects);
+    let chunks = chunks_of(objects, which);
     bins.resize_with(chunks.len(), Bins::default);
     bins.truncate(chunks.len());
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
@@ -992,6 +1419,7 @@ fn raster_stage(
     let mut color = color.chunks_mut(band_px);
     let mut normal = normal.chunks_mut(band_px);
     let mut terms: Vec<_> = terms.into_iter().map(|t| t.chunks_mut(band_px)).collect();
+    let mut sinks = sinks.per_band();
     let bands = depth
         .chunks_mut(band_px)
         .zip(span_buffers.iter_mut())
@@ -1004,7 +1432,11 @@ fn raster_stage(
             color: color.next().unwrap_or_default(),
             depth: d,
             normal: normal.next().unwrap_or_default(),
-            terms: terms.iter_mut().map(|t| t.next().unwrap_or_default()).collect(),
+            terms: terms
+                .iter_mut()
+                .map(|t| t.next().unwrap_or_default())
+                .collect(),
+            sink: sinks.next().unwrap_or(Sink::None),
             spans,
             setup,
         };
@@ -1016,14 +1448,21 @@ fn raster_stage(
     let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
         let mut fragments = 0;
         for (b, band) in &mut bands {
-            band.color.fill(background);
-            band.depth.fill(0.0);
-            band.normal.fill([0.0; 3]);
-            for t in &mut band.terms {
-                t.fill([0.0; 3]);
+            // The fragment modes read the depth of an earlier pass.
+            if !stage.mode.appends() {
+                band.color.fill(background);
+                band.depth.fill(0.0);
+                band.normal.fill([0.0; 3]);
+                for t in &mut band.terms {
+                    t.fill([0.0; 3]);
+                }
             }
             for (chunk, cb) in chunks.iter().zip(bins) {
-                fragments += stage.fill_band_from(*chunk, cb, *b, band);
+                fragments += if stage.mode.appends() {
+                    stage.fill_band_from::<true>(*chunk, cb, *b, band)
+                } else {
+                    stage.fill_band_from::<false>(*chunk, cb, *b, band)
+                };
             }
         }
         fragments
@@ -1045,7 +1484,15 @@ impl Stage<'_> {
     /// the unit normal facing the viewer and each shadow-casting light's
     /// term, for the masks to be applied later.
     #[allow(clippy::too_many_arguments)]
-    fn span_split(&self, t: &mut Target<'_, '_>, o: &Prepared, s: &Setup, row: i32, x0: i32, x1: i32) -> u64 {
+    fn span_split(
+        &self,
+        t: &mut Target<'_, '_>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
         let width = self.width;
         let ctx = self.ctx;
         let ns = ctx.shadowed;
@@ -1090,7 +1537,10 @@ impl Stage<'_> {
                         let n = if s.back { -v3(3) } else { v3(3) };
                         let n = n.try_normalize().unwrap_or(s.face_normal);
                         let view = (ctx.eye - p).try_normalize().unwrap_or(n);
-                        (ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]), n)
+                        (
+                            ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]),
+                            n,
+                        )
                     }
                 };
                 t.color[idx] = base.as_vec3().to_array();
@@ -1098,6 +1548,100 @@ impl Stage<'_> {
                 for (buf, term) in t.terms.iter_mut().zip(&terms[..ns]) {
                     buf[idx] = term.as_vec3().to_array();
                 }
+            }
+            q += s.q.gx;
+        }
+        fragments
+    }
+
+    /// The camera's transparency span: every pixel in front of the opaque
+    /// depth is shaded (its colour, or in the shadow mode its base and
+    /// per-light terms) and appended to the band's fragment list with its
+    /// unit normal facing the viewer; the frame is not written.
+    #[allow(clippy::too_many_arguments)]
+    fn span_fragments(
+        &self,
+        y0: i32,
+        depth: &[f32],
+        list: &mut BandLayers<Fragment>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
+        let width = self.width;
+        let ctx = self.ctx;
+        let ns = ctx.shadowed;
+        let split = ns > 0;
+        let base_idx = ((row - y0) * width) as usize;
+        let first_pixel = (y0 as usize) * (width as usize);
+        let mut q = s.basis.at(&s.q, x0, row);
+        let np = match ctx.shading {
+            Shading::Flat => 0,
+            Shading::Gouraud if split => 3 + ctx.block(),
+            Shading::Gouraud | Shading::Phong => 6,
+        };
+        let mut start = [0.0; MAX_PLANES];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let mut terms = [DVec3::ZERO; MAX_SHADOWED];
+        let mut terms32 = [[0.0f32; 3]; MAX_SHADOWED];
+        // An interpolated normal, facing the viewer, unit (the face normal
+        // where it vanishes).
+        let facing = |n: DVec3| {
+            let n = if s.back { -n } else { n };
+            n.try_normalize().unwrap_or(s.face_normal)
+        };
+        let mut fragments = 0;
+        for (i, x) in (x0..x1).enumerate() {
+            let idx = base_idx + x as usize;
+            let qf = q as f32;
+            if qf > depth[idx] {
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
+                let (color, nrm) = match (ctx.shading, split) {
+                    (Shading::Flat, false) => (s.flat, s.face_normal),
+                    (Shading::Flat, true) => {
+                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
+                        (s.flat_split[0].as_vec3().to_array(), s.face_normal)
+                    }
+                    (Shading::Gouraud, false) => (clamp_rgb(v3(0)), facing(v3(3))),
+                    (Shading::Gouraud, true) => {
+                        for (k, term) in terms[..ns].iter_mut().enumerate() {
+                            *term = v3(6 + 3 * k);
+                        }
+                        (v3(3).as_vec3().to_array(), facing(v3(0)))
+                    }
+                    (Shading::Phong, false) => {
+                        let n = facing(v3(3));
+                        (ctx.phong_color(&o.coeffs, v3(0), n, s.face_normal), n)
+                    }
+                    (Shading::Phong, true) => {
+                        let (p, n) = (v3(0), facing(v3(3)));
+                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
+                        let base = ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]);
+                        (base.as_vec3().to_array(), n)
+                    }
+                };
+                for (out, term) in terms32[..ns].iter_mut().zip(&terms[..ns]) {
+                    *out = term.as_vec3().to_array();
+                }
+                let f = Fragment::new(
+                    first_pixel + idx,
+                    qf,
+                    o.id,
+                    s.back,
+                    o.rank,
+                    color,
+                    nrm.as_vec3().to_array(),
+                );
+                list.push(f, &terms32[..ns]);
             }
             q += s.q.gx;
         }
@@ -1204,8 +1748,15 @@ impl Stage<'_> {
         }
     }
 
-    /// Pass 2: fills one chunk's polygons binned into band `b`.
-    fn fill_band_from(&self, chunk: Chunk, bins: &Bins, b: usize, band: &mut Band<'_>) -> u64 {
+    /// Pass 2: fills one chunk's polygons binned into band `b` (`FRAGMENTS`:
+    /// in a fragment mode, appending to the band's list).
+    fn fill_band_from<const FRAGMENTS: bool>(
+        &self,
+        chunk: Chunk,
+        bins: &Bins,
+        b: usize,
+        band: &mut Band<'_>,
+    ) -> u64 {
         let Some(entries) = bins.per_band.get(b) else {
             return 0;
         };
@@ -1217,21 +1768,23 @@ impl Stage<'_> {
             let index = (e & INDEX_MASK) as usize;
             if e & CLIPPED != 0 {
                 let (poly, tri) = &bins.clipped[index];
-                fragments += self.fill(
-                    band,
-                    o,
-                    v,
-                    *tri,
-                    back,
-                    &poly.pts[..poly.n],
-                    Source::Poly(poly),
-                );
+                let (pts, src) = (&poly.pts[..poly.n], Source::Poly(poly));
+                fragments += if FRAGMENTS {
+                    self.fill_fragments(band, o, v, *tri, back, pts, src)
+                } else {
+                    self.fill(band, o, v, *tri, back, pts, src)
+                };
             } else {
                 let tri = o.mesh.triangles[index];
                 let idx = tri.map(|i| i as usize);
                 let s = idx.map(|i| v.screen[i]);
                 let pts = [s[0].p, s[1].p, s[2].p];
-                fragments += self.fill(band, o, v, tri, back, &pts, Source::Tri { idx, s });
+                let src = Source::Tri { idx, s };
+                fragments += if FRAGMENTS {
+                    self.fill_fragments(band, o, v, tri, back, &pts, src)
+                } else {
+                    self.fill(band, o, v, tri, back, &pts, src)
+                };
             }
         }
         fragments
@@ -1289,6 +1842,58 @@ impl Stage<'_> {
                 Mode::Color => self.span(&mut target, o, setup, row, x0, x1),
                 Mode::Split => self.span_split(&mut target, o, setup, row, x0, x1),
                 Mode::Depth => span_depth(&mut target, setup, self.width, row, x0, x1),
+                Mode::Fragments | Mode::DepthFragments => 0,
+            };
+        }
+        fragments
+    }
+
+    /// [`Stage::fill`] for the fragment modes: the same coverage and setup,
+    /// the fragments appended to the band's list instead of written.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn fill_fragments(
+        &self,
+        band: &mut Band<'_>,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        pts: &[Point],
+        src: Source<'_>,
+    ) -> u64 {
+        // Its own closure, so its own instance of the fill: the opaque
+        // path's stays inlined where it was.
+        let spans = &mut *band.spans;
+        let mut n = 0;
+        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
+            if n < SPAN_BUFFER {
+                spans[n] = (row, x0, x1);
+                n += 1;
+            }
+        });
+        if n == 0 {
+            return 0;
+        }
+        let Band {
+            y0,
+            depth,
+            sink,
+            spans,
+            setup,
+            ..
+        } = band;
+        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, self.mode, setup) {
+            return 0;
+        }
+        let mut fragments = 0;
+        for &(row, x0, x1) in &spans[..n] {
+            fragments += match sink {
+                Sink::Camera(list) => self.span_fragments(*y0, depth, list, o, setup, row, x0, x1),
+                Sink::Light(list) => {
+                    span_depth_fragments(*y0, depth, list, o, setup, self.width, row, x0, x1)
+                }
+                Sink::None => 0,
             };
         }
         fragments
@@ -1367,6 +1972,41 @@ fn span_depth(t: &mut Target<'_, '_>, s: &Setup, width: i32, row: i32, x0: i32, 
     fragments
 }
 
+/// A light's transparency span: texels in front of the depth map are
+/// appended to the band's list.
+#[allow(clippy::too_many_arguments)]
+fn span_depth_fragments(
+    y0: i32,
+    depth: &[f32],
+    list: &mut BandLayers<ShadowFragment>,
+    o: &Prepared,
+    s: &Setup,
+    width: i32,
+    row: i32,
+    x0: i32,
+    x1: i32,
+) -> u64 {
+    let base = ((row - y0) * width) as usize;
+    let first = (y0 as usize) * (width as usize) + base;
+    let mut q = s.basis.at(&s.q, x0, row);
+    let mut fragments = 0;
+    for x in x0 as usize..x1 as usize {
+        let qf = q as f32;
+        if qf > depth[base + x] {
+            let f = ShadowFragment {
+                texel: (first + x) as u32,
+                q: qf,
+                rank: o.rank,
+                object: o.id as u32,
+            };
+            list.push(f, &[]);
+            fragments += 1;
+        }
+        q += s.q.gx;
+    }
+    fragments
+}
+
 /// Spans buffered per polygon and band before shading: one per scan line
 /// of a band for the convex polygons the pipeline makes, and room for the
 /// even-odd rule's worst case.
@@ -1383,7 +2023,7 @@ fn facing(o: &Prepared, area2: i128, mode: Mode) -> Option<bool> {
     let back = is_front(area2) == o.mirrored;
     // A light's pass keeps both faces: a one-sided surface still casts a
     // shadow from behind.
-    if back && !o.two_sided && mode != Mode::Depth {
+    if back && !o.two_sided && !mode.all_faces() {
         None
     } else {
         Some(back)
@@ -1404,10 +2044,14 @@ enum Source<'p> {
 fn setup_runs(ctx: &ShadeContext, mode: Mode, o: &Prepared, back: bool) -> [(usize, usize); 2] {
     let flip = back && o.two_sided;
     match (mode, ctx.shading) {
-        (Mode::Depth, _) | (_, Shading::Flat) => [(0, 0), (0, 0)],
+        (Mode::Depth | Mode::DepthFragments, _) | (_, Shading::Flat) => [(0, 0), (0, 0)],
         (_, Shading::Phong) => [(0, 6), (0, 0)],
         (Mode::Color, Shading::Gouraud) => [(if flip { 3 } else { 0 }, 3), (0, 0)],
-        (Mode::Split, Shading::Gouraud) => {
+        // The colour, then the normal after all colours.
+        (Mode::Fragments, Shading::Gouraud) if ctx.shadowed == 0 => {
+            [(if flip { 3 } else { 0 }, 3), (o.normal_at.unwrap_or(0), 3)]
+        }
+        (Mode::Split | Mode::Fragments, Shading::Gouraud) => {
             let b = ctx.block();
             [(0, 3), (if flip { 3 + b } else { 3 }, b)]
         }
@@ -1415,8 +2059,10 @@ fn setup_runs(ctx: &ShadeContext, mode: Mode, o: &Prepared, back: bool) -> [(usi
 }
 
 /// Interpolation planes and per-polygon shading for a polygon, made in
-/// place. `false` for a polygon with no area.
+/// place. `false` for a polygon with no area. Inlined into each fill, as
+/// when it had one caller.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn make_setup(
     src: &Source<'_>,
     o: &Prepared,
@@ -1474,7 +2120,7 @@ fn make_setup(
     }
     out.basis = basis;
     out.back = back;
-    if mode == Mode::Depth || (mode == Mode::Color && ctx.shading == Shading::Gouraud) {
+    if mode.all_faces() || (mode == Mode::Color && ctx.shading == Shading::Gouraud) {
         return true;
     }
     let p = tri.map(|i| Verts::world(o, i as usize));
@@ -1484,11 +2130,12 @@ fn make_setup(
     }
     out.face_normal = fnrm;
     if ctx.shading == Shading::Flat {
-        if mode == Mode::Split {
+        if mode == Mode::Split || (mode == Mode::Fragments && ctx.shadowed > 0) {
             let centroid = (p[0] + p[1] + p[2]) / 3.0;
             let view = (ctx.eye - centroid).try_normalize().unwrap_or(fnrm);
             let (head, tail) = out.flat_split.split_at_mut(1);
-            head[0] = ctx.split_illuminate(&o.coeffs, centroid, fnrm, view, &mut tail[..ctx.shadowed]);
+            head[0] =
+                ctx.split_illuminate(&o.coeffs, centroid, fnrm, view, &mut tail[..ctx.shadowed]);
         } else {
             out.flat = ctx.flat_color(&o.coeffs, fnrm, p);
         }

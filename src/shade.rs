@@ -88,7 +88,14 @@ impl ShadeContext {
     /// the lights that cast no shadow) and writes each shadow-casting
     /// light's term into `terms[slot]`. Not clamped.
     #[inline]
-    pub fn split_illuminate(&self, c: &Coefficients, p: DVec3, n: DVec3, v: DVec3, terms: &mut [DVec3]) -> DVec3 {
+    pub fn split_illuminate(
+        &self,
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        v: DVec3,
+        terms: &mut [DVec3],
+    ) -> DVec3 {
         let mut base = c.ambient;
         for t in terms.iter_mut() {
             *t = DVec3::ZERO;
@@ -141,7 +148,14 @@ impl ShadeContext {
     /// Shadow-mode Gouraud attributes: normal, then per side the base and
     /// each shadow-casting light's term, unclamped (the sum is clamped per
     /// pixel after the masks are applied).
-    fn split_vertex_attrs(&self, c: &Coefficients, p: DVec3, n: DVec3, two_sided: bool, out: &mut [f64]) {
+    fn split_vertex_attrs(
+        &self,
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        two_sided: bool,
+        out: &mut [f64],
+    ) {
         out[..3].copy_from_slice(&n.to_array());
         let v = to_eye(self.eye, p, n);
         let mut terms = [DVec3::ZERO; MAX_SHADOWED];

@@ -53,8 +53,15 @@
 //! (nearest, no bilinear weights) and averages: a soft edge of about 2r
 //! texels. Everything is deterministic: fixed kernels, fixed emitter grid.
 //!
-//! What it does not do: tinted shadows through transparent surfaces (a
-//! later feature, as a separate layer), or any lighting: it produces masks.
+//! **Transparent occluders.** Opaque surfaces go into the depth map;
+//! transparent ones (k_t > 0) are kept per texel as fragment lists in
+//! front of it (module `transparency`), and a receiver behind them gets
+//! the product of their k_t in its mask ([`LightView::transmission`]). The
+//! colour they filter the light with is a separate per-light RGB layer
+//! beside the scalar mask ([`LightMask::tint`](crate::LightMask::tint)).
+//! Shadow rays are not refracted: the light goes straight through.
+//!
+//! What it does not do: any lighting: it produces masks.
 
 use glam::{DMat4, DVec3, DVec4};
 
@@ -125,8 +132,17 @@ pub fn default_map_size(width: u32, height: u32) -> u32 {
 /// `bounds`, seen by `camera` at `width`×`height`. `None` when the light
 /// has nothing to shadow (the camera sees none of the scene).
 #[must_use]
-pub fn plan(light: &Light, index: usize, camera: &Camera, (width, height): (u32, u32), bounds: Bounds) -> Option<LightPlan> {
-    let size = light.shadow.map_size.unwrap_or_else(|| default_map_size(width, height));
+pub fn plan(
+    light: &Light,
+    index: usize,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    bounds: Bounds,
+) -> Option<LightPlan> {
+    let size = light
+        .shadow
+        .map_size
+        .unwrap_or_else(|| default_map_size(width, height));
     let pcf = light.shadow.pcf;
     let emitters = match &light.kind {
         LightKind::Directional { direction } => {
@@ -182,7 +198,13 @@ pub fn plan(light: &Light, index: usize, camera: &Camera, (width, height): (u32,
     })
 }
 
-fn point_emitter(position: DVec3, bounds: Bounds, size: u32, pcf: u32, one_sided: Option<DVec3>) -> EmitterPlan {
+fn point_emitter(
+    position: DVec3,
+    bounds: Bounds,
+    size: u32,
+    pcf: u32,
+    one_sided: Option<DVec3>,
+) -> EmitterPlan {
     EmitterPlan {
         position: Some(position),
         to_light: None,
@@ -227,7 +249,14 @@ fn up_for(axis: DVec3) -> DVec3 {
     }
 }
 
-fn perspective_view(origin: DVec3, axis: DVec3, t: f64, bounds: Bounds, size: u32, face: bool) -> LightView {
+fn perspective_view(
+    origin: DVec3,
+    axis: DVec3,
+    t: f64,
+    bounds: Bounds,
+    size: u32,
+    face: bool,
+) -> LightView {
     let (near, far) = depth_range(origin, bounds);
     LightView {
         matrix: perspective(t, 1.0) * look_at(origin, axis, up_for(axis)),
@@ -242,9 +271,22 @@ fn perspective_view(origin: DVec3, axis: DVec3, t: f64, bounds: Bounds, size: u3
 
 /// The six faces of a cube around `origin` (+X, −X, +Y, −Y, +Z, −Z),
 /// leaving out faces wholly behind a one-sided emitter.
-fn cube_views(origin: DVec3, bounds: Bounds, size: u32, pcf: u32, one_sided: Option<DVec3>) -> Vec<LightView> {
+fn cube_views(
+    origin: DVec3,
+    bounds: Bounds,
+    size: u32,
+    pcf: u32,
+    one_sided: Option<DVec3>,
+) -> Vec<LightView> {
     let t = widened(1.0, size, pcf);
-    let axes = [DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z];
+    let axes = [
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+    ];
     axes.iter()
         .filter(|axis| {
             one_sided.is_none_or(|n| {
@@ -258,7 +300,14 @@ fn cube_views(origin: DVec3, bounds: Bounds, size: u32, pcf: u32, one_sided: Opt
         .collect()
 }
 
-fn spot_view(origin: DVec3, axis: DVec3, cone: f64, bounds: Bounds, size: u32, pcf: u32) -> LightView {
+fn spot_view(
+    origin: DVec3,
+    axis: DVec3,
+    cone: f64,
+    bounds: Bounds,
+    size: u32,
+    pcf: u32,
+) -> LightView {
     let t = widened(libm::tan(cone.to_radians()), size, pcf);
     perspective_view(origin, axis, t, bounds, size, false)
 }
@@ -309,7 +358,10 @@ fn half_spaces(c: &[DVec3; 8]) -> Vec<(DVec3, f64)> {
 /// The vertices of the intersection of two convex hexahedra.
 fn intersection(a: &[DVec3; 8], b: &[DVec3; 8]) -> Vec<DVec3> {
     let mut out = Vec::new();
-    for (faces, planes) in [(box_faces(a), half_spaces(b)), (box_faces(b), half_spaces(a))] {
+    for (faces, planes) in [
+        (box_faces(a), half_spaces(b)),
+        (box_faces(b), half_spaces(a)),
+    ] {
         for f in faces {
             let mut poly = f.to_vec();
             for p in &planes {
@@ -326,7 +378,11 @@ fn intersection(a: &[DVec3; 8], b: &[DVec3; 8]) -> Vec<DVec3> {
 
 /// The camera frustum's corners (near/far, corners() order), its far
 /// plane pulled in to the farthest corner of `bounds`.
-fn frustum_corners(camera: &Camera, (width, height): (u32, u32), bounds: Bounds) -> Option<[DVec3; 8]> {
+fn frustum_corners(
+    camera: &Camera,
+    (width, height): (u32, u32),
+    bounds: Bounds,
+) -> Option<[DVec3; 8]> {
     let f = (camera.target - camera.eye).try_normalize()?;
     let r = f.cross(camera.up).try_normalize()?;
     let u = r.cross(f);
@@ -350,7 +406,14 @@ fn frustum_corners(camera: &Camera, (width, height): (u32, u32), bounds: Bounds)
 
 /// The orthographic view of a directional light travelling along
 /// `direction`, fitted to what the camera can see of the scene.
-fn fit_directional(camera: &Camera, image: (u32, u32), bounds: Bounds, direction: DVec3, size: u32, pcf: u32) -> Option<LightView> {
+fn fit_directional(
+    camera: &Camera,
+    image: (u32, u32),
+    bounds: Bounds,
+    direction: DVec3,
+    size: u32,
+    pcf: u32,
+) -> Option<LightView> {
     let fwd = direction.try_normalize()?;
     let frustum = frustum_corners(camera, image, bounds)?;
     let receivers = intersection(&corners(bounds), &frustum);
@@ -359,7 +422,8 @@ fn fit_directional(camera: &Camera, image: (u32, u32), bounds: Bounds, direction
     }
     let up = fwd.cross(up_for(fwd)).cross(fwd).normalize();
     let right = fwd.cross(up);
-    let (mut x0, mut x1, mut y0, mut y1, mut d1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN, f64::MIN);
+    let (mut x0, mut x1, mut y0, mut y1, mut d1) =
+        (f64::MAX, f64::MIN, f64::MAX, f64::MIN, f64::MIN);
     for p in &receivers {
         x0 = x0.min(p.dot(right));
         x1 = x1.max(p.dot(right));
@@ -368,7 +432,10 @@ fn fit_directional(camera: &Camera, image: (u32, u32), bounds: Bounds, direction
         d1 = d1.max(p.dot(fwd));
     }
     // Toward the light: every caster in the scene bounds.
-    let d_cast = corners(bounds).iter().map(|c| c.dot(fwd)).fold(f64::MAX, f64::min);
+    let d_cast = corners(bounds)
+        .iter()
+        .map(|c| c.dot(fwd))
+        .fold(f64::MAX, f64::min);
     let extent = (x1 - x0).max(y1 - y0).max(1e-12);
     let margin = extent * f64::from(pcf + 2) / f64::from(size);
     let (hx, hy) = ((x1 - x0) * 0.5 + margin, (y1 - y0) * 0.5 + margin);
@@ -446,40 +513,109 @@ impl LightView {
     /// the view is lit (nothing there was rasterized to shadow it).
     #[must_use]
     pub fn visibility(&self, map: &[f32], p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> f32 {
-        let c = self.matrix * p.extend(1.0);
-        let d = c.w;
-        let (x, y, texel) = match self.ortho_far {
-            Some(_) => (c.x, c.y, self.texel),
-            None if d > 0.0 => (c.x / d, c.y / d, self.texel * d),
-            None => return 1.0,
-        };
-        if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
+        let Some(at) = self.locate(p, ndotl, pcf, bias) else {
             return 1.0;
-        }
+        };
         let n = i64::from(self.size);
-        let u = ((x + 1.0) * 0.5 * self.size as f64) as i64;
-        let v = ((1.0 - y) * 0.5 * self.size as f64) as i64;
-        let ndotl = ndotl.clamp(1e-6, 1.0);
-        let tan = ((1.0 - ndotl * ndotl).max(0.0).sqrt() / ndotl).min(20.0);
-        let b = texel * (bias[0] + bias[1] * f64::from(pcf + 1) * tan);
         let r = i64::from(pcf);
         let mut lit = 0u32;
         for dy in -r..=r {
-            let ty = (v + dy).clamp(0, n - 1);
+            let ty = (at.v + dy).clamp(0, n - 1);
             for dx in -r..=r {
-                let tx = (u + dx).clamp(0, n - 1);
+                let tx = (at.u + dx).clamp(0, n - 1);
                 let q = map[(ty * n + tx) as usize];
-                let occluder = match self.ortho_far {
-                    _ if q <= 0.0 => f64::INFINITY,
-                    Some(far) => (2.0 - f64::from(q)) * far,
-                    None => 1.0 / f64::from(q),
-                };
-                lit += u32::from(d <= occluder + b);
+                lit += u32::from(at.d <= self.distance(q) + at.b);
             }
         }
         let k = (2 * r + 1) * (2 * r + 1);
         lit as f32 / k as f32
     }
+
+    /// [`LightView::visibility`] through transparent occluders: where the
+    /// opaque map lets the light reach `p`, `through(texel, d, b)` says
+    /// what fraction passes the transparent surfaces stored for that
+    /// texel nearer than d − b (d the receiver's distance along the view,
+    /// b its bias): a scalar and per channel. Returns the PCF averages of
+    /// both; the scalar rounded to f32 is the mask value. Where `through`
+    /// always gives (1, 1), that is the same bits as `visibility`'s.
+    #[must_use]
+    pub fn transmission(
+        &self,
+        map: &[f32],
+        p: DVec3,
+        ndotl: f64,
+        pcf: u32,
+        bias: [f64; 2],
+        through: impl Fn(usize, f64, f64) -> (f64, DVec3),
+    ) -> (f64, DVec3) {
+        let Some(at) = self.locate(p, ndotl, pcf, bias) else {
+            return (1.0, DVec3::ONE);
+        };
+        let n = i64::from(self.size);
+        let r = i64::from(pcf);
+        let (mut lit, mut rgb) = (0.0f64, DVec3::ZERO);
+        for dy in -r..=r {
+            let ty = (at.v + dy).clamp(0, n - 1);
+            for dx in -r..=r {
+                let tx = (at.u + dx).clamp(0, n - 1);
+                let texel = (ty * n + tx) as usize;
+                if at.d <= self.distance(map[texel]) + at.b {
+                    let (t, c) = through(texel, at.d, at.b);
+                    lit += t;
+                    rgb += c;
+                }
+            }
+        }
+        let k = ((2 * r + 1) * (2 * r + 1)) as f64;
+        // lit / k in f64, rounded once to f32 by the caller: for whole
+        // texel counts the same bits as `visibility`'s f32 division
+        // (53 ≥ 2·24 + 2 bits, so the double rounding is exact).
+        (lit / k, rgb / k)
+    }
+
+    /// The distance along the view of a depth stored in the map: infinite
+    /// where nothing was drawn (q ≤ 0).
+    #[inline]
+    #[must_use]
+    pub fn distance(&self, q: f32) -> f64 {
+        match self.ortho_far {
+            _ if q <= 0.0 => f64::INFINITY,
+            Some(far) => (2.0 - f64::from(q)) * far,
+            None => 1.0 / f64::from(q),
+        }
+    }
+
+    /// Where `p` falls in the map (its texel and distance) and its bias;
+    /// `None` outside the view.
+    #[inline]
+    fn locate(&self, p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> Option<Located> {
+        let c = self.matrix * p.extend(1.0);
+        let d = c.w;
+        let (x, y, texel) = match self.ortho_far {
+            Some(_) => (c.x, c.y, self.texel),
+            None if d > 0.0 => (c.x / d, c.y / d, self.texel * d),
+            None => return None,
+        };
+        if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
+            return None;
+        }
+        let u = ((x + 1.0) * 0.5 * self.size as f64) as i64;
+        let v = ((1.0 - y) * 0.5 * self.size as f64) as i64;
+        let ndotl = ndotl.clamp(1e-6, 1.0);
+        let tan = ((1.0 - ndotl * ndotl).max(0.0).sqrt() / ndotl).min(20.0);
+        let b = texel * (bias[0] + bias[1] * f64::from(pcf + 1) * tan);
+        Some(Located { u, v, d, b })
+    }
+}
+
+/// A receiver's place in a light view: texel column and row, distance
+/// along the view and depth bias.
+#[derive(Debug, Clone, Copy)]
+struct Located {
+    u: i64,
+    v: i64,
+    d: f64,
+    b: f64,
 }
 
 #[cfg(test)]
@@ -507,7 +643,15 @@ mod tests {
     #[test]
     fn directional_fit_contains_the_visible_receivers() {
         let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
-        let view = fit_directional(&camera(), (400, 300), bounds, DVec3::new(0.3, -1.0, 0.2), 1024, 1).unwrap();
+        let view = fit_directional(
+            &camera(),
+            (400, 300),
+            bounds,
+            DVec3::new(0.3, -1.0, 0.2),
+            1024,
+            1,
+        )
+        .unwrap();
         // The centre of the floor is visible and must map inside the view.
         let c = view.matrix * DVec4::new(0.0, 0.0, 0.0, 1.0);
         assert!(c.x.abs() < 1.0 && c.y.abs() < 1.0);
@@ -519,18 +663,37 @@ mod tests {
 
     #[test]
     fn cube_faces_cover_every_direction_once() {
-        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 256, 0, None);
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-1.0), DVec3::splat(1.0)),
+            256,
+            0,
+            None,
+        );
         assert_eq!(e.views.len(), 6);
-        for d in [DVec3::X, DVec3::new(0.3, -0.9, 0.1), DVec3::new(-0.5, 0.5, 0.7)] {
+        for d in [
+            DVec3::X,
+            DVec3::new(0.3, -0.9, 0.1),
+            DVec3::new(-0.5, 0.5, 0.7),
+        ] {
             let v = &e.views[e.view_for(d)];
             let c = v.matrix * d.extend(1.0);
-            assert!(c.w > 0.0 && (c.x / c.w).abs() <= 1.0 && (c.y / c.w).abs() <= 1.0, "{d}");
+            assert!(
+                c.w > 0.0 && (c.x / c.w).abs() <= 1.0 && (c.y / c.w).abs() <= 1.0,
+                "{d}"
+            );
         }
     }
 
     #[test]
     fn one_sided_rectangle_skips_the_face_behind() {
-        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 256, 0, Some(-DVec3::Y));
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-1.0), DVec3::splat(1.0)),
+            256,
+            0,
+            Some(-DVec3::Y),
+        );
         assert_eq!(e.views.len(), 5);
         assert!(e.toward(DVec3::new(0.0, 1.0, 0.0)).is_none());
         assert!(e.toward(DVec3::new(0.0, -1.0, 0.0)).is_some());
@@ -538,7 +701,13 @@ mod tests {
 
     #[test]
     fn empty_map_is_lit_and_a_near_occluder_shadows() {
-        let e = point_emitter(DVec3::ZERO, (DVec3::splat(-1.0), DVec3::splat(1.0)), 64, 0, None);
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-1.0), DVec3::splat(1.0)),
+            64,
+            0,
+            None,
+        );
         let view = &e.views[e.view_for(-DVec3::Y)];
         let mut map = vec![0.0f32; 64 * 64];
         let p = DVec3::new(0.0, -1.0, 0.0);

@@ -38,6 +38,7 @@ fn empty_scene(width: u32, height: u32, material: Material) -> Scene {
             shading: Shading::Gouraud,
             interpolation: Interpolation::Perspective,
             threads: 1,
+            medium_ior: 1.0,
         },
         ambient: DVec3::ZERO,
         lights: Vec::new(),
@@ -45,6 +46,7 @@ fn empty_scene(width: u32, height: u32, material: Material) -> Scene {
         objects: Vec::new(),
         check: Default::default(),
         display: Default::default(),
+        overlay: Default::default(),
     }
 }
 
@@ -69,6 +71,7 @@ fn point(position: DVec3, intensity: f64, attenuation: [f64; 3]) -> Light {
         kind: LightKind::Point { position },
         intensity: DVec3::splat(intensity),
         attenuation,
+        shadow: Default::default(),
     }
 }
 

@@ -40,7 +40,20 @@ impl Rng {
 fn mutate(text: &str, rng: &mut Rng) -> String {
     let mut s: Vec<char> = text.chars().collect();
     const PIECES: [&str; 14] = [
-        "=", "[", "]", "{", "}", ",", "\"", "\n", "1e39", "-0", "nan", "inf", "[[lights]]", "1e300",
+        "=",
+        "[",
+        "]",
+        "{",
+        "}",
+        ",",
+        "\"",
+        "\n",
+        "1e39",
+        "-0",
+        "nan",
+        "inf",
+        "[[lights]]",
+        "1e300",
     ];
     for _ in 0..1 + rng.below(4) {
         if s.is_empty() {
@@ -89,7 +102,8 @@ fn mutated_scene_files_never_panic() {
         let text = std::fs::read_to_string(path).unwrap();
         for _ in 0..150 {
             let mutated = mutate(&text, &mut rng);
-            let result = std::panic::catch_unwind(|| Scene::from_toml_str(&mutated, &dir, Some(path)));
+            let result =
+                std::panic::catch_unwind(|| Scene::from_toml_str(&mutated, &dir, Some(path)));
             match result {
                 Ok(Ok(_)) => ok += 1,
                 Ok(Err(e)) => {
@@ -102,7 +116,10 @@ fn mutated_scene_files_never_panic() {
             }
         }
     }
-    assert!(errors > 100 && ok > 10, "mutations should both break and keep scenes: {ok} ok, {errors} errors");
+    assert!(
+        errors > 100 && ok > 10,
+        "mutations should both break and keep scenes: {ok} ok, {errors} errors"
+    );
 }
 
 fn material() -> Material {
@@ -122,7 +139,8 @@ fn soup(rng: &mut Rng, scale: f64, n: usize) -> Mesh {
         let base = positions.len() as u32;
         let centre = DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() * 2.0 - 1.5) * scale;
         for k in 0..3 {
-            let jitter = DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * scale * 0.3;
+            let jitter =
+                DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * scale * 0.3;
             // Every seventh triangle is a sliver: two vertices almost equal.
             let p = if t % 7 == 0 && k == 2 {
                 positions[positions.len() - 1] + DVec3::splat(scale * 1e-9)
@@ -131,7 +149,11 @@ fn soup(rng: &mut Rng, scale: f64, n: usize) -> Mesh {
             };
             positions.push(p);
             // Some normals are zero, some point anywhere.
-            normals.push(if t % 5 == 0 { DVec3::ZERO } else { jitter.normalize_or_zero() });
+            normals.push(if t % 5 == 0 {
+                DVec3::ZERO
+            } else {
+                jitter.normalize_or_zero()
+            });
         }
         triangles.push([base, base + 1, base + 2]);
     }
@@ -163,7 +185,12 @@ fn lights() -> Vec<Light> {
     at_eye.attenuation = [0.0, 0.0, 1.0];
     at_eye.shadow.enabled = true;
     at_eye.shadow.map_size = Some(64);
-    vec![at_eye, Light::directional(DVec3::new(0.2, -1.0, 0.1)), spot, area]
+    vec![
+        at_eye,
+        Light::directional(DVec3::new(0.2, -1.0, 0.1)),
+        spot,
+        area,
+    ]
 }
 
 #[test]
@@ -207,7 +234,10 @@ fn extreme_geometry_gives_finite_pixels() {
             let frame = Renderer::new(&scene).unwrap().render();
             for c in &frame.color {
                 for v in c {
-                    assert!(v.is_finite() && (0.0..=1.0).contains(v), "scale {scale} {shading:?}: {c:?}");
+                    assert!(
+                        v.is_finite() && (0.0..=1.0).contains(v),
+                        "scale {scale} {shading:?}: {c:?}"
+                    );
                 }
             }
             for m in &frame.masks {

@@ -50,6 +50,7 @@ fn scene(camera: Camera, lights: Vec<Light>, objects: Vec<Object>, shading: Shad
             shading,
             interpolation: Interpolation::Perspective,
             threads: 2,
+            medium_ior: 1.0,
         },
         ambient: DVec3::splat(0.2),
         lights,
@@ -57,6 +58,7 @@ fn scene(camera: Camera, lights: Vec<Light>, objects: Vec<Object>, shading: Shad
         objects,
         check: Default::default(),
         display: Default::default(),
+        overlay: Default::default(),
     }
 }
 
@@ -205,11 +207,17 @@ fn sphere_shadow_is_the_analytic_ellipse() {
             })
             .collect();
         let shadow_px = truth.iter().filter(|t| **t == Truth::Shadow).count();
-        assert!(shadow_px > 800, "the test needs a sizeable shadow: {shadow_px}");
+        assert!(
+            shadow_px > 800,
+            "the test needs a sizeable shadow: {shadow_px}"
+        );
         let (disagree, judged) = compare(&frame.masks[0].mask, &truth);
         assert!(judged > 40_000);
         // The boundary is ~300 px long; disagreements stay on it.
-        assert!(disagree < 400, "{shading:?}: {disagree} boundary pixels disagree");
+        assert!(
+            disagree < 400,
+            "{shading:?}: {disagree} boundary pixels disagree"
+        );
     }
 }
 
@@ -257,12 +265,17 @@ fn box_on_the_floor_casts_from_its_base_without_a_gap() {
     let mut checked = 0;
     for y in 0..H {
         for x in 0..W {
-            let Some(p) = floor_point(&cam, x, y) else { continue };
+            let Some(p) = floor_point(&cam, x, y) else {
+                continue;
+            };
             // The light travels toward +x: the shadow side is +x.
             let at_base = p.x > hi.x + 0.03 && p.x < hi.x + 0.12 && p.z.abs() < 0.4;
             if at_base && truth[(y * W + x) as usize] == Truth::Shadow {
                 checked += 1;
-                assert!(frame.masks[0].mask[(y * W + x) as usize] < 0.5, "gap at the contact: pixel ({x}, {y})");
+                assert!(
+                    frame.masks[0].mask[(y * W + x) as usize] < 0.5,
+                    "gap at the contact: pixel ({x}, {y})"
+                );
             }
         }
     }
@@ -275,7 +288,10 @@ fn grazing_light_gives_no_acne() {
     let a = 85f64.to_radians();
     for (dir, shading) in [
         (DVec3::new(-a.sin(), -a.cos(), 0.0), Shading::Phong),
-        (DVec3::new(0.3 * a.sin(), -a.cos(), -0.95 * a.sin()), Shading::Gouraud),
+        (
+            DVec3::new(0.3 * a.sin(), -a.cos(), -0.95 * a.sin()),
+            Shading::Gouraud,
+        ),
     ] {
         let cam = Camera {
             eye: DVec3::new(0.0, 4.0, 6.0),
@@ -285,7 +301,12 @@ fn grazing_light_gives_no_acne() {
             near: 0.1,
             far: 100.0,
         };
-        let s = scene(cam, vec![casting(Light::directional(dir))], vec![floor(20.0)], shading);
+        let s = scene(
+            cam,
+            vec![casting(Light::directional(dir))],
+            vec![floor(20.0)],
+            shading,
+        );
         let frame = Renderer::new(&s).unwrap().render();
         let mask = &frame.masks[0].mask;
         let mut floor_px = 0;
@@ -322,13 +343,28 @@ fn point_light_shut_in_a_box() {
         near: 0.05,
         far: 50.0,
     };
-    let s = scene(inside, vec![light.clone()], vec![room.clone(), floor(30.0)], Shading::Phong);
+    let s = scene(
+        inside,
+        vec![light.clone()],
+        vec![room.clone(), floor(30.0)],
+        Shading::Phong,
+    );
     let frame = Renderer::new(&s).unwrap().render();
     let mask = &frame.masks[0].mask;
     let walls = frame.depth.iter().filter(|d| **d > 0.0).count();
-    assert_eq!(walls, (W * H) as usize, "the camera inside sees walls everywhere");
+    assert_eq!(
+        walls,
+        (W * H) as usize,
+        "the camera inside sees walls everywhere"
+    );
     for (i, m) in mask.iter().enumerate() {
-        assert_eq!(*m, 1.0, "interior wall pixel ({}, {}) not lit", i as u32 % W, i as u32 / W);
+        assert_eq!(
+            *m,
+            1.0,
+            "interior wall pixel ({}, {}) not lit",
+            i as u32 % W,
+            i as u32 / W
+        );
     }
     // Outside, looking down at the box on its floor (0.5 below its base).
     let outside = Camera {
@@ -339,20 +375,34 @@ fn point_light_shut_in_a_box() {
         near: 0.1,
         far: 100.0,
     };
-    let s = scene(outside.clone(), vec![light], vec![room, floor(30.0)], Shading::Gouraud);
+    let s = scene(
+        outside.clone(),
+        vec![light],
+        vec![room, floor(30.0)],
+        Shading::Gouraud,
+    );
     let frame = Renderer::new(&s).unwrap().render();
     let mut floor_px = 0;
     for y in 0..H {
         for x in 0..W {
             let i = (y * W + x) as usize;
-            let Some(p) = floor_point(&outside, x, y) else { continue };
+            let Some(p) = floor_point(&outside, x, y) else {
+                continue;
+            };
             let d = pixel_ray(&outside, x, y);
             let lo = DVec3::new(-2.0, 0.5, -2.0);
-            if frame.depth[i] <= 0.0 || hits_box(outside.eye, d, lo - 0.01, lo + 4.01) || p.x.abs() > 14.0 || p.z.abs() > 14.0 {
+            if frame.depth[i] <= 0.0
+                || hits_box(outside.eye, d, lo - 0.01, lo + 4.01)
+                || p.x.abs() > 14.0
+                || p.z.abs() > 14.0
+            {
                 continue;
             }
             floor_px += 1;
-            assert_eq!(frame.masks[0].mask[i], 0.0, "light leaks out onto the floor at ({x}, {y})");
+            assert_eq!(
+                frame.masks[0].mask[i], 0.0,
+                "light leaks out onto the floor at ({x}, {y})"
+            );
         }
     }
     assert!(floor_px > 20_000, "{floor_px}");
@@ -382,7 +432,12 @@ fn penumbra_widens_with_the_light() {
             ..Light::point(DVec3::ZERO)
         });
         light.shadow.map_size = Some(1024);
-        let s = scene(cam.clone(), vec![light], vec![floor(20.0), wall.clone()], Shading::Phong);
+        let s = scene(
+            cam.clone(),
+            vec![light],
+            vec![floor(20.0), wall.clone()],
+            Shading::Phong,
+        );
         let frame = Renderer::new(&s).unwrap().render();
         let mask = &frame.masks[0].mask;
         // Along the middle row, count pixels strictly inside the penumbra.
@@ -395,7 +450,10 @@ fn penumbra_widens_with_the_light() {
             .count();
         widths.push(partial);
     }
-    assert!(widths.windows(2).all(|w| w[0] < w[1]), "penumbra widths {widths:?}");
+    assert!(
+        widths.windows(2).all(|w| w[0] < w[1]),
+        "penumbra widths {widths:?}"
+    );
     assert!(widths[0] >= 1, "{widths:?}");
 }
 
@@ -436,5 +494,5 @@ fn mesh_caster_with_a_degenerate_triangle() {
     );
     let frame = Renderer::new(&s).unwrap().render();
     assert!(frame.color.iter().all(|c| c.iter().all(|v| v.is_finite())));
-    assert!(frame.masks[0].mask.iter().any(|m| *m == 0.0));
+    assert!(frame.masks[0].mask.contains(&0.0));
 }

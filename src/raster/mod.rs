@@ -24,11 +24,20 @@
 //! is exactly that rule: triangles that tile a region cover each pixel
 //! once, with no cracks and no double writes.
 //!
+//! [`trace_polygon`] runs the same fill with an observer attached and
+//! records what it did (edge table, active edge list with each exact
+//! crossing, spans) for teaching; the renderer's observer does nothing and
+//! compiles away (module `trace`).
+//!
 //! What it does not do: interpolation (module [`interp`]), depth testing
 //! or shading (the caller's `emit` does), clipping (module `clip`, done
 //! before: every coordinate here is within the guard band).
 
 pub mod interp;
+mod trace;
+
+pub use trace::{Exact, FillPath, Skip, Trace, TraceCrossing, TraceEdge, TraceLine};
+use trace::{NoTrace, Observer, Tracer};
 
 /// Fractional bits of the subpixel grid.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -231,19 +240,60 @@ struct TableEdge {
 /// ```
 pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, emit: impl FnMut(i32, i32, i32)) {
     if pts.len() <= 3 {
-        fill::<3>(pts, rows, width, emit);
+        fill::<3, _>(pts, rows, width, emit, &mut NoTrace);
     } else {
-        fill::<MAX_VERTICES>(pts, rows, width, emit);
+        fill::<MAX_VERTICES, _>(pts, rows, width, emit, &mut NoTrace);
     }
+}
+
+/// Scan-converts a polygon exactly as [`fill_polygon`] does (the same
+/// code, with an observer attached) and records what the fill did: the
+/// path it took, the edge table, the active edge list of every scan line
+/// with each edge's exact crossing, and the spans. For teaching
+/// (`scanline explain`) and tests; the renderer never traces.
+///
+/// ```
+/// use scanline::raster::{trace_polygon, FillPath, Point};
+/// let p = |x: i32, y: i32| Point { x: x * 256, y: y * 256 };
+/// let t = trace_polygon(&[p(1, 1), p(25, 1), p(1, 9)], (0, 16), 32);
+/// assert_eq!(t.path, FillPath::Walk);
+/// assert_eq!(t.edges.len(), 2); // the top edge is horizontal
+/// assert_eq!(t.lines[0].row, 1);
+/// assert_eq!(t.lines[0].spans, vec![(1, 23)]);
+/// ```
+#[must_use]
+pub fn trace_polygon(pts: &[Point], rows: (i32, i32), width: i32) -> Trace {
+    let mut tracer = Tracer {
+        trace: Trace {
+            path: FillPath::Empty,
+            rows: (0, 0),
+            cols: (0, 0),
+            edges: Vec::new(),
+            skipped: Vec::new(),
+            lines: Vec::new(),
+        },
+        table: Vec::new(),
+        ael: Vec::new(),
+        pts: pts.to_vec(),
+    };
+    let mut spans = Vec::new();
+    let emit = |row: i32, x0: i32, x1: i32| spans.push((row, x0, x1));
+    if pts.len() <= 3 {
+        fill::<3, _>(pts, rows, width, emit, &mut tracer);
+    } else {
+        fill::<MAX_VERTICES, _>(pts, rows, width, emit, &mut tracer);
+    }
+    tracer.finish(&spans)
 }
 
 /// The fill with edge table and active edge list of capacity `N`.
 #[inline]
-fn fill<const N: usize>(
+fn fill<const N: usize, O: Observer>(
     pts: &[Point],
     rows: (i32, i32),
     width: i32,
     mut emit: impl FnMut(i32, i32, i32),
+    obs: &mut O,
 ) {
     let n = pts.len().min(N);
     if n < 3 {
@@ -266,21 +316,24 @@ fn fill<const N: usize>(
         first_row(xmax).min(i64::from(width)),
     );
     if row_lo >= row_hi || col_lo >= col_hi {
+        obs.bounds(FillPath::Empty, (row_lo, row_hi), (col_lo, col_hi));
         return;
     }
     if row_hi - row_lo <= SMALL_ROWS && col_hi - col_lo <= SMALL_SPAN {
+        obs.bounds(FillPath::Small, (row_lo, row_hi), (col_lo, col_hi));
         if let [a, b, c] = pts[..n] {
             for row in row_lo..row_hi {
-                single_row3([a, b, c], row, (col_lo, col_hi), &mut emit);
+                single_row3([a, b, c], row, (col_lo, col_hi), &mut emit, obs);
             }
         } else {
             for row in row_lo..row_hi {
-                single_row(&pts[..n], row, (col_lo, col_hi), &mut emit);
+                single_row(&pts[..n], row, (col_lo, col_hi), &mut emit, obs);
             }
         }
         return;
     }
-    walk::<N>(&pts[..n], (row_lo, row_hi), width, emit);
+    obs.bounds(FillPath::Walk, (row_lo, row_hi), (col_lo, col_hi));
+    walk::<N, O>(&pts[..n], (row_lo, row_hi), width, emit, obs);
 }
 
 /// Bounding boxes at most this many pixel centres wide and this many scan
@@ -295,7 +348,13 @@ const SMALL_ROWS: i64 = 4;
 /// bounding box's columns is found by testing those few columns. Pixels
 /// outside the box are never inside, so clamping changes no span: this
 /// emits exactly what [`walk`] emits.
-fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i32, i32, i32)) {
+fn single_row(
+    pts: &[Point],
+    row: i64,
+    cols: (i64, i64),
+    emit: &mut impl FnMut(i32, i32, i32),
+    obs: &mut impl Observer,
+) {
     let yc = row * ONE + HALF;
     let mut xs = [0i64; MAX_VERTICES];
     let mut nx = 0;
@@ -306,6 +365,7 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
         }
         let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
         if !(first_row(top.y) <= row && row < first_row(bottom.y)) {
+            obs.small_crossing(row, i, false, 0);
             continue;
         }
         let dy = i64::from(bottom.y) - i64::from(top.y);
@@ -315,6 +375,7 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
         while px < cols.1 && (px * ONE + HALF - i64::from(top.x)) * dy < rhs {
             px += 1;
         }
+        obs.small_crossing(row, i, true, px);
         let mut k = nx;
         while k > 0 && xs[k - 1] > px {
             xs[k] = xs[k - 1];
@@ -338,7 +399,13 @@ fn single_row(pts: &[Point], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i
 /// off, and exactly two edges are active on a scan line through a
 /// triangle, so the span runs from the smaller crossing to the larger.
 #[inline]
-fn single_row3(pts: [Point; 3], row: i64, cols: (i64, i64), emit: &mut impl FnMut(i32, i32, i32)) {
+fn single_row3(
+    pts: [Point; 3],
+    row: i64,
+    cols: (i64, i64),
+    emit: &mut impl FnMut(i32, i32, i32),
+    obs: &mut impl Observer,
+) {
     let yc = row * ONE + HALF;
     let ncols = cols.1 - cols.0;
     let (mut lo, mut hi, mut active) = (i64::MAX, i64::MIN, 0);
@@ -358,6 +425,7 @@ fn single_row3(pts: [Point; 3], row: i64, cols: (i64, i64), emit: &mut impl FnMu
         lo = if on { lo.min(px) } else { lo };
         hi = if on { hi.max(px) } else { hi };
         active += i32::from(on);
+        obs.small_crossing(row, i, on, px);
     }
     if active == 2 && lo < hi {
         emit(row as i32, lo as i32, hi as i32);
@@ -366,11 +434,12 @@ fn single_row3(pts: [Point; 3], row: i64, cols: (i64, i64), emit: &mut impl FnMu
 
 /// The general walk: edge table, active edge list, integer DDA.
 #[inline]
-fn walk<const N: usize>(
+fn walk<const N: usize, O: Observer>(
     pts: &[Point],
     rows: (i64, i64),
     width: i32,
     mut emit: impl FnMut(i32, i32, i32),
+    obs: &mut O,
 ) {
     let n = pts.len();
     let (row_lo, row_hi) = rows;
@@ -385,12 +454,14 @@ fn walk<const N: usize>(
     for i in 0..n {
         let (a, b) = (pts[i], pts[next(i, n)]);
         if a.y == b.y {
+            obs.skipped(i, Skip::Horizontal);
             continue; // horizontal: covered by the half-open row ranges
         }
         let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
         let start = first_row(top.y).max(row_lo);
         let end = first_row(bottom.y).min(row_hi);
         if start >= end {
+            obs.skipped(i, Skip::NoScanLine);
             continue;
         }
         let e = TableEdge {
@@ -405,6 +476,7 @@ fn walk<const N: usize>(
             k -= 1;
         }
         table[k] = e;
+        obs.table_insert(k, i, &e);
         nt += 1;
     }
     let mut ael = [ActiveEdge {
@@ -426,6 +498,7 @@ fn walk<const N: usize>(
             if ael[k].end <= row {
                 na -= 1;
                 ael[k] = ael[na];
+                obs.dropped(k, na);
             } else {
                 k += 1;
             }
@@ -434,6 +507,7 @@ fn walk<const N: usize>(
         while next < nt && table[next].start == row {
             let e = table[next];
             ael[na] = ActiveEdge::new(e.top, e.bottom, row, e.end);
+            obs.activated(na, next);
             na += 1;
             next += 1;
         }
@@ -449,9 +523,11 @@ fn walk<const N: usize>(
             let mut k = i;
             while k > 0 && ael[k - 1].crossing() > ael[k].crossing() {
                 ael.swap(k - 1, k);
+                obs.swapped(k - 1, k);
                 k -= 1;
             }
         }
+        obs.scan_line(row, &ael[..na]);
         let mut i = 0;
         while i + 1 < na {
             let x0 = ael[i].crossing().max(0);
@@ -629,7 +705,13 @@ mod tests {
             let mut a = vec![];
             let mut b = vec![];
             fill_polygon(&tri, (0, 16), 16, |y, x0, x1| a.push((y, x0, x1)));
-            walk::<3>(&tri, (0, 16), 16, |y, x0, x1| b.push((y, x0, x1)));
+            walk::<3, _>(
+                &tri,
+                (0, 16),
+                16,
+                |y, x0, x1| b.push((y, x0, x1)),
+                &mut NoTrace,
+            );
             assert_eq!(a, b, "{tri:?}");
             checked += usize::from(!a.is_empty());
         }

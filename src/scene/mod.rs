@@ -50,6 +50,10 @@ pub struct Scene {
     /// levels, gamma, exposure, dithering, bit depth). Default: the plain
     /// byte = round(255·I).
     pub display: crate::display::DisplaySettings,
+    /// `[overlay]`: what `scanline render` draws over the image: wireframe,
+    /// normals, light gizmos, axes, bounding boxes, mask tints, depth
+    /// (module `overlay`). Default: nothing. Not used by the renderer.
+    pub overlay: crate::overlay::OverlaySettings,
 }
 
 /// `[check]`: per-scene overrides of the tolerance `scanline check`
@@ -127,6 +131,22 @@ pub struct RenderSettings {
     /// Worker threads, 0 = all cores. Default 0. The output is identical
     /// for every value.
     pub threads: usize,
+    /// Index of refraction η of the medium surrounding every object
+    /// (`medium_ior`), > 0. Default 1 (vacuum, and near enough air). A
+    /// transparent material with `ior` equal to it does not refract.
+    pub medium_ior: f64,
+}
+
+impl Default for RenderSettings {
+    /// Gouraud, perspective-correct, all cores, `medium_ior` 1.
+    fn default() -> Self {
+        RenderSettings {
+            shading: Shading::default(),
+            interpolation: Interpolation::default(),
+            threads: 0,
+            medium_ior: 1.0,
+        }
+    }
 }
 
 /// A light source.
@@ -173,7 +193,8 @@ pub struct Shadow {
     /// Whether the light casts shadows (`shadows`). Default false: no
     /// light pass and no mask memory.
     pub enabled: bool,
-    /// Shadow-map resolution per view (`shadow_map`), texels per side.
+    /// Shadow-map resolution per view (`shadow_map`), texels per side,
+    /// 16..=8192 (a view is held in memory at 4 bytes a texel).
     /// Default `None`: 2·max(width, height) clamped to 1024..=8192.
     pub map_size: Option<u32>,
     /// Percentage-closer filtering kernel radius (`pcf`): (2r+1)² depth
@@ -243,8 +264,16 @@ impl LightKind {
     /// and (for a rectangle) the unit normal of the side it emits to.
     /// Fixed, deterministic pattern: cell centres.
     #[must_use]
-    pub fn area_emitters(position: DVec3, u: DVec3, v: Option<DVec3>, samples: [u32; 2]) -> Vec<DVec3> {
-        let (nx, ny) = (samples[0].max(1), if v.is_some() { samples[1].max(1) } else { 1 });
+    pub fn area_emitters(
+        position: DVec3,
+        u: DVec3,
+        v: Option<DVec3>,
+        samples: [u32; 2],
+    ) -> Vec<DVec3> {
+        let (nx, ny) = (
+            samples[0].max(1),
+            if v.is_some() { samples[1].max(1) } else { 1 },
+        );
         let v = v.unwrap_or(DVec3::ZERO);
         let mut out = Vec::with_capacity((nx * ny) as usize);
         for j in 0..ny {
@@ -281,6 +310,22 @@ pub struct Material {
     pub diffuse_color: DVec3,
     /// Specular colour S_s. Default white.
     pub specular_color: DVec3,
+    /// Transparency coefficient k_t (`kt`), in [0, 1]: 0 opaque, near 1
+    /// highly transparent. A surface shows
+    /// I = (1 − k_t)·I_reflect + k_t·I_trans, I_trans being what lies
+    /// behind it (module `transparency`). Default 0. MTL: `d` (dissolve,
+    /// k_t = 1 − d) or `Tr` (k_t = Tr).
+    pub kt: f64,
+    /// Index of refraction η of the material (`ior`), > 0: the refracting
+    /// side of Snell's law against `[render] medium_ior`. Used only where
+    /// k_t > 0. Default 1. MTL: `Ni`.
+    pub ior: f64,
+    /// Thin-shell thickness (`thickness`), ≥ 0 world units: the surface
+    /// stands for a parallel-sided shell this thick, so a ray through it is
+    /// shifted sideways and leaves in its original direction. Default
+    /// `None`: the refracted ray runs on to the surface behind. Used only
+    /// where k_t > 0.
+    pub thickness: Option<f64>,
 }
 
 impl Material {
@@ -295,7 +340,17 @@ impl Material {
             shininess: 1.0,
             diffuse_color: DVec3::ONE,
             specular_color: DVec3::ONE,
+            kt: 0.0,
+            ior: 1.0,
+            thickness: None,
         }
+    }
+
+    /// Whether the material lets light through (k_t > 0): its surfaces are
+    /// blended over what lies behind them instead of hiding it.
+    #[must_use]
+    pub fn is_transparent(&self) -> bool {
+        self.kt > 0.0
     }
 
     /// Effective ambient coefficient `ka · S_d`.
@@ -473,13 +528,26 @@ impl Scene {
                 return bad(&format!("lights[{i}].shadow_bias"), "must be ≥ 0".into());
             }
             if let Some(m) = l.shadow.map_size {
-                if !(16..=16384).contains(&m) {
-                    return bad(&format!("lights[{i}].shadow_map"), format!("must be in 16..=16384, got {m}"));
+                if !(16..=8192).contains(&m) {
+                    return bad(
+                        &format!("lights[{i}].shadow_map"),
+                        format!("must be in 16..=8192, got {m}"),
+                    );
                 }
             }
             if l.shadow.pcf > 16 {
-                return bad(&format!("lights[{i}].pcf"), format!("must be in 0..=16, got {}", l.shadow.pcf));
+                return bad(
+                    &format!("lights[{i}].pcf"),
+                    format!("must be in 0..=16, got {}", l.shadow.pcf),
+                );
             }
+        }
+        let r = &self.render;
+        if !(r.medium_ior > 0.0 && r.medium_ior.is_finite()) {
+            return bad(
+                "render.medium_ior",
+                format!("must be > 0, got {}", r.medium_ior),
+            );
         }
         for m in &self.materials {
             if !(m.shininess >= 0.0 && m.shininess.is_finite()) {
@@ -487,6 +555,26 @@ impl Scene {
                     &format!("materials.{}.shininess", m.name),
                     "must be ≥ 0".into(),
                 );
+            }
+            if !(0.0..=1.0).contains(&m.kt) {
+                return bad(
+                    &format!("materials.{}.kt", m.name),
+                    format!("must be in [0, 1], got {}", m.kt),
+                );
+            }
+            if !(m.ior > 0.0 && m.ior.is_finite()) {
+                return bad(
+                    &format!("materials.{}.ior", m.name),
+                    format!("must be > 0, got {}", m.ior),
+                );
+            }
+            if let Some(t) = m.thickness {
+                if !(t >= 0.0 && t.is_finite()) {
+                    return bad(
+                        &format!("materials.{}.thickness", m.name),
+                        format!("must be ≥ 0, got {t}"),
+                    );
+                }
             }
         }
         if self.objects.is_empty() {
@@ -527,7 +615,12 @@ fn check_light_kind(kind: &LightKind) -> std::result::Result<(), (&'static str, 
         LightKind::Directional { direction } if !nonzero(*direction) => {
             Err(("direction", "must be finite and non-zero"))
         }
-        LightKind::Spot { position, direction, cone, falloff } => {
+        LightKind::Spot {
+            position,
+            direction,
+            cone,
+            falloff,
+        } => {
             if !finite3(*position) {
                 Err(("position", "must be finite"))
             } else if !nonzero(*direction) {
@@ -540,7 +633,12 @@ fn check_light_kind(kind: &LightKind) -> std::result::Result<(), (&'static str, 
                 Ok(())
             }
         }
-        LightKind::Area { position, u, v, samples } => {
+        LightKind::Area {
+            position,
+            u,
+            v,
+            samples,
+        } => {
             if !finite3(*position) {
                 Err(("position", "must be finite"))
             } else if !nonzero(*u) {

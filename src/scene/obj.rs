@@ -24,8 +24,13 @@
 //! normalised (a zero normal stays zero; the shader then uses the face
 //! normal); otherwise its normals are computed with
 //! [`Mesh::compute_normals`] (angle-weighted), discarding any partial ones.
-//! Materials map `Ka`, `Kd`, `Ks`, `Ns` onto [`Material`] (`Ns` absent: 1);
-//! textures and other MTL statements are ignored. This module does not
+//! Materials map `Ka`, `Kd`, `Ks`, `Ns` onto [`Material`] (`Ns` absent: 1),
+//! and transparency: `d` (dissolve, the opacity) gives k_t = 1 − d, `Tr`
+//! (transparency) gives k_t = Tr when there is no `d` (a material with both
+//! uses `d`), `Ni` (optical density) gives the index of refraction. `d` and
+//! `Tr` must be in [0, 1]; `Ni` must be > 0 in a transparent material (an
+//! opaque one never uses it, and exporters often write `Ni 0` there).
+//! Textures and other MTL statements are ignored. This module does not
 //! place, transform or tessellate anything.
 
 use std::cell::Cell;
@@ -179,6 +184,20 @@ fn convert_material(stem: &str, mtl: &tobj::Material) -> Material {
     m.kd = rgb(mtl.diffuse);
     m.ks = rgb(mtl.specular);
     m.shininess = mtl.shininess.map_or(1.0, f64::from);
+    // Checked by `scan_mtl`: d and Tr in [0, 1], Ni > 0 where transparent.
+    let tr = mtl
+        .unknown_param
+        .get("Tr")
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|w| w.parse::<f32>().ok());
+    m.kt = match (mtl.dissolve, tr) {
+        (Some(d), _) => 1.0 - f64::from(d),
+        (None, Some(tr)) => f64::from(tr),
+        (None, None) => 0.0,
+    };
+    if let Some(ni) = mtl.optical_density.filter(|n| *n > 0.0) {
+        m.ior = f64::from(ni);
+    }
     m
 }
 
@@ -459,6 +478,7 @@ fn read_libraries(
 /// Checks an MTL file line by line so that `tobj` will accept it (and
 /// cannot panic on it), and collects its material names.
 fn scan_mtl(path: &Path, bytes: &[u8], names: &mut HashSet<String>) -> Result<()> {
+    let mut current = MtlTransparency::default();
     for line in lines(path, bytes) {
         let (number, line) = line?;
         let Some((keyword, rest)) = split_keyword(line) else {
@@ -473,7 +493,33 @@ fn scan_mtl(path: &Path, bytes: &[u8], names: &mut HashSet<String>) -> Result<()
                 if rest.is_empty() {
                     return Err(err("expected a material name".into()));
                 }
+                std::mem::take(&mut current).check(path)?;
                 names.insert(rest.to_owned());
+            }
+            "d" | "Tr" => {
+                let Some(w) = words.first() else {
+                    return Err(err("expected a number".into()));
+                };
+                let v = finite_f32(w, "value").map_err(err)?;
+                if !(0.0..=1.0).contains(&v) {
+                    let what = if keyword == "d" {
+                        "dissolve"
+                    } else {
+                        "transparency"
+                    };
+                    return Err(err(format!("{what} {w:?} is not in [0, 1]")));
+                }
+                if keyword == "d" {
+                    current.dissolve = Some(v);
+                } else {
+                    current.tr = Some(v);
+                }
+            }
+            "Ni" => {
+                let Some(w) = words.first() else {
+                    return Err(err("expected a number".into()));
+                };
+                current.ni = Some((number, finite_f32(w, "value").map_err(err)?));
             }
             "Ka" | "Kd" | "Ks" | "Ke" => {
                 if words.len() < 3 {
@@ -489,7 +535,7 @@ fn scan_mtl(path: &Path, bytes: &[u8], names: &mut HashSet<String>) -> Result<()
                     }
                 }
             }
-            "Ns" | "Ni" | "d" => {
+            "Ns" => {
                 let Some(w) = words.first() else {
                     return Err(err("expected a number".into()));
                 };
@@ -510,7 +556,35 @@ fn scan_mtl(path: &Path, bytes: &[u8], names: &mut HashSet<String>) -> Result<()
             _ => {}
         }
     }
-    Ok(())
+    current.check(path)
+}
+
+/// The transparency statements of the MTL material being scanned.
+#[derive(Default)]
+struct MtlTransparency {
+    dissolve: Option<f32>,
+    tr: Option<f32>,
+    /// Line and value of `Ni`.
+    ni: Option<(usize, f32)>,
+}
+
+impl MtlTransparency {
+    /// A transparent material (by `d`, or by `Tr` without `d`, as
+    /// `convert_material` reads them) needs an index of refraction > 0.
+    fn check(self, path: &Path) -> Result<()> {
+        let transparent = match (self.dissolve, self.tr) {
+            (Some(d), _) => d < 1.0,
+            (None, Some(tr)) => tr > 0.0,
+            (None, None) => false,
+        };
+        match self.ni {
+            Some((line, ni)) if transparent && ni <= 0.0 => Err(Error::input(
+                Location::file(path).at_line(line).field("Ni"),
+                format!("index of refraction {ni} of a transparent material must be > 0"),
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -752,6 +826,75 @@ mod tests {
     }
 
     #[test]
+    fn mtl_transparency_is_mapped() {
+        let dir = TempDir::new();
+        dir.write(
+            "glass.mtl",
+            "newmtl glass\nKd 0.1 0.2 0.3\nd 0.25\nNi 1.5\n\
+             newmtl film\nTr 0.5\n\
+             newmtl both\nd 0.75\nTr 0.9\nNi 1.33\n\
+             newmtl opaque\nKd 1 1 1\nNi 0\n",
+        );
+        let obj = dir.write(
+            "m.obj",
+            "mtllib glass.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n\
+             usemtl glass\nf 1 2 3\nusemtl film\nf 1 2 3\nusemtl both\nf 1 2 3\nusemtl opaque\nf 1 2 3\n",
+        );
+        let data = load_obj(&obj).unwrap();
+        let m: Vec<&Material> = data
+            .parts
+            .iter()
+            .map(|p| p.material.as_ref().unwrap())
+            .collect();
+        assert_eq!((m[0].kt, m[0].ior), (0.75, 1.5));
+        assert_eq!((m[1].kt, m[1].ior), (0.5, 1.0));
+        // `d` wins over `Tr`.
+        assert_eq!((m[2].kt, m[2].ior), (0.25, f64::from(1.33f32)));
+        assert_eq!((m[3].kt, m[3].ior), (0.0, 1.0));
+        assert!(!m[3].is_transparent() && m[0].is_transparent());
+    }
+
+    #[test]
+    fn bad_mtl_transparency_is_located() {
+        for (mtl, line, field, message) in [
+            (
+                "newmtl x\nd 1.5\n",
+                2,
+                "d",
+                "dissolve \"1.5\" is not in [0, 1]",
+            ),
+            (
+                "newmtl x\nTr -0.5\n",
+                2,
+                "Tr",
+                "transparency \"-0.5\" is not in [0, 1]",
+            ),
+            ("newmtl x\nd\n", 2, "d", "expected a number"),
+            ("newmtl x\nd nan\n", 2, "d", "value \"nan\" is not finite"),
+            (
+                "newmtl x\nNi 0\nd 0.5\nnewmtl y\n",
+                2,
+                "Ni",
+                "index of refraction 0 of a transparent material must be > 0",
+            ),
+            (
+                "newmtl x\nTr 0.1\n\nNi -1\n",
+                4,
+                "Ni",
+                "index of refraction -1 of a transparent material must be > 0",
+            ),
+        ] {
+            let dir = TempDir::new();
+            dir.write("bad.mtl", mtl);
+            let obj = dir.write("m.obj", &format!("mtllib bad.mtl\n{QUAD}"));
+            let (loc, msg) = input_error(load_obj(&obj));
+            assert!(loc.path.as_ref().unwrap().ends_with("bad.mtl"), "{loc}");
+            assert_eq!((loc.line, loc.field), at(line, field), "{mtl:?}: {msg}");
+            assert_eq!(msg, message);
+        }
+    }
+
+    #[test]
     fn mtllib_with_several_files_and_spaces() {
         let dir = TempDir::new();
         dir.write("a.mtl", "newmtl a\nKd 1 0 0\n");
@@ -864,6 +1007,28 @@ mod tests {
                     "gem faces must wind CCW from outside"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn shipped_checker_floor_loads_as_two_materials() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models");
+        let board = load_obj(&dir.join("checker.obj")).unwrap();
+        let names: Vec<_> = board
+            .parts
+            .iter()
+            .map(|p| p.material.as_ref().unwrap().name.as_str())
+            .collect();
+        assert_eq!(names, ["checker:ivory", "checker:slate"]);
+        let tris: usize = board.parts.iter().map(|p| p.mesh.triangles.len()).sum();
+        assert_eq!(tris, 24 * 24 * 2);
+        for part in &board.parts {
+            assert!(part.mesh.normals.iter().all(|n| *n == DVec3::Y));
+            for &t in &part.mesh.triangles {
+                let [a, b, c] = t.map(|i| part.mesh.positions[i as usize]);
+                assert!((b - a).cross(c - a).y > 0.0, "faces wind CCW seen from +Y");
+            }
+            assert!(!part.material.as_ref().unwrap().is_transparent());
         }
     }
 

@@ -34,6 +34,8 @@ type Key<'i> = Spanned<Cow<'i, str>>;
 
 /// `[display]`, in its own file (`parse/display.rs`).
 mod display;
+/// `[overlay]`, in its own file (`parse/overlay.rs`).
+mod overlay;
 
 const TOP_KEYS: &[&str] = &[
     "image",
@@ -45,6 +47,7 @@ const TOP_KEYS: &[&str] = &[
     "objects",
     "check",
     "display",
+    "overlay",
 ];
 const SHAPES: &[&str] = &["mesh", "sphere", "plane", "cube", "cylinder", "torus"];
 const OBJECT_KEYS: &[&str] = &[
@@ -520,6 +523,10 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         Some(f) => decode_check(&f.table()?)?,
         None => CheckSettings::default(),
     };
+    let overlay = match root.get("overlay") {
+        Some(f) => overlay::decode_overlay(&f.table()?)?,
+        None => crate::overlay::OverlaySettings::default(),
+    };
     let mut materials = decode_materials(&root)?;
     let lights = decode_lights(&root)?;
     let objects = decode_objects(&root, &mut materials)?;
@@ -533,6 +540,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         objects,
         check,
         display,
+        overlay,
     })
 }
 
@@ -882,7 +890,15 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
         LightType::Area => (&["position", "u", "v", "samples"], "area"),
     };
     // A key of another light type gets its own message, not "unknown".
-    for other in ["position", "direction", "cone", "falloff", "u", "v", "samples"] {
+    for other in [
+        "position",
+        "direction",
+        "cone",
+        "falloff",
+        "u",
+        "v",
+        "samples",
+    ] {
         if own.contains(&other) {
             continue;
         }
@@ -916,7 +932,9 @@ fn decode_spot(t: &Table<'_, '_>) -> Result<LightKind> {
     let cone_field = t.require("cone")?;
     let cone = cone_field.number()?;
     if !(cone > 0.0 && cone <= 90.0) {
-        return Err(cone_field.err(format!("must be in (0, 90] degrees (the cone's half-angle), got {cone}")));
+        return Err(cone_field.err(format!(
+            "must be in (0, 90] degrees (the cone's half-angle), got {cone}"
+        )));
     }
     let falloff = match t.get("falloff") {
         Some(f) => {
@@ -984,7 +1002,7 @@ fn decode_shadow(t: &Table<'_, '_>) -> Result<Shadow> {
         shadow.enabled = f.boolean()?;
     }
     if let Some(f) = t.get("shadow_map") {
-        shadow.map_size = Some(f.int_in(16, 16384)? as u32);
+        shadow.map_size = Some(f.int_in(16, 8192)? as u32);
     }
     if let Some(f) = t.get("pcf") {
         shadow.pcf = f.int_in(0, 16)? as u32;
@@ -1578,7 +1596,7 @@ material = "red"
             e,
             format!(
                 "s.toml:{AFTER}:2: imgae: unknown key \"imgae\" (expected one of: image, camera, render, ambient, \
-                 lights, materials, objects, check, display)"
+                 lights, materials, objects, check, display, overlay)"
             )
         );
         let e = err(&min_with("radius = 1 }", "radius = 1, radiu = 2 }"));
@@ -1887,7 +1905,10 @@ material = "red"
         let e = err(&min_plus("[[lights]]\nposition = 1\ndirection = 1\n"));
         assert_eq!(
             e,
-            format!("s.toml:{}:1: lights[0].direction: \"direction\" is not used by point lights", AFTER + 2)
+            format!(
+                "s.toml:{}:1: lights[0].direction: \"direction\" is not used by point lights",
+                AFTER + 2
+            )
         );
         let e = err(&format!("lights = 3\n{MIN}"));
         assert_eq!(
@@ -1955,41 +1976,95 @@ material = "red"
     #[test]
     fn transparency_keys() {
         let s = parse(MIN).unwrap();
-        assert_eq!((s.materials[0].kt, s.materials[0].ior, s.materials[0].thickness), (0.0, 1.0, None));
+        assert_eq!(
+            (
+                s.materials[0].kt,
+                s.materials[0].ior,
+                s.materials[0].thickness
+            ),
+            (0.0, 1.0, None)
+        );
         assert_eq!(s.render.medium_ior, 1.0);
-        let s = parse(&min_with("kd = 1", "kd = 1\nkt = 0.75\nior = 1.5\nthickness = 0.02"))
-            .unwrap();
+        let s = parse(&min_with(
+            "kd = 1",
+            "kd = 1\nkt = 0.75\nior = 1.5\nthickness = 0.02",
+        ))
+        .unwrap();
         let m = &s.materials[0];
         assert_eq!((m.kt, m.ior, m.thickness), (0.75, 1.5, Some(0.02)));
         assert!(m.is_transparent());
         let s = parse(&min_plus("[render]\nmedium_ior = 1.33\n")).unwrap();
         assert_eq!(s.render.medium_ior, 1.33);
         for (from, to, at, msg) in [
-            ("kd = 1", "kd = 1\nkt = 1.5", "12:6: materials.m.kt", "must be in [0, 1], got 1.5"),
-            ("kd = 1", "kd = 1\nkt = -0.1", "12:6: materials.m.kt", "must be in [0, 1], got -0.1"),
-            ("kd = 1", "kd = 1\nior = 0", "12:7: materials.m.ior", "must be > 0, got 0"),
-            ("kd = 1", "kd = 1\nthickness = -1", "12:13: materials.m.thickness", "must be >= 0, got -1"),
-            ("kd = 1", "kd = 1\nkt = \"glass\"", "12:6: materials.m.kt", "expected a number, found a string"),
+            (
+                "kd = 1",
+                "kd = 1\nkt = 1.5",
+                "12:6: materials.m.kt",
+                "must be in [0, 1], got 1.5",
+            ),
+            (
+                "kd = 1",
+                "kd = 1\nkt = -0.1",
+                "12:6: materials.m.kt",
+                "must be in [0, 1], got -0.1",
+            ),
+            (
+                "kd = 1",
+                "kd = 1\nior = 0",
+                "12:7: materials.m.ior",
+                "must be > 0, got 0",
+            ),
+            (
+                "kd = 1",
+                "kd = 1\nthickness = -1",
+                "12:13: materials.m.thickness",
+                "must be >= 0, got -1",
+            ),
+            (
+                "kd = 1",
+                "kd = 1\nkt = \"glass\"",
+                "12:6: materials.m.kt",
+                "expected a number, found a string",
+            ),
         ] {
             assert_eq!(err(&min_with(from, to)), format!("s.toml:{at}: {msg}"));
         }
         assert_eq!(
             err(&min_plus("[render]\nmedium_ior = -1\n")),
-            format!("s.toml:{}:14: render.medium_ior: must be > 0, got -1", AFTER + 1)
+            format!(
+                "s.toml:{}:14: render.medium_ior: must be > 0, got -1",
+                AFTER + 1
+            )
         );
         // A scene built in code is held to the same rules.
         let mut s = parse(MIN).unwrap();
         s.materials[0].kt = f64::NAN;
-        assert!(s.validate().unwrap_err().to_string().contains("materials.m.kt"));
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("materials.m.kt"));
         s.materials[0].kt = 0.5;
         s.materials[0].ior = f64::INFINITY;
-        assert!(s.validate().unwrap_err().to_string().contains("materials.m.ior"));
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("materials.m.ior"));
         s.materials[0].ior = 1.5;
         s.materials[0].thickness = Some(-0.5);
-        assert!(s.validate().unwrap_err().to_string().contains("materials.m.thickness"));
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("materials.m.thickness"));
         s.materials[0].thickness = None;
         s.render.medium_ior = 0.0;
-        assert!(s.validate().unwrap_err().to_string().contains("render.medium_ior"));
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("render.medium_ior"));
     }
 
     #[test]

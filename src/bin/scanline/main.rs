@@ -8,6 +8,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod check;
+mod compare;
+mod diff;
+mod display;
+mod explain;
+mod lut;
+mod overlay;
 mod render;
 
 #[derive(Parser, Debug)]
@@ -25,6 +32,21 @@ struct Cli {
 enum Command {
     /// Render a scene (or the built-in default scene) to a PNG.
     Render(render::RenderArgs),
+    /// Compare two PNG images: pixelmatch-compatible count, max delta,
+    /// MAE, RMSE, PSNR, SSIM; exit 0 within tolerance, 1 different.
+    Diff(diff::DiffArgs),
+    /// Render every scene of a folder and compare each with its golden
+    /// PNG; writes an HTML report; exit 1 if any fails.
+    Check(check::CheckArgs),
+    /// Show a display's video lookup table: a figure of the monitor
+    /// response, correction curve and level staircase (PNG), or the table.
+    Lut(lut::LutArgs),
+    /// Render variants of one scene side by side on a contact sheet:
+    /// --shading flat,gouraud,phong or --vary KEY=V1,V2,... (any scene key).
+    Compare(compare::CompareArgs),
+    /// Illustrate an algorithm step by step as a GIF or PNG frames: the
+    /// scanline fill of one polygon, or a light's shadow pass.
+    Explain(explain::ExplainArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +73,11 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Render(args) => render::run(args),
+        Command::Diff(args) => diff::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Lut(args) => lut::run(args),
+        Command::Compare(args) => compare::run(args),
+        Command::Explain(args) => explain::run(args),
     };
     match result {
         Ok(code) => code,

@@ -39,6 +39,9 @@ pub struct RenderArgs {
     /// The display stage: override the scene's [display].
     #[command(flatten)]
     display: crate::display::DisplayFlags,
+    /// Overlays: on top of the scene's [overlay].
+    #[command(flatten)]
+    overlay: crate::overlay::OverlayFlags,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -100,9 +103,10 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
         scene.render.threads = t;
     }
     args.display.apply_checked(&mut scene.display)?;
+    args.overlay.apply(&mut scene.overlay)?;
     let renderer = scanline::Renderer::new(&scene)?.keep_light_depth(args.masks.is_some());
     let frame = renderer.render();
-    frame.save_png(&args.output)?;
+    crate::overlay::save(&scene, &frame, &args.output)?;
     if let Some(dir) = &args.masks {
         write_masks(&frame, dir)?;
     }

@@ -1,0 +1,561 @@
+//! Contact sheets: variants of one scene rendered side by side.
+//!
+//! ```text
+//!  scene file ── parse as a TOML document ──► set KEY = Vᵢ ──► TOML text
+//!                                                  │
+//!            Scene::from_toml_str (the same checks and errors as a file)
+//!                                                  ▼
+//!                        render each variant at the scene's full size
+//!                                                  ▼
+//!          sheet: cells in a grid, each under a label "KEY = Vᵢ"
+//! ```
+//!
+//! Any key of the scene format can be varied ([`Vary`]): a dotted path as
+//! the file spells it (`render.shading`, `lights[0].shadow_map`,
+//! `materials.red.shininess`, `lights[*].pcf` for every light), or a bare
+//! key that names its table unambiguously (`shading`, `fov_y`, `gamma`,
+//! `wireframe`; the light keys `shadow_map`, `pcf`, `shadows`, … apply to
+//! every light). Values are TOML values; a bare word is a string, so
+//! `shading=flat,phong` works unquoted. A varied value is checked by the
+//! scene parser like any other: a bad one is an [`crate::Error::Input`]
+//! naming the `--vary` and the field.
+//!
+//! One varied key lays the cells out in a row; two make a grid (the first
+//! along the row, the second down the columns).
+//!
+//! What it does not do: render (the caller renders each [`Variant`]) or
+//! compare pixels (module `diff`).
+
+use std::path::Path;
+
+use image::RgbImage;
+
+use crate::error::{Error, Location, Result};
+use crate::font;
+use crate::overlay::{text_scale, Canvas};
+use crate::scene::Scene;
+
+/// One option to vary: a key of the scene format and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// The key as given (`shadow_map`, `render.shading`, `lights[1].pcf`).
+    pub key: String,
+    /// The values, each TOML (a bare word is taken as a string).
+    pub values: Vec<String>,
+}
+
+/// Bare keys and the table they belong to (`lights[*]`: every light).
+const BARE: &[(&str, &[&str])] = &[
+    ("image", &["width", "height", "background"]),
+    ("camera", &["eye", "target", "up", "fov_y", "near", "far"]),
+    (
+        "render",
+        &["shading", "interpolation", "threads", "medium_ior"],
+    ),
+    (
+        "display",
+        &[
+            "levels",
+            "min_intensity",
+            "gamma",
+            "a",
+            "exposure",
+            "dither",
+            "bayer",
+            "bit_depth",
+        ],
+    ),
+    (
+        "lights[*]",
+        &[
+            "type",
+            "position",
+            "direction",
+            "intensity",
+            "attenuation",
+            "cone",
+            "falloff",
+            "u",
+            "v",
+            "samples",
+            "shadows",
+            "shadow_map",
+            "pcf",
+            "shadow_bias",
+        ],
+    ),
+    (
+        "overlay",
+        &[
+            "wireframe",
+            "hidden_lines",
+            "edges",
+            "normals",
+            "face_normals",
+            "normal_length",
+            "axes",
+            "bounds",
+            "masks",
+            "depth",
+            "labels",
+            "line_width",
+        ],
+    ),
+];
+
+fn flag_error(flag: &str, message: impl Into<String>) -> Error {
+    Error::input(Location::default().field(flag.to_string()), message)
+}
+
+/// Splits at commas outside brackets, braces and quotes.
+fn split_values(s: &str) -> Vec<String> {
+    let (mut out, mut cur, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
+    for ch in s.chars() {
+        match (quote, ch) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(ch),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                out.push(std::mem::take(&mut cur).trim().to_string());
+                continue;
+            }
+            _ => {}
+        }
+        cur.push(ch);
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+impl Vary {
+    /// Parses `KEY=V1,V2,…` (commas inside `[…]`, `{…}` or quotes do not
+    /// split). `flag` names the option in errors (`--vary`).
+    pub fn parse(spec: &str, flag: &str) -> Result<Vary> {
+        let Some((key, values)) = spec.split_once('=') else {
+            return Err(flag_error(
+                flag,
+                format!("expected KEY=V1,V2,…, got {spec:?}"),
+            ));
+        };
+        let key = key.trim();
+        if key.is_empty() {
+            return Err(flag_error(flag, format!("no key before '=' in {spec:?}")));
+        }
+        let values = split_values(values);
+        if values.iter().any(String::is_empty) {
+            return Err(flag_error(flag, format!("an empty value in {spec:?}")));
+        }
+        Ok(Vary {
+            key: key.to_string(),
+            values,
+        })
+    }
+
+    /// The key as a path of the scene document: `(table path, key)`, where
+    /// a bare key is resolved through its table.
+    fn path(&self, flag: &str) -> Result<Vec<Step>> {
+        let key = self.key.as_str();
+        let full = if key.contains('.') || key.contains('[') {
+            key.to_string()
+        } else {
+            let tables: Vec<&str> = BARE
+                .iter()
+                .filter(|(_, keys)| keys.contains(&key))
+                .map(|(t, _)| *t)
+                .collect();
+            match tables.as_slice() {
+                [t] => format!("{t}.{key}"),
+                [] => {
+                    return Err(flag_error(
+                        flag,
+                        format!("{key:?} is not a key of [image], [camera], [render], [display], [[lights]] or [overlay]; give its full path, such as materials.NAME.{key}"),
+                    ))
+                }
+                _ => return Err(flag_error(flag, format!("{key:?} is ambiguous; give its full path"))),
+            }
+        };
+        parse_path(&full)
+            .ok_or_else(|| flag_error(flag, format!("cannot read the key path {full:?}")))
+    }
+}
+
+/// One step of a key path.
+#[derive(Debug, Clone, PartialEq)]
+enum Step {
+    Key(String),
+    Index(usize),
+    Every,
+}
+
+fn parse_path(s: &str) -> Option<Vec<Step>> {
+    let mut steps = Vec::new();
+    for part in s.split('.') {
+        let (name, rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if name.is_empty() {
+            return None;
+        }
+        steps.push(Step::Key(name.to_string()));
+        let mut rest = rest;
+        while let Some(r) = rest.strip_prefix('[') {
+            let end = r.find(']')?;
+            let inner = r[..end].trim();
+            steps.push(if inner == "*" {
+                Step::Every
+            } else {
+                Step::Index(inner.parse().ok()?)
+            });
+            rest = &r[end + 1..];
+        }
+        if !rest.is_empty() {
+            return None;
+        }
+    }
+    Some(steps)
+}
+
+/// A value as TOML, or a bare word as a string.
+fn toml_value(v: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {v}")) {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(v.into())),
+        Err(_) => toml::Value::String(v.into()),
+    }
+}
+
+/// Sets `value` at `path` below `node`, making missing tables.
+fn set(
+    node: &mut toml::Value,
+    path: &[Step],
+    value: &toml::Value,
+    shown: &str,
+) -> std::result::Result<(), String> {
+    let Some((first, rest)) = path.split_first() else {
+        *node = value.clone();
+        return Ok(());
+    };
+    match first {
+        Step::Key(k) => {
+            let toml::Value::Table(t) = node else {
+                return Err(format!("{shown}: not a table"));
+            };
+            let child = t
+                .entry(k.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            set(child, rest, value, shown)
+        }
+        Step::Index(i) => {
+            let toml::Value::Array(a) = node else {
+                return Err(format!("{shown}: not an array of tables"));
+            };
+            let n = a.len();
+            let child = a
+                .get_mut(*i)
+                .ok_or_else(|| format!("{shown}: index {i} out of range (there are {n})"))?;
+            set(child, rest, value, shown)
+        }
+        Step::Every => {
+            let toml::Value::Array(a) = node else {
+                return Err(format!("{shown}: not an array of tables"));
+            };
+            if a.is_empty() {
+                return Err(format!("{shown}: the scene has none"));
+            }
+            a.iter_mut()
+                .try_for_each(|child| set(child, rest, value, shown))
+        }
+    }
+}
+
+/// One cell of a sheet: its label and its scene.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// `KEY = V` (and `, KEY2 = W` on a grid).
+    pub label: String,
+    /// The scene with the values set.
+    pub scene: Scene,
+}
+
+/// The variants of the scene file text `text` (read from `label`, its
+/// relative paths against `base_dir`) for one or two varied keys: rows of
+/// cells, one row for one key. `flag` names the option in errors.
+pub fn variants(
+    text: &str,
+    base_dir: &Path,
+    label: Option<&Path>,
+    vary: &[Vary],
+    flag: &str,
+) -> Result<Vec<Vec<Variant>>> {
+    let doc: toml::Table = toml::from_str(text).map_err(|e| {
+        let loc = label.map_or_else(Location::default, Location::file);
+        Error::input(loc, e.message().to_string())
+    })?;
+    let (across, down) = match vary {
+        [a] => (a, None),
+        [a, b] => (a, Some(b)),
+        [] => return Err(flag_error(flag, "nothing to vary")),
+        _ => {
+            return Err(flag_error(
+                flag,
+                "at most two options can be varied (a row and a column)",
+            ))
+        }
+    };
+    let down_values: Vec<Option<&String>> = match down {
+        Some(d) => d.values.iter().map(Some).collect(),
+        None => vec![None],
+    };
+    let mut rows = Vec::new();
+    for dv in &down_values {
+        let mut row = Vec::new();
+        for av in &across.values {
+            let mut set_values = vec![(across, av)];
+            if let (Some(d), Some(v)) = (down, dv) {
+                set_values.push((d, *v));
+            }
+            let mut node = toml::Value::Table(doc.clone());
+            for (v, value) in &set_values {
+                let shown = format!("{flag} {}={value}", v.key);
+                let path = v.path(flag)?;
+                set(&mut node, &path, &toml_value(value), &v.key)
+                    .map_err(|m| flag_error(&shown, m))?;
+            }
+            let text = toml::to_string(&node)
+                .map_err(|e| Error::Internal(format!("cannot write the varied scene: {e}")))?;
+            let scene = Scene::from_toml_str(&text, base_dir, label).map_err(|e| {
+                let shown: Vec<String> = set_values
+                    .iter()
+                    .map(|(v, value)| format!("{}={value}", v.key))
+                    .collect();
+                match e {
+                    Error::Input { location, message } => flag_error(
+                        &format!("{flag} {}", shown.join(" ")),
+                        match location.field {
+                            Some(f) => format!("{f}: {message}"),
+                            None => message,
+                        },
+                    ),
+                    other => other,
+                }
+            })?;
+            let label = set_values
+                .iter()
+                .map(|(v, value)| format!("{} = {}", v.key, value.trim_matches('"')))
+                .collect::<Vec<_>>()
+                .join(", ");
+            row.push(Variant { label, scene });
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The sheet's background.
+pub const SHEET_BACKGROUND: [u8; 3] = [34, 36, 40];
+/// The labels' colour.
+pub const SHEET_TEXT: [u8; 3] = [236, 236, 236];
+/// The largest sheet side, pixels.
+pub const MAX_SHEET: u32 = 32768;
+
+/// Lays labelled images out in a grid: `rows` of `(label, image)`, each
+/// image at its own size under its label, columns as wide as their widest
+/// image or label (up to 64 characters; longer labels are cut short);
+/// `title` (if any) across the top.
+pub fn contact_sheet(rows: &[Vec<(String, RgbImage)>], title: Option<&str>) -> Result<RgbImage> {
+    let ncols = rows.iter().map(Vec::len).max().unwrap_or(0);
+    if ncols == 0 {
+        return Err(Error::Internal(
+            "a contact sheet needs at least one cell".into(),
+        ));
+    }
+    let widest = rows
+        .iter()
+        .flatten()
+        .map(|(_, i)| i.width())
+        .max()
+        .unwrap_or(1);
+    let scale = text_scale(widest);
+    let margin = 8 * scale;
+    let label_h = font::text_height("x", scale) + 2 * scale;
+    // As wide as the widest image, or its label if the images are small
+    // (the images stay at their full size either way).
+    let col_w: Vec<u32> = (0..ncols)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|(l, i)| {
+                    i.width()
+                        .max(font::text_width(l, scale).min(64 * font::CELL_WIDTH * scale))
+                })
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let row_h: Vec<u32> = rows
+        .iter()
+        .map(|r| r.iter().map(|(_, i)| i.height()).max().unwrap_or(0))
+        .collect();
+    let title_h = title.map_or(0, |_| label_h + margin / 2);
+    let width =
+        col_w.iter().map(|w| u64::from(*w)).sum::<u64>() + u64::from(margin) * (ncols as u64 + 1);
+    let height = row_h.iter().map(|h| u64::from(*h + label_h)).sum::<u64>()
+        + u64::from(margin) * (rows.len() as u64 + 1)
+        + u64::from(title_h);
+    if width > u64::from(MAX_SHEET) || height > u64::from(MAX_SHEET) {
+        return Err(Error::input(
+            Location::default().field("sheet"),
+            format!("the sheet would be {width}x{height} pixels, more than {MAX_SHEET} on a side"),
+        ));
+    }
+    let mut c = Canvas::new(width as u32, height as u32, SHEET_BACKGROUND)?;
+    if let Some(t) = title {
+        c.text(margin as i32, margin as i32, scale, t, SHEET_TEXT);
+    }
+    let mut y = margin + title_h;
+    for (r, row) in rows.iter().enumerate() {
+        let mut x = margin;
+        for (k, (label, img)) in row.iter().enumerate() {
+            let fit = (col_w[k] / (font::CELL_WIDTH * scale)).max(1) as usize;
+            let text = if label.chars().count() > fit {
+                let mut t: String = label.chars().take(fit.saturating_sub(2)).collect();
+                t.push_str("..");
+                t
+            } else {
+                label.clone()
+            };
+            c.text(x as i32, y as i32, scale, &text, SHEET_TEXT);
+            c.blit_rgb(img, x as i32, (y + label_h) as i32, 1)?;
+            x += col_w[k] + margin;
+        }
+        y += row_h[r] + label_h + margin;
+    }
+    Ok(c.into_rgb())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_split_at_top_level_commas() {
+        let v = Vary::parse("background=[0, 0, 0],[1,1,1], 0.5", "--vary").unwrap();
+        assert_eq!(v.key, "background");
+        assert_eq!(v.values, vec!["[0, 0, 0]", "[1,1,1]", "0.5"]);
+        let v = Vary::parse("shading=flat,\"phong\"", "--vary").unwrap();
+        assert_eq!(v.values, vec!["flat", "\"phong\""]);
+        assert!(Vary::parse("shading", "--vary").is_err());
+        assert!(Vary::parse("shading=flat,,phong", "--vary").is_err());
+    }
+
+    #[test]
+    fn paths_and_bare_keys() {
+        let p = |k: &str| {
+            Vary {
+                key: k.into(),
+                values: vec![],
+            }
+            .path("--vary")
+        };
+        assert_eq!(
+            p("shadow_map").unwrap(),
+            vec![
+                Step::Key("lights".into()),
+                Step::Every,
+                Step::Key("shadow_map".into())
+            ]
+        );
+        assert_eq!(
+            p("shading").unwrap(),
+            vec![Step::Key("render".into()), Step::Key("shading".into())]
+        );
+        assert_eq!(
+            p("lights[1].pcf").unwrap(),
+            vec![
+                Step::Key("lights".into()),
+                Step::Index(1),
+                Step::Key("pcf".into())
+            ]
+        );
+        assert!(p("shininess")
+            .unwrap_err()
+            .to_string()
+            .contains("materials.NAME.shininess"));
+        assert!(p("lights[x].pcf").is_err());
+    }
+
+    #[test]
+    fn values_are_toml_or_words() {
+        assert_eq!(toml_value("256"), toml::Value::Integer(256));
+        assert_eq!(toml_value("phong"), toml::Value::String("phong".into()));
+        assert_eq!(toml_value("\"srgb\""), toml::Value::String("srgb".into()));
+        assert_eq!(toml_value("true"), toml::Value::Boolean(true));
+        assert!(matches!(toml_value("[1, 0, 0]"), toml::Value::Array(_)));
+    }
+
+    #[test]
+    fn variants_set_values_and_check_them() {
+        let text = crate::scene::DEFAULT_SCENE_TOML;
+        let dir = Path::new("examples/scenes");
+        let v = [Vary::parse("shading=flat,phong", "--vary").unwrap()];
+        let rows = variants(text, dir, None, &v, "--vary").unwrap();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0][0].scene.render.shading, crate::Shading::Flat);
+        assert_eq!(rows[0][1].scene.render.shading, crate::Shading::Phong);
+        assert_eq!(rows[0][1].label, "shading = phong");
+        let two = [
+            Vary::parse("fov_y=30,40", "--vary").unwrap(),
+            Vary::parse("lights[*].intensity=0.5,1", "--vary").unwrap(),
+        ];
+        let rows = variants(text, dir, None, &two, "--vary").unwrap();
+        assert_eq!((rows.len(), rows[0].len()), (2, 2));
+        assert_eq!(rows[1][0].scene.camera.fov_y, 30.0);
+        assert!(rows[1][0]
+            .scene
+            .lights
+            .iter()
+            .all(|l| l.intensity == glam::DVec3::ONE));
+        assert_eq!(rows[1][0].label, "fov_y = 30, lights[*].intensity = 1");
+        let bad = [Vary::parse("shadow_map=3", "--vary").unwrap()];
+        let e = variants(text, dir, None, &bad, "--vary")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--vary shadow_map=3: lights[0].shadow_map: must be in 16..="),
+            "{e}"
+        );
+        let bad = [Vary::parse("shading=glossy", "--vary").unwrap()];
+        let e = variants(text, dir, None, &bad, "--vary")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--vary shading=glossy: render.shading: unknown shading \"glossy\""),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn sheet_layout() {
+        let a = RgbImage::from_pixel(20, 10, image::Rgb([255, 0, 0]));
+        let b = RgbImage::from_pixel(30, 12, image::Rgb([0, 255, 0]));
+        let rows = vec![
+            vec![("a".to_string(), a.clone()), ("b".to_string(), b)],
+            vec![("c".to_string(), a)],
+        ];
+        let sheet = contact_sheet(&rows, Some("t")).unwrap();
+        // Columns 20 and 30 wide, three margins of 8.
+        assert_eq!(sheet.width(), 20 + 30 + 3 * 8);
+        // A label wider than its image widens the column.
+        let img = RgbImage::new(10, 10);
+        let wide = contact_sheet(&[vec![("a long label".to_string(), img)]], None).unwrap();
+        assert_eq!(wide.width(), font::text_width("a long label", 1) + 2 * 8);
+        // The first cell's top-left pixel is red, right below its label.
+        let label_h = font::text_height("x", 1) + 2;
+        let title_h = label_h + 4;
+        assert_eq!(sheet.get_pixel(8, 8 + title_h + label_h).0, [255, 0, 0]);
+    }
+}

@@ -1,0 +1,102 @@
+//! Explain mode: the classic algorithms illustrated step by step, as
+//! frames for an animation.
+//!
+//! - [`explain_triangle`]: the scanline fill of one polygon (module
+//!   `fill`): projection, clipping and culling, the edge table, then per
+//!   scan line the active edge list with its exact crossings, the span,
+//!   the pixel centres, the top-left rule, the depth tests and the
+//!   interpolated intensity (Gouraud) or normal (Phong).
+//! - [`explain_shadows`]: a light's depth pass and how one camera pixel
+//!   looks it up (module `shadows`).
+//!
+//! Every number shown comes from the renderer's own code: the fill is
+//! `raster::trace_polygon` (the fill with an observer, not a copy), the
+//! projection the vertex stage's arithmetic, the depth test the one the
+//! renderer made against the depth buffer as it stood when the polygon
+//! was drawn (module `story`). Frames are deterministic (no time, no
+//! randomness; tiny-skia through libm; the bitmap font), and are written
+//! as PNGs ([`write_frames`]) or one GIF ([`encode_gif`], the image
+//! crate's encoder, every frame reduced to at most 256 colours by a
+//! deterministic popularity palette, module `gif`).
+//!
+//! Nothing here runs unless asked for: the renderer knows nothing of it.
+
+mod draw;
+mod fill;
+mod gif;
+mod shadows;
+mod story;
+
+use std::path::Path;
+
+use image::{ImageEncoder, RgbaImage};
+
+pub use draw::{FRAME_H, FRAME_W};
+pub use fill::MAX_LINE_FRAMES;
+pub use gif::{encode_gif, quantize};
+pub use shadows::{explain_shadows, ShadowProbe};
+pub use story::{plane_names, story, ClipOutcome, Fragment, Story};
+
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+
+/// One frame of an explanation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExplainFrame {
+    /// The title shown at its top.
+    pub title: String,
+    /// The text panel's lines, as drawn.
+    pub text: Vec<String>,
+    /// The picture ([`FRAME_W`]×[`FRAME_H`]), opaque.
+    pub image: RgbaImage,
+    /// How long an animation shows it, milliseconds.
+    pub delay_ms: u32,
+}
+
+/// The frames of one explanation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explanation {
+    /// In order.
+    pub frames: Vec<ExplainFrame>,
+}
+
+/// Explains the scanline fill of triangle `triangle` (0-based, in the
+/// documented order of the object's triangles after tessellation) of
+/// object `object`. `name` labels the scene in the frames. Always at least
+/// five frames; a culled, rejected or clipped triangle's frames say why or
+/// how.
+pub fn explain_triangle(
+    scene: &Scene,
+    object: usize,
+    triangle: usize,
+    name: &str,
+) -> Result<Explanation> {
+    let s = story(scene, object, triangle)?;
+    fill::frames(scene, &s, name)
+}
+
+/// Writes every frame as `frame-000.png`, `frame-001.png`, … into `dir`
+/// (created if missing), atomically each.
+pub fn write_frames(ex: &Explanation, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    for (k, f) in ex.frames.iter().enumerate() {
+        let path = dir.join(format!("frame-{k:03}.png"));
+        let mut data = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut data)
+            .write_image(
+                f.image.as_raw(),
+                f.image.width(),
+                f.image.height(),
+                image::ExtendedColorType::Rgba8,
+            )
+            .map_err(|e| Error::Image {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        crate::write_atomic(&path, &data)?;
+    }
+    Ok(())
+}
