@@ -22,12 +22,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for _ in 0..frames {
         r.render_into(&mut frame);
         let s = &frame.stats;
-        totals.push(s.vertex_ms + s.raster_ms);
+        let total = s.vertex_ms + s.raster_ms + s.shadow_ms;
+        totals.push(total);
         println!(
-            "vertex {:7.2} ms  raster {:7.2} ms  total {:7.2} ms",
-            s.vertex_ms,
-            s.raster_ms,
-            s.vertex_ms + s.raster_ms
+            "vertex {:7.2} ms  raster {:7.2} ms  shadows {:7.2} ms  total {total:7.2} ms",
+            s.vertex_ms, s.raster_ms, s.shadow_ms
         );
     }
     totals.sort_by(f64::total_cmp);
