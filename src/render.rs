@@ -1749,7 +1749,9 @@ impl Stage<'_> {
     }
 
     /// Pass 2: fills one chunk's polygons binned into band `b` (`FRAGMENTS`:
-    /// in a fragment mode, appending to the band's list).
+    /// in a fragment mode, appending to the band's list). Not inlined: the
+    /// opaque instance keeps the fill inlined into it, as with one mode.
+    #[inline(never)]
     fn fill_band_from<const FRAGMENTS: bool>(
         &self,
         chunk: Chunk,
