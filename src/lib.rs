@@ -23,7 +23,9 @@ pub mod transparency;
 pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
 pub use output::{save_gray_png, save_rgb8_png, to_byte, write_atomic};
-pub use render::{render, DepthMap, Frame, LightMask, Renderer, Stats, BAND_ROWS};
+pub use render::{
+    render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
+};
 pub use scene::{
     Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object,
     RenderSettings, Scene, Shading, Shadow, Shape,

@@ -77,6 +77,36 @@ pub struct Frame {
     /// How the colour is shown and stored: the scene's `[display]`,
     /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
     pub display: crate::display::Display,
+    /// The shading split into its terms, when asked for
+    /// ([`Renderer::with_layers`]); `None` otherwise.
+    pub layers: Option<ShadingLayers>,
+}
+
+/// The illumination model's terms per pixel, each a layer over the image:
+/// what the renderer adds up into [`Frame::color`]. Where nothing clips
+/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1) and
+/// no transparent surface is in front, `ambient + Σ (diffuse + specular)`
+/// is the colour. The layers are of the opaque surfaces the z-buffer keeps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ShadingLayers {
+    /// k_a·I_a per pixel; 0 on the background.
+    pub ambient: Vec<[f32; 3]>,
+    /// Every light that lights anything, in scene order.
+    pub lights: Vec<LightLayer>,
+    /// The visible surface's unit normal, facing the viewer, as the
+    /// shading used it; 0 on the background.
+    pub normal: Vec<[f32; 3]>,
+}
+
+/// One light's terms per pixel, its shadow mask (and tint) applied.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LightLayer {
+    /// The light's index in the scene's `[[lights]]`.
+    pub light: usize,
+    /// f(d)·I_L·k_d·(N·L).
+    pub diffuse: Vec<[f32; 3]>,
+    /// f(d)·I_L·k_s·(N·H)^s.
+    pub specular: Vec<[f32; 3]>,
 }
 
 /// One light's shadow mask (a pattern array over the image) and, when
@@ -100,9 +130,15 @@ pub struct LightMask {
     pub depth_maps: Vec<DepthMap>,
 }
 
-/// A light view's depth map, normalised for display.
+/// A light view's depth map, normalised for display, and as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepthMap {
+    /// The view it was rendered from.
+    pub view: LightView,
+    /// The map as the pass stored it: 1/w (perspective) or 2 − d/far
+    /// (orthographic), larger nearer, 0 where nothing was drawn; what
+    /// [`LightView::visibility`] reads.
+    pub q: Vec<f32>,
     /// Texels per side.
     pub size: u32,
     /// Row-major, top row first: 0 at the near plane, 1 at the far plane or
@@ -168,6 +204,10 @@ pub struct Renderer {
     /// Camera ray basis for reconstructing visible points.
     rays: Rays,
     keep_depth: bool,
+    /// Whether frames carry [`ShadingLayers`].
+    layers: bool,
+    /// The scene index of each light in `ctx.lights`.
+    light_index: Vec<usize>,
     /// Per object, its optical values (k_t = 0: opaque).
     optics: Vec<Optics>,
     /// Whether any object is transparent: only then do the fragment
@@ -204,6 +244,7 @@ impl Renderer {
         let t0 = Instant::now();
         let (w, h) = (scene.image.width, scene.image.height);
         let mut lights = Vec::new();
+        let mut light_index = Vec::new();
         let mut shadow_slot = Vec::new();
         let mut casting = Vec::new();
         for (i, l) in scene.lights.iter().enumerate() {
@@ -211,6 +252,7 @@ impl Renderer {
                 continue;
             };
             lights.push(resolved);
+            light_index.push(i);
             if l.shadow.enabled {
                 shadow_slot.push(Some(casting.len()));
                 casting.push(i);
@@ -303,12 +345,25 @@ impl Renderer {
             shadows,
             rays: Rays::new(&scene.camera, w, h),
             keep_depth: false,
+            layers: false,
+            light_index,
             optics,
             transparent,
             tinted,
             medium_ior: scene.render.medium_ior,
             far: scene.camera.far,
         })
+    }
+
+    /// Whether frames carry the shading split into layers
+    /// ([`Frame::layers`]: ambient, each light's diffuse and specular, the
+    /// normals): off by default. It costs one more pass of the raster stage
+    /// for the ambient term and the normals and two per light, after the
+    /// frame is done; nothing when off.
+    #[must_use]
+    pub fn with_layers(mut self, on: bool) -> Self {
+        self.layers = on;
+        self
     }
 
     /// Whether frames keep each shadow pass's depth map
@@ -330,6 +385,7 @@ impl Renderer {
             masks: Vec::new(),
             stats: Stats::default(),
             display: self.display.clone(),
+            layers: None,
         };
         self.render_into(&mut frame);
         frame
@@ -430,6 +486,7 @@ impl Renderer {
         if let Ok(mut g) = self.scratch.lock() {
             *g = scratch;
         }
+        frame.layers = self.layers.then(|| self.layer_pass(frame));
         let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
         frame.stats = Stats {
             triangles: self
@@ -738,6 +795,131 @@ fn resolve_fragments(layers: &mut Layers<Fragment>, masks: &[FragmentMask]) {
     }
 }
 
+/// A layer pass's base colour, normals and term.
+type PassOut = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 3]>);
+
+/// Which of a material's terms a layer pass keeps.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Part {
+    Ambient,
+    Diffuse,
+    Specular,
+}
+
+impl Renderer {
+    /// The shading split into layers: the raster stage once more in the
+    /// shadow mode's split form (a base and one deferred term) per layer,
+    /// with the materials cut down to that term: the ambient base and the
+    /// normals first, then each light's diffuse and specular. The same
+    /// triangles in the same order win the same depth tests, so every
+    /// layer is of the surface the frame shows; the masks (and tints) are
+    /// applied as the frame's own resolve applies them.
+    fn layer_pass(&self, frame: &Frame) -> ShadingLayers {
+        let (w, h) = (self.width, self.height);
+        let npix = w as usize * h as usize;
+        let which = if self.transparent {
+            Which::Opaque
+        } else {
+            Which::All
+        };
+        let mut bins = Vec::new();
+        let mut pass = |part: Part, light: Option<&ShadingLight>| -> PassOut {
+            let objects: Vec<Prepared> = self
+                .objects
+                .iter()
+                .map(|o| {
+                    let mut o = o.clone();
+                    o.normal_at = None;
+                    let c = &mut o.coeffs;
+                    if part != Part::Ambient {
+                        c.ambient = DVec3::ZERO;
+                    }
+                    if part != Part::Diffuse {
+                        c.diffuse = DVec3::ZERO;
+                        c.has_diffuse = false;
+                    }
+                    if part != Part::Specular {
+                        c.specular = DVec3::ZERO;
+                        c.has_specular = false;
+                    }
+                    o
+                })
+                .collect();
+            let ctx = ShadeContext {
+                lights: light.into_iter().cloned().collect(),
+                eye: self.ctx.eye,
+                shading: self.ctx.shading,
+                shadow_slot: light.map_or_else(Vec::new, |_| vec![Some(0)]),
+                shadowed: 1,
+            };
+            let mut verts: Vec<Verts> = objects.iter().map(|_| Verts::default()).collect();
+            for (o, v) in objects.iter().zip(verts.iter_mut()) {
+                vertex_stage(
+                    o,
+                    ctx.vertex_attr_count(o.two_sided),
+                    &self.vp,
+                    &self.geo,
+                    self.threads,
+                    v,
+                );
+            }
+            let mut base = vec![[0.0f32; 3]; npix];
+            let mut depth = vec![0.0f32; npix];
+            let mut normal = vec![[0.0f32; 3]; npix];
+            let mut term = vec![[0.0f32; 3]; npix];
+            raster_stage(
+                &objects,
+                &verts,
+                &ctx,
+                &self.geo,
+                self.threads,
+                (w, h),
+                Mode::Split,
+                which,
+                Targets {
+                    color: &mut base,
+                    depth: &mut depth,
+                    normal: &mut normal,
+                    terms: vec![&mut term],
+                },
+                Sinks::None,
+                &mut bins,
+                [0.0; 3],
+            );
+            (base, normal, term)
+        };
+        let (ambient, normal, _) = pass(Part::Ambient, None);
+        let mut lights = Vec::new();
+        for (k, light) in self.ctx.lights.iter().enumerate() {
+            let mask = self.ctx.shadow_slot[k].and_then(|slot| frame.masks.get(slot));
+            let shadowed = |mut t: Vec<[f32; 3]>| {
+                if let Some(m) = mask {
+                    for (i, v) in t.iter_mut().enumerate() {
+                        let f = f64::from(m.mask[i]);
+                        let tint = m.tint.get(i).copied().unwrap_or([1.0; 3]);
+                        for (c, t) in v.iter_mut().zip(tint) {
+                            *c = (f64::from(*c) * f * f64::from(t)) as f32;
+                        }
+                    }
+                }
+                t
+            };
+            let (_, _, diffuse) = pass(Part::Diffuse, Some(light));
+            let (_, _, specular) = pass(Part::Specular, Some(light));
+            lights.push(LightLayer {
+                light: self.light_index[k],
+                diffuse: shadowed(diffuse),
+                specular: shadowed(specular),
+            });
+        }
+        ShadingLayers {
+            ambient,
+            lights,
+            normal,
+        }
+    }
+}
+
 /// Runs `f(first_row, rows)` over `buf` (rows of `width`) split into
 /// contiguous runs of rows, one per thread. Each element's value depends
 /// only on its own inputs, so the split never changes a result.
@@ -778,6 +960,8 @@ fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
         })
         .collect();
     DepthMap {
+        view: view.clone(),
+        q: map.to_vec(),
         size: view.size,
         depth,
     }
@@ -904,6 +1088,7 @@ fn resolve_threads(n: usize) -> usize {
 }
 
 /// An object ready for the pipeline.
+#[derive(Clone)]
 struct Prepared {
     mesh: Arc<Mesh>,
     model: DMat4,
@@ -1231,13 +1416,13 @@ enum Mode {
     Split,
     /// Depth only (a light's hidden-surface pass): no shading, no culling.
     Depth,
+    /// A light's transparency pass: fragments in front of the depth map
+    /// are appended to the band's list; no shading, no culling.
+    DepthFragments,
     /// The camera's transparency pass: fragments in front of the depth
     /// are shaded (as `Color`, or as `Split` in the shadow mode) and
     /// appended to the band's fragment list; the frame is not written.
     Fragments,
-    /// A light's transparency pass: fragments in front of the depth map
-    /// are appended to the band's list; no shading, no culling.
-    DepthFragments,
 }
 
 impl Mode {
@@ -1749,9 +1934,7 @@ impl Stage<'_> {
     }
 
     /// Pass 2: fills one chunk's polygons binned into band `b` (`FRAGMENTS`:
-    /// in a fragment mode, appending to the band's list). Not inlined: the
-    /// opaque instance keeps the fill inlined into it, as with one mode.
-    #[inline(never)]
+    /// in a fragment mode, appending to the band's list).
     fn fill_band_from<const FRAGMENTS: bool>(
         &self,
         chunk: Chunk,
@@ -1864,17 +2047,19 @@ impl Stage<'_> {
         pts: &[Point],
         src: Source<'_>,
     ) -> u64 {
-        // Its own closure, so its own instance of the fill: the opaque
-        // path's stays inlined where it was.
+        // A closure of its own that also counts the covered pixels, so
+        // that it is not folded into the opaque fill's (which then stays
+        // inlined where it was).
         let spans = &mut *band.spans;
-        let mut n = 0;
+        let (mut n, mut covered) = (0, 0);
         fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
             if n < SPAN_BUFFER {
                 spans[n] = (row, x0, x1);
                 n += 1;
+                covered += x1 - x0;
             }
         });
-        if n == 0 {
+        if covered == 0 {
             return 0;
         }
         let Band {

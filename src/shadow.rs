@@ -586,9 +586,12 @@ impl LightView {
     }
 
     /// Where `p` falls in the map (its texel and distance) and its bias;
-    /// `None` outside the view.
+    /// `None` outside the view. The first step of every look-up
+    /// ([`LightView::visibility`]), public so that `scanline explain` can
+    /// show it.
     #[inline]
-    fn locate(&self, p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> Option<Located> {
+    #[must_use]
+    pub fn locate(&self, p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> Option<Located> {
         let c = self.matrix * p.extend(1.0);
         let d = c.w;
         let (x, y, texel) = match self.ortho_far {
@@ -609,13 +612,18 @@ impl LightView {
 }
 
 /// A receiver's place in a light view: texel column and row, distance
-/// along the view and depth bias.
-#[derive(Debug, Clone, Copy)]
-struct Located {
-    u: i64,
-    v: i64,
-    d: f64,
-    b: f64,
+/// along the view and depth bias. The receiver is lit through texel t
+/// when `d <= distance(map[t]) + b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Located {
+    /// Texel column.
+    pub u: i64,
+    /// Texel row (top first).
+    pub v: i64,
+    /// The receiver's distance along the view.
+    pub d: f64,
+    /// Its depth bias, world units.
+    pub b: f64,
 }
 
 #[cfg(test)]

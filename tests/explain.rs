@@ -350,5 +350,72 @@ fn the_command_writes_a_gif_and_frames() {
         String::from_utf8_lossy(&o.stderr).trim(),
         "--triangle: --stage fill needs --object N and --triangle M"
     );
+    let o = run(&[
+        "explain",
+        "examples/scenes/shadows-spot.toml",
+        "--stage",
+        "shadows",
+        "--pixel",
+        "5",
+        "-o",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr).trim(),
+        "--pixel: expected X,Y, got \"5\""
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_shadow_look_up_is_the_masks() {
+    use scanline::explain::{explain_shadows, ShadowProbe};
+    for (file, frames_at_least) in [
+        ("examples/scenes/shadows-point.toml", 8),
+        ("examples/scenes/shadows-spot.toml", 8),
+    ] {
+        let mut scene = Scene::from_file(file).unwrap();
+        scene
+            .lights
+            .iter_mut()
+            .for_each(|l| l.shadow.map_size = Some(128));
+        scene.image.width /= 4;
+        scene.image.height /= 4;
+        let ex = explain_shadows(&scene, &ShadowProbe::default(), "s").unwrap();
+        assert!(
+            ex.frames.len() >= frames_at_least,
+            "{file}: {} frames",
+            ex.frames.len()
+        );
+        let lookup = ex.frames.iter().find(|f| f.title == "the look-up").unwrap();
+        let text = lookup.text.join(" ");
+        // "… visibility V" and "the frame's mask at (x, y): V" agree.
+        let vis = text
+            .split("visibility ")
+            .nth(1)
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap();
+        let mask = text
+            .split("the frame's mask at ")
+            .nth(1)
+            .unwrap()
+            .split(": ")
+            .nth(1)
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap();
+        assert_eq!(vis, mask, "{file}: {text}");
+    }
+    let scene = Scene::from_file("examples/scenes/explain-fill.toml").unwrap();
+    let e = explain_shadows(&scene, &ShadowProbe::default(), "s")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "--light: no light casts shadows (set shadows = true on one)"
+    );
 }

@@ -3,7 +3,6 @@
 //! and a text panel on the right.
 
 use image::RgbImage;
-use tiny_skia::{FilterQuality, PixmapPaint, Transform};
 
 use crate::error::Result;
 use crate::font;
@@ -153,8 +152,8 @@ pub fn draw_panel(c: &mut Canvas, panel: &Panel) {
     }
 }
 
-/// Draws `img` fitted into the picture area; returns its placement
-/// (x, y, scale).
+/// Draws `img` fitted into the picture area (nearest-neighbour, on
+/// whole pixels); returns its placement (x, y, scale).
 pub fn draw_image(
     c: &mut Canvas,
     img: &RgbImage,
@@ -162,26 +161,13 @@ pub fn draw_image(
 ) -> Result<(f32, f32, f32)> {
     let (ax, ay, aw, ah) = area;
     let s = (aw / img.width() as f32).min(ah / img.height() as f32);
-    let (w, h) = (img.width() as f32 * s, img.height() as f32 * s);
-    let (x, y) = (ax + (aw - w) / 2.0, ay + (ah - h) / 2.0);
-    let layer = Canvas::from_rgb(img)?.pixmap;
-    let paint = PixmapPaint {
-        quality: if s >= 1.0 {
-            FilterQuality::Nearest
-        } else {
-            FilterQuality::Bilinear
-        },
-        ..PixmapPaint::default()
-    };
-    c.pixmap.draw_pixmap(
-        0,
-        0,
-        layer.as_ref(),
-        &paint,
-        Transform::from_row(s, 0.0, 0.0, s, x, y),
-        None,
+    let (w, h) = (
+        (img.width() as f32 * s).floor(),
+        (img.height() as f32 * s).floor(),
     );
-    Ok((x, y, s))
+    let (x, y) = ((ax + (aw - w) / 2.0).floor(), (ay + (ah - h) / 2.0).floor());
+    c.blit_scaled(img, x as i32, y as i32, w as i32, h as i32);
+    Ok((x, y, w / img.width() as f32))
 }
 
 /// A small number: 3 decimals, trailing zeros kept off.

@@ -325,6 +325,45 @@ impl Canvas {
             .draw_pixmap(x, y, layer.as_ref(), &p, Transform::identity(), None);
     }
 
+    /// Draws an opaque image into the rectangle `x, y, w, h` (whole
+    /// pixels, clipped), nearest-neighbour: destination pixel (i, j) shows
+    /// source pixel (⌊i·W/w⌋, ⌊j·H/h⌋), in integers. Written directly.
+    pub fn blit_scaled(&mut self, img: &RgbImage, x: i32, y: i32, w: i32, h: i32) {
+        let (pw, ph) = (self.pixmap.width() as i32, self.pixmap.height() as i32);
+        let (sw, sh) = (img.width() as i64, img.height() as i64);
+        if w <= 0 || h <= 0 || sw == 0 || sh == 0 {
+            return;
+        }
+        let src = img.as_raw();
+        let cols: Vec<usize> = (0..w)
+            .map(|i| (i64::from(i) * sw / i64::from(w)) as usize)
+            .collect();
+        let data = self.pixmap.data_mut();
+        let mut line = vec![0u8; w as usize * 4];
+        for j in 0..h {
+            let yy = y + j;
+            if yy < 0 || yy >= ph {
+                continue;
+            }
+            let sy = (i64::from(j) * sh / i64::from(h)) as usize;
+            let row = &src[sy * sw as usize * 3..(sy + 1) * sw as usize * 3];
+            for (k, &sx) in cols.iter().enumerate() {
+                line[k * 4..k * 4 + 4].copy_from_slice(&[
+                    row[sx * 3],
+                    row[sx * 3 + 1],
+                    row[sx * 3 + 2],
+                    255,
+                ]);
+            }
+            let (x0, x1) = (x.max(0), (x + w).min(pw));
+            if x0 < x1 {
+                let from = (x0 - x) as usize * 4;
+                data[(yy * pw + x0) as usize * 4..(yy * pw + x1) as usize * 4]
+                    .copy_from_slice(&line[from..from + (x1 - x0) as usize * 4]);
+            }
+        }
+    }
+
     /// Draws an opaque image at (x, y), scaled by the integer `zoom`
     /// (nearest: each pixel a zoom × zoom block).
     pub fn blit_rgb(&mut self, img: &RgbImage, x: i32, y: i32, zoom: u32) -> Result<()> {

@@ -30,6 +30,7 @@
 
 pub mod canvas;
 mod gizmo;
+mod layers;
 pub mod project;
 mod settings;
 pub mod wire;
@@ -39,6 +40,7 @@ use tiny_skia::{BlendMode, IntSize, Pixmap};
 
 pub use canvas::{Canvas, Rgba};
 pub use gizmo::{normal_length, scene_bounds, short, FACE_NORMAL, VERTEX_NORMAL};
+pub use layers::{composite_layers, layer_pixmap, normal_image};
 pub use project::{Projected, Projector};
 pub use settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use wire::{wire_segments, DepthTest, Segment};

@@ -238,6 +238,9 @@ struct TableEdge {
 /// fill_polygon(&[p(1, 1), p(5, 1), p(5, 3), p(1, 3)], (0, 10), 10, |y, a, b| spans.push((y, a, b)));
 /// assert_eq!(spans, vec![(1, 1, 5), (2, 1, 5)]);
 /// ```
+// `#[inline]`: each caller's module gets its own copy, so the renderer's
+// fill inlines it whichever codegen unit the raster module lands in.
+#[inline]
 pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, emit: impl FnMut(i32, i32, i32)) {
     if pts.len() <= 3 {
         fill::<3, _>(pts, rows, width, emit, &mut NoTrace);

@@ -38,3 +38,41 @@ pub fn save(scene: &Scene, frame: &Frame, path: &Path) -> Result<(), Error> {
         frame.save_png(path)
     }
 }
+
+/// Writes the frame's shading layers into `dir` as 8-bit linear PNGs:
+/// `ambient.png`, `light-K-diffuse.png` and `light-K-specular.png` (K the
+/// light's index in `[[lights]]`), `normal.png` (each normal n as
+/// (n + 1)/2) and `composite.png` (the layers added by tiny-skia).
+pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
+    let Some(layers) = &frame.layers else {
+        return Ok(());
+    };
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let (w, h) = (frame.width, frame.height);
+    let linear = |layer: &[[f32; 3]]| {
+        image::RgbImage::from_fn(w, h, |x, y| {
+            image::Rgb(layer[(y * w + x) as usize].map(scanline::to_byte))
+        })
+    };
+    scanline::save_rgb8_png(&linear(&layers.ambient), &dir.join("ambient.png"))?;
+    for l in &layers.lights {
+        let k = l.light;
+        scanline::save_rgb8_png(
+            &linear(&l.diffuse),
+            &dir.join(format!("light-{k}-diffuse.png")),
+        )?;
+        scanline::save_rgb8_png(
+            &linear(&l.specular),
+            &dir.join(format!("light-{k}-specular.png")),
+        )?;
+    }
+    scanline::save_rgb8_png(
+        &overlay::normal_image(&layers.normal, w, h),
+        &dir.join("normal.png"),
+    )?;
+    let composite = overlay::composite_layers(layers, w, h)?;
+    scanline::save_rgb8_png(&composite, &dir.join("composite.png"))
+}

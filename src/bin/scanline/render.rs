@@ -42,6 +42,11 @@ pub struct RenderArgs {
     /// Overlays: on top of the scene's [overlay].
     #[command(flatten)]
     overlay: crate::overlay::OverlayFlags,
+    /// Write the shading split into layers into this folder: ambient.png,
+    /// light-K-diffuse.png, light-K-specular.png, normal.png and
+    /// composite.png (the layers added up by tiny-skia).
+    #[arg(long, value_name = "DIR")]
+    layers: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -104,9 +109,14 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
-    let renderer = scanline::Renderer::new(&scene)?.keep_light_depth(args.masks.is_some());
+    let renderer = scanline::Renderer::new(&scene)?
+        .keep_light_depth(args.masks.is_some())
+        .with_layers(args.layers.is_some());
     let frame = renderer.render();
     crate::overlay::save(&scene, &frame, &args.output)?;
+    if let Some(dir) = &args.layers {
+        crate::overlay::write_layers(&frame, dir)?;
+    }
     if let Some(dir) = &args.masks {
         write_masks(&frame, dir)?;
     }
