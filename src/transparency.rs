@@ -104,7 +104,7 @@
 //!
 //! **Shadows through glass.** In a light's depth pass transparent surfaces
 //! are not written to the depth map; their fragments in front of it are
-//! kept per texel the same way ([`ShadowFragment`]). A receiver behind them
+//! kept per texel the same way (`ShadowFragment`). A receiver behind them
 //! gets the product of their k_t in its (scalar) mask, and the product of
 //! their tints ([`tint`]: the diffuse colour scaled to a maximum channel of
 //! 1, so grey glass does not tint) in a separate RGB layer: the light term
