@@ -228,12 +228,26 @@ fn toml_value(v: &str) -> toml::Value {
     }
 }
 
-/// Sets `value` at `path` below `node`, making missing tables.
+/// Sets `value` at `path` below `node`. A missing top-level table
+/// (`[render]`, `[overlay]`, …) is made, and a missing last key is added;
+/// a missing table further down (`materials.NAME` for a material the
+/// file does not have, `objects[0].sphere` on a cube) is an error, since
+/// making it would vary something that is not in the scene.
 fn set(
     node: &mut toml::Value,
     path: &[Step],
     value: &toml::Value,
     shown: &str,
+) -> std::result::Result<(), String> {
+    set_at(node, path, value, shown, 0)
+}
+
+fn set_at(
+    node: &mut toml::Value,
+    path: &[Step],
+    value: &toml::Value,
+    shown: &str,
+    depth: usize,
 ) -> std::result::Result<(), String> {
     let Some((first, rest)) = path.split_first() else {
         *node = value.clone();
@@ -244,10 +258,13 @@ fn set(
             let toml::Value::Table(t) = node else {
                 return Err(format!("{shown}: not a table"));
             };
+            if !t.contains_key(k) && depth > 0 && !rest.is_empty() {
+                return Err(format!("{shown}: the scene has no {k:?}"));
+            }
             let child = t
                 .entry(k.clone())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            set(child, rest, value, shown)
+            set_at(child, rest, value, shown, depth + 1)
         }
         Step::Index(i) => {
             let toml::Value::Array(a) = node else {
@@ -257,7 +274,7 @@ fn set(
             let child = a
                 .get_mut(*i)
                 .ok_or_else(|| format!("{shown}: index {i} out of range (there are {n})"))?;
-            set(child, rest, value, shown)
+            set_at(child, rest, value, shown, depth + 1)
         }
         Step::Every => {
             let toml::Value::Array(a) = node else {
@@ -267,7 +284,7 @@ fn set(
                 return Err(format!("{shown}: the scene has none"));
             }
             a.iter_mut()
-                .try_for_each(|child| set(child, rest, value, shown))
+                .try_for_each(|child| set_at(child, rest, value, shown, depth + 1))
         }
     }
 }
@@ -527,6 +544,27 @@ mod tests {
         assert!(
             e.starts_with("--vary shadow_map=3: lights[0].shadow_map: must be in 16..="),
             "{e}"
+        );
+        let ks = [Vary::parse("materials.red.ks=0,0.9", "--vary").unwrap()];
+        let rows = variants(text, dir, None, &ks, "--vary").unwrap();
+        let red = |r: &Variant| {
+            r.scene
+                .materials
+                .iter()
+                .find(|m| m.name == "red")
+                .unwrap()
+                .ks
+        };
+        assert_eq!(red(&rows[0][0]), glam::DVec3::ZERO);
+        assert_eq!(red(&rows[0][1]), glam::DVec3::splat(0.9));
+        // A table the scene does not have is not made up.
+        let bad = [Vary::parse("materials.nosuch.ks=0,1", "--vary").unwrap()];
+        let e = variants(text, dir, None, &bad, "--vary")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--vary materials.nosuch.ks=0: materials.nosuch.ks: the scene has no \"nosuch\""
         );
         let bad = [Vary::parse("shading=glossy", "--vary").unwrap()];
         let e = variants(text, dir, None, &bad, "--vary")

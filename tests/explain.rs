@@ -145,10 +145,7 @@ fn the_frames_list_the_active_edges_and_spans_computed_by_hand() {
             f.text
         );
     }
-    // The summary counts what the fill covered.
-    let n: i64 = (1..=10)
-        .map(|r| by_hand(c, b, r).3.max(by_hand(a, c, r).3) - by_hand(a, b, r).3)
-        .sum::<i64>();
+    // The summary counts what the fill covered: the spans by hand.
     let pixels = (1..=10i64)
         .map(|r| {
             let right = if r < 6 {
@@ -159,7 +156,6 @@ fn the_frames_list_the_active_edges_and_spans_computed_by_hand() {
             right.3 - by_hand(a, b, r).3
         })
         .sum::<i64>();
-    assert!(n >= pixels);
     assert!(line_with(
         &ex.frames.last().unwrap().text,
         &format!("10 scan lines, 10 spans, {pixels} pixels covered")

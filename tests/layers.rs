@@ -164,6 +164,8 @@ fn the_command_writes_the_layers() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
+        "color.png",
+        "depth.png",
         "ambient.png",
         "light-0-diffuse.png",
         "light-0-specular.png",
@@ -173,5 +175,8 @@ fn the_command_writes_the_layers() {
         let img = image::open(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((img.width(), img.height()), (40, 30));
     }
+    // The colour layer is the stored image itself.
+    let color = image::open(dir.join("color.png")).unwrap().to_rgb8();
+    assert_eq!(color, image::open(&out).unwrap().to_rgb8());
     let _ = std::fs::remove_dir_all(&dir);
 }

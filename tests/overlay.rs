@@ -225,3 +225,26 @@ fn the_projector_snaps_like_the_renderer() {
     assert!(covered.iter().filter(|c| **c).count() > 500);
     assert_eq!(covered, drawn);
 }
+
+#[test]
+fn a_directional_light_on_a_large_floor_still_gets_its_gizmo() {
+    // The 12 × 12 floor made the arrows start far outside the picture, so
+    // nothing was drawn; they are shortened until they start inside it.
+    let mut scene = Scene::from_file("examples/scenes/shadows-directional.toml").unwrap();
+    scene.image.width = 240;
+    scene.image.height = 160;
+    let frame = scanline::render(&scene).unwrap();
+    let mut s = OverlaySettings::default();
+    s.enable_list("lights,no-labels").unwrap();
+    let img = overlay::draw(&scene, &frame, &s).unwrap();
+    let plain = frame.to_rgb8();
+    // The arrows are the lights' colour (L0: red): count strongly red
+    // pixels that were not red before.
+    let red = |p: &image::Rgb<u8>| p.0[0] > 200 && p.0[1] < 140 && p.0[2] < 120;
+    let drawn = img
+        .pixels()
+        .zip(plain.pixels())
+        .filter(|(a, b)| red(a) && !red(b))
+        .count();
+    assert!(drawn > 40, "{drawn} gizmo pixels");
+}

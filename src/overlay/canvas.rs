@@ -3,14 +3,25 @@
 //! `image` and tiny-skia.
 //!
 //! tiny-skia pixmaps hold premultiplied RGBA8, `image`'s buffers straight
-//! RGB or RGBA. [`Canvas::from_rgb`] moves an opaque image into a pixmap
-//! (alpha 255, where premultiplied and straight are the same bytes: the
-//! RGBA buffer becomes the pixmap's storage, no second copy), and
-//! [`Canvas::into_rgba`] demultiplies (exact: unchanged where alpha is
-//! 255). Everything drawn here is anti-aliased by tiny-skia except text,
-//! which is the crate's bitmap font on whole pixels (module `font`).
-//! tiny-skia's float functions go through libm (feature `no-std-float`):
-//! the same pixels on every platform.
+//! RGB or RGBA. The renderer's own buffer ([`Frame::color`]) is linear f32
+//! RGB, a format no pixmap holds, so it cannot become one without a
+//! conversion; what goes into a pixmap is the display stage's stored image.
+//! [`Canvas::from_frame`] writes the display's stored values (levels,
+//! lookup table, dithering) in one pass into one RGBA8 buffer with alpha
+//! 255, and that buffer is moved into the pixmap (`Pixmap::from_vec` takes
+//! it over: no second copy, no intermediate RGB image). At alpha 255
+//! premultiplied and straight are the same bytes, so nothing is multiplied
+//! and nothing is lost. [`Canvas::from_rgb`] does the same for any opaque
+//! RGB image (one widening pass). Translucent layers (mask tints) are
+//! premultiplied explicitly, c·a/255 rounded, which keeps every channel ≤
+//! alpha as tiny-skia requires. Coming out, [`Canvas::into_rgb`] drops
+//! alpha (exact: every canvas made here stays opaque under source-over and
+//! `Plus`), [`Canvas::into_opaque_rgba`] hands the pixmap's buffer over as
+//! is, and [`Canvas::into_rgba`] demultiplies (exact where alpha is 255, ±½
+//! level elsewhere). Everything drawn here is anti-aliased by tiny-skia
+//! except text, which is the crate's bitmap font on whole pixels (module
+//! `font`). tiny-skia's float functions go through libm (feature
+//! `no-std-float`): the same pixels on every platform.
 
 use image::{RgbImage, RgbaImage};
 use tiny_skia::{
@@ -20,6 +31,7 @@ use tiny_skia::{
 
 use crate::error::{Error, Result};
 use crate::font;
+use crate::render::Frame;
 
 /// An RGBA colour, straight alpha.
 pub type Rgba = [u8; 4];
@@ -62,6 +74,33 @@ impl Canvas {
         }
         let size = IntSize::from_wh(img.width(), img.height())
             .ok_or_else(|| Error::Internal("an empty image has no pixmap".into()))?;
+        let pixmap = Pixmap::from_vec(data, size)
+            .ok_or_else(|| Error::Internal("pixmap size mismatch".into()))?;
+        Ok(Canvas { pixmap })
+    }
+
+    /// A frame's stored image as a canvas: the display stage's values
+    /// (8-bit, or 16-bit reduced to round(v·255/65535) as
+    /// [`crate::DisplayImage::to_rgb8`] does) written once into an RGBA8
+    /// buffer with alpha 255, which becomes the pixmap's storage. The same
+    /// pixels as `Canvas::from_rgb(&frame.to_rgb8())`, one buffer fewer.
+    pub fn from_frame(frame: &Frame) -> Result<Self> {
+        let (w, h) = (frame.width, frame.height);
+        let values = frame.display.stored_values(w, h, &frame.color);
+        let wide = frame.display.bit_depth() == 16;
+        let mut data = Vec::with_capacity(values.len() / 3 * 4);
+        for p in values.chunks_exact(3) {
+            let b = |v: u16| {
+                if wide {
+                    ((u32::from(v) * 255 + 32767) / 65535) as u8
+                } else {
+                    v as u8
+                }
+            };
+            data.extend_from_slice(&[b(p[0]), b(p[1]), b(p[2]), 255]);
+        }
+        let size = IntSize::from_wh(w, h)
+            .ok_or_else(|| Error::Internal("an empty frame has no pixmap".into()))?;
         let pixmap = Pixmap::from_vec(data, size)
             .ok_or_else(|| Error::Internal("pixmap size mismatch".into()))?;
         Ok(Canvas { pixmap })
@@ -400,6 +439,27 @@ mod tests {
         let c = Canvas::from_rgb(&img).unwrap();
         let rgba = c.into_rgba();
         assert!(rgba.pixels().all(|p| p.0[3] == 255));
+    }
+
+    #[test]
+    fn a_frame_goes_in_as_its_stored_image() {
+        let mut scene = crate::Scene::default_scene();
+        scene.image.width = 48;
+        scene.image.height = 32;
+        for (bits, dither) in [
+            (8, crate::display::Dither::None),
+            (16, crate::display::Dither::FloydSteinberg),
+        ] {
+            scene.display.bit_depth = bits;
+            scene.display.dither = dither;
+            scene.display.gamma = crate::display::Gamma::Power([2.2; 3]);
+            let frame = crate::render(&scene).unwrap();
+            let direct = Canvas::from_frame(&frame).unwrap();
+            let via_rgb = Canvas::from_rgb(&frame.to_rgb8()).unwrap();
+            assert!(direct.pixmap.data().chunks_exact(4).all(|p| p[3] == 255));
+            assert_eq!(direct.pixmap.data(), via_rgb.pixmap.data(), "{bits} bits");
+            assert_eq!(direct.into_rgb(), frame.to_rgb8());
+        }
     }
 
     #[test]

@@ -3,7 +3,12 @@
 //! Each is geometry in world space projected with the renderer's camera
 //! (module `project`) and stroked anti-aliased on the canvas. Normals are
 //! drawn only where their base point is visible in the z-buffer; lights,
-//! axes and boxes are drawn whole (they are not part of the scene).
+//! axes and boxes are drawn whole (they are not part of the scene). A
+//! directional light's arrows are shortened until they start inside the
+//! picture; a light whose position is outside it (or behind the camera)
+//! gets its label at the border with an arrow pointing its way.
+//!
+//! What it does not do: depth-test gizmos, or draw a light's falloff.
 
 use glam::{DMat3, DVec2, DVec3};
 
@@ -195,13 +200,28 @@ pub fn draw_lights(c: &mut Canvas, scene: &Scene, proj: &Projector, s: &OverlayS
                 let Some(d) = direction.try_normalize() else {
                     continue;
                 };
-                // Three parallel arrows travelling toward the scene's centre.
-                let side = d.any_orthonormal_vector() * (size * 0.12);
+                // Three parallel arrows travelling toward the scene's
+                // centre (the camera's target when that is out of view),
+                // shortened (by 0.7 at a time) until the first one starts
+                // inside the image: a large floor must not push them out.
+                let centre = if on_image(proj, centre) {
+                    centre
+                } else {
+                    scene.camera.target
+                };
+                let mut reach = size;
+                for _ in 0..16 {
+                    if on_image(proj, centre - d * (reach * 0.7)) {
+                        break;
+                    }
+                    reach *= 0.7;
+                }
+                let side = d.any_orthonormal_vector() * (reach * 0.12);
                 let up = d.cross(side);
                 let mut anchor = None;
                 for off in [DVec3::ZERO, side, up] {
-                    let a = centre - d * (size * 0.7) + off;
-                    let b = centre - d * (size * 0.35) + off;
+                    let a = centre - d * (reach * 0.7) + off;
+                    let b = centre - d * (reach * 0.35) + off;
                     if let Some((pa, pb)) = proj.segment(a, b) {
                         c.arrow(
                             pt(pa.screen),
@@ -257,21 +277,84 @@ pub fn draw_lights(c: &mut Canvas, scene: &Scene, proj: &Projector, s: &OverlayS
             }
         };
         if s.labels {
-            if let Some(p) = anchor.and_then(|a| proj.world(a)) {
+            if let Some(a) = anchor {
                 let shadow = if light.shadow.enabled {
                     ", shadows"
                 } else {
                     ""
                 };
                 let text = format!("L{k} {kind}{shadow}");
-                let (x, y) = (
-                    p.screen.x as i32 + 8,
-                    p.screen.y as i32 - 4 - 10 * scale as i32,
-                );
-                c.label(x, y, scale, &text, [col[0], col[1], col[2]]);
+                match proj.world(a).filter(|_| on_image(proj, a)) {
+                    Some(p) => {
+                        let (x, y) = (
+                            p.screen.x as i32 + 8,
+                            p.screen.y as i32 - 4 - 10 * scale as i32,
+                        );
+                        c.label(x, y, scale, &text, [col[0], col[1], col[2]]);
+                    }
+                    None => off_image_label(c, proj, a, &text, col, width, scale),
+                }
             }
         }
     }
+}
+
+/// Whether world point `p` is in front of the near plane and projects
+/// inside the image.
+fn on_image(proj: &Projector, p: DVec3) -> bool {
+    proj.world(p).is_some_and(|p| {
+        p.screen.x >= 0.0
+            && p.screen.y >= 0.0
+            && p.screen.x < f64::from(proj.width)
+            && p.screen.y < f64::from(proj.height)
+    })
+}
+
+/// A light outside the picture (or behind the camera): its label at the
+/// image's border, with an arrow pointing the way it lies. The way is
+/// (x, −y) of its clip coordinates from the image centre, which is the
+/// direction of its projection for w > 0 and still the side it lies on
+/// for w ≤ 0 (where the divide would flip it).
+fn off_image_label(
+    c: &mut Canvas,
+    proj: &Projector,
+    p: DVec3,
+    text: &str,
+    col: Rgba,
+    width: f32,
+    scale: u32,
+) {
+    let clip = Projector::clip_of(&proj.vp, p);
+    // In pixels: x scaled by W/2, y by H/2 (the viewport), y down.
+    let (hw, hh) = (f64::from(proj.width) * 0.5, f64::from(proj.height) * 0.5);
+    let Some(dir) = DVec2::new(clip.x * hw, -clip.y * hh).try_normalize() else {
+        return;
+    };
+    let text = format!("{text} (off image)");
+    let (tw, th) = (
+        f64::from(crate::font::text_width(&text, scale)),
+        f64::from(crate::font::text_height(&text, scale)),
+    );
+    // The arrow's tip on the border (inset 3 px), its tail 14 px inside.
+    let inset = DVec2::new(hw - 3.0, hh - 3.0);
+    let t = [inset.x / dir.x.abs(), inset.y / dir.y.abs()]
+        .into_iter()
+        .filter(|t| t.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    if !t.is_finite() {
+        return;
+    }
+    let centre = DVec2::new(hw, hh);
+    let tip = centre + dir * t;
+    let tail = tip - dir * (14.0 + 4.0 * f64::from(scale));
+    c.arrow(pt(tail), pt(tip), col, width * 1.5, 5.0 + 2.0 * width);
+    // The label beside the tail, pulled inside the image.
+    let pad = 4.0 * f64::from(scale);
+    let lx =
+        (tail.x - tw * 0.5 - dir.x * (tw * 0.5 + pad)).clamp(pad, (2.0 * hw - tw - pad).max(pad));
+    let ly =
+        (tail.y - th * 0.5 - dir.y * (th * 0.5 + pad)).clamp(pad, (2.0 * hh - th - pad).max(pad));
+    c.label(lx as i32, ly as i32, scale, &text, [col[0], col[1], col[2]]);
 }
 
 /// A point light's symbol: a disc with eight rays.

@@ -2,8 +2,9 @@
 //! teaching and debugging.
 //!
 //! ```text
-//!  Frame ── display stage ──► RGB8 ──► pixmap (alpha 255: premultiplied
-//!    │        (levels, LUT)            = straight, the buffer is moved in)
+//!  Frame ── display stage ─────────────► pixmap RGBA8, alpha 255
+//!    │   (levels, LUT, dither: written   │  (premultiplied = straight; the
+//!    │    into the pixmap's own buffer)  │   buffer is moved in, see `canvas`)
 //!    │                                   │  depth:  replaced by a colour ramp of 1/q
 //!    │                                   │  masks:  tint layer per light, source-over
 //!    ├── depth buffer ─────────────────► │  wireframe: edges split by the z-buffer
@@ -110,12 +111,11 @@ pub fn draw(scene: &Scene, frame: &Frame, settings: &OverlaySettings) -> Result<
             frame.width, frame.height, scene.image.width, scene.image.height
         )));
     }
-    let base = if settings.depth {
-        depth_image(frame)
+    let mut c = if settings.depth {
+        Canvas::from_rgb(&depth_image(frame))?
     } else {
-        frame.to_rgb8()
+        Canvas::from_frame(frame)?
     };
-    let mut c = Canvas::from_rgb(&base)?;
     draw_on(&mut c, scene, frame, settings)?;
     Ok(c.into_rgb())
 }

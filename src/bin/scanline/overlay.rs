@@ -39,10 +39,13 @@ pub fn save(scene: &Scene, frame: &Frame, path: &Path) -> Result<(), Error> {
     }
 }
 
-/// Writes the frame's shading layers into `dir` as 8-bit linear PNGs:
+/// Writes the frame's layers into `dir`: `color.png` (the stored image,
+/// through the display stage), `depth.png` (the depth buffer as the
+/// overlay's colour ramp), `light-K-mask.png` for each shadow-casting
+/// light (255 = lit), and the shading split as 8-bit linear PNGs:
 /// `ambient.png`, `light-K-diffuse.png` and `light-K-specular.png` (K the
 /// light's index in `[[lights]]`), `normal.png` (each normal n as
-/// (n + 1)/2) and `composite.png` (the layers added by tiny-skia).
+/// (n + 1)/2) and `composite.png` (the shading layers added by tiny-skia).
 pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
     let Some(layers) = &frame.layers else {
         return Ok(());
@@ -57,6 +60,14 @@ pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
             image::Rgb(layer[(y * w + x) as usize].map(scanline::to_byte))
         })
     };
+    frame.save_png(dir.join("color.png"))?;
+    scanline::save_rgb8_png(&overlay::depth_image(frame), &dir.join("depth.png"))?;
+    for m in &frame.masks {
+        scanline::save_gray_png(
+            &m.mask_image(w, h),
+            &dir.join(format!("light-{}-mask.png", m.light)),
+        )?;
+    }
     scanline::save_rgb8_png(&linear(&layers.ambient), &dir.join("ambient.png"))?;
     for l in &layers.lights {
         let k = l.light;

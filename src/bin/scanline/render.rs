@@ -42,9 +42,10 @@ pub struct RenderArgs {
     /// Overlays: on top of the scene's [overlay].
     #[command(flatten)]
     overlay: crate::overlay::OverlayFlags,
-    /// Write the shading split into layers into this folder: ambient.png,
-    /// light-K-diffuse.png, light-K-specular.png, normal.png and
-    /// composite.png (the layers added up by tiny-skia).
+    /// Write the frame's layers into this folder: color.png, depth.png,
+    /// light-K-mask.png (shadow-casting lights), and the shading split:
+    /// ambient.png, light-K-diffuse.png, light-K-specular.png, normal.png
+    /// and composite.png (the shading layers added up by tiny-skia).
     #[arg(long, value_name = "DIR")]
     layers: Option<PathBuf>,
 }
