@@ -81,7 +81,11 @@
 //!   h / cos θ_r through it and leaves in its original direction, shifted
 //!   sideways by h·sin(θ_i − θ_r)/cos θ_r (exact for a slab; both of its
 //!   interfaces are in the one surface, so which face is seen does not
-//!   matter).
+//!   matter). Where the point it leaves at lies at or beyond the surface
+//!   behind (seen at the pixel that point projects to), the ray met that
+//!   surface inside the shell (a pane standing on a floor, near the floor):
+//!   it is then followed from the fragment along the refracted direction,
+//!   as through solid glass.
 //!
 //! Limits of the approximation: only what is on screen can be seen through
 //! glass (a ray that leaves the image falls back to the straight look-up,
@@ -773,9 +777,18 @@ impl Composite<'_> {
                 return Source::Exit(g, self.exit(g, at, dir, depth));
             }
         }
-        // A thin shell: across it, then on parallel to the view ray.
+        // A thin shell: across it, then on parallel to the view ray; unless
+        // the surface behind is nearer than the shell's far side (a pane
+        // standing on a floor), where the refracted ray meets it inside.
         let (from, dir) = match optics.thickness {
-            Some(h) => (p + dir * (h / cos_t.max(1e-9)), -v),
+            Some(h) => {
+                let exit = p + dir * (h / cos_t.max(1e-9));
+                if self.past_surface(f, exit, depth) {
+                    (p, dir)
+                } else {
+                    (exit, -v)
+                }
+            }
             None => (p, dir),
         };
         Source::Seen(self.seen_along(f, from, dir, depth).unwrap_or(straight))
@@ -798,6 +811,18 @@ impl Composite<'_> {
             Err(Some(Seen::Opaque(px))) if depth[px] <= 0.0 => Some(Seen::Opaque(px)),
             Err(_) => None,
         }
+    }
+
+    /// Whether the point `at` behind fragment `f` is at or beyond the
+    /// surface seen behind `f` at the pixel `at` projects to (false where
+    /// it projects outside the image or onto an opaque surface in front of
+    /// `f`): then a ray from `f` to `at` met that surface on its way.
+    fn past_surface(&self, f: &Fragment, at: DVec3, depth: &[f32]) -> bool {
+        let Some((x, y)) = self.rays.pixel_of(at) else {
+            return false;
+        };
+        let px = y * self.width + x;
+        depth[px] < f.q && self.rays.depth_of(at) >= self.depth_of(self.behind(f, px), depth)
     }
 
     /// The first back face of `f`'s object at `pixel` behind `f`.

@@ -156,7 +156,9 @@ fn inside(local: [f64; 2], m: f64) -> Option<bool> {
 }
 
 /// The opaque objects, then the same with every material set to k_t = 0
-/// but with other optical keys: the same frame, bit for bit.
+/// but with other optical keys (and a transparent material no object
+/// uses): the same frame, bit for bit, and no transparency pass (no
+/// fragments, no time in it, no tint layer).
 #[test]
 fn kt_zero_everywhere_is_the_opaque_render() {
     for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
@@ -202,6 +204,10 @@ fn kt_zero_everywhere_is_the_opaque_render() {
             m.ior = 1.7;
             m.thickness = Some(0.1);
         }
+        // A transparent material no object uses makes no transparency pass.
+        keyed
+            .materials
+            .push(glass("unused", DVec3::splat(0.5), 0.5, 1.5));
         let again = render(&keyed);
         assert_eq!(bits(&opaque), bits(&again), "{shading:?}");
         assert_eq!(opaque.depth, again.depth);
@@ -209,6 +215,14 @@ fn kt_zero_everywhere_is_the_opaque_render() {
         assert_eq!(again.stats.transparent_fragments, 0, "no transparency pass");
         assert_eq!(again.stats.transparency_ms, 0.0);
         assert!(again.masks[0].tint.is_empty(), "no tint layer");
+        // The same counters do see a pass when an object is transparent.
+        let mut glassy = keyed.clone();
+        glassy.materials[0].kt = 0.5;
+        glassy.materials[0].diffuse_color = DVec3::new(1.0, 0.5, 0.2);
+        let g = render(&glassy);
+        assert!(g.stats.transparent_fragments > 1000, "{shading:?}");
+        assert!(g.stats.transparency_ms > 0.0);
+        assert_eq!(g.masks[0].tint.len(), (W * H) as usize);
     }
 }
 
@@ -783,6 +797,97 @@ fn layers_beyond_the_cap_are_dropped_deterministically() {
     assert_eq!(bits(&a), bits(&render(&reversed)));
 }
 
+/// A thick pane standing on a striped floor (as in `glass-panes.toml`):
+/// near its foot the refracted ray meets the floor inside the slab,
+/// before it can leave through the far side; higher up it leaves the slab
+/// and goes on parallel to the view ray. Each pixel seen through the pane
+/// shows the stripe the exact trace of its ray ends on (away from the
+/// stripes' edges), in both cases.
+#[test]
+fn a_pane_on_a_floor_shows_the_floor_under_it_near_its_foot() {
+    let cam = camera(DVec3::new(0.0, 2.5, 5.0), DVec3::new(0.0, 0.5, 0.0), 30.0);
+    // Stripes 0.25 deep across z from 0 back to −4: even ones white.
+    let stripe = 0.25;
+    let stripes = 16;
+    for (h, shading) in [(1.0, Shading::Flat), (0.6, Shading::Phong)] {
+        let mut glass = glass("glass", DVec3::splat(0.5), 1.0, 1.5);
+        glass.thickness = Some(h);
+        let standing = pane(0, [3.0, 2.0], DVec3::new(0.0, 1.0, 0.0), 0.0);
+        let quad = Quad::of(&standing);
+        let strip = |z: f64, depth: f64, m: usize| Object {
+            translate: DVec3::new(0.0, 0.0, z),
+            ..Object::new(
+                Shape::Plane {
+                    size: [200.0, depth],
+                },
+                m,
+            )
+        };
+        let mut objects = vec![standing, strip(50.0, 100.0, 2)];
+        for k in 0..stripes {
+            let z = -(f64::from(k) + 0.5) * stripe;
+            objects.push(strip(z, stripe, 1 + (k as usize % 2)));
+        }
+        objects.push(strip(-54.0, 100.0, 3));
+        let mut s = scene(
+            cam.clone(),
+            vec![
+                glass,
+                flat("white", DVec3::ONE),
+                flat("black", DVec3::ZERO),
+                flat("grey", DVec3::splat(0.5)),
+            ],
+            objects,
+        );
+        s.render.shading = shading;
+        let frame = render(&s);
+        let (mut judged, mut inside_slab) = (0, 0);
+        for y in 0..H {
+            for x in 0..W {
+                let d = pixel_ray(&cam, x, y);
+                let Some((t, l)) = quad.hit(cam.eye, d) else {
+                    continue;
+                };
+                if inside(l, 0.03) != Some(true) {
+                    continue;
+                }
+                // The exact trace: refracted at the front face, to the
+                // floor inside the slab or, having crossed it, on along d.
+                let p = cam.eye + d * t;
+                let (cos_i, eta) = (-d.z, 1.0 / 1.5);
+                let cos_t = (1.0 - eta * eta * (1.0 - cos_i * cos_i)).sqrt();
+                let bent = d * eta + DVec3::Z * (eta * cos_i - cos_t);
+                let exit = p + bent * (h / cos_t);
+                let on_floor = if exit.y < 0.0 {
+                    p + bent * (-p.y / bent.y)
+                } else {
+                    exit + d * (-exit.y / d.y)
+                };
+                let k = -on_floor.z / stripe;
+                // Judge only well inside a stripe: the look-up is to the
+                // nearest pixel, a floor pixel here is about 0.05 deep.
+                if !(0.0..f64::from(stripes)).contains(&k) || (k - k.round()).abs() < 0.3 {
+                    continue;
+                }
+                judged += 1;
+                let met_inside = exit.y < 0.0;
+                inside_slab += usize::from(met_inside);
+                let want = if (k as u32) % 2 == 0 { 1.0 } else { 0.0 };
+                let c = frame.color[(y * W + x) as usize];
+                assert_eq!(
+                    c, [want; 3],
+                    "h {h}: ({x}, {y}) must see stripe {k:.2} (inside the slab: {met_inside})"
+                );
+            }
+        }
+        assert!(judged > 2000, "{judged}");
+        assert!(
+            inside_slab > 300,
+            "h {h}: {inside_slab} rays meet the floor inside"
+        );
+    }
+}
+
 /// Snell without a thickness: the glass fills the space down to the
 /// surface behind (looking into a block of glass whose back is the wall):
 /// the edge is where the refracted ray from the pane meets the wall.
@@ -1004,5 +1109,155 @@ fn glass_soups_are_deterministic_and_finite() {
         assert_eq!(bits(&frame), bits(&again), "round {round}: file order");
         assert_eq!(frame.masks[0].mask, again.masks[0].mask);
         assert_eq!(frame.masks[0].tint, again.masks[0].tint);
+    }
+}
+
+/// A fresh directory under the system temp dir, removed on drop.
+struct TempDir(std::path::PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!(
+            "scanline-transparency-{}-{n}-{name}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+
+    /// Writes a file into the directory and returns its path.
+    fn write(&self, name: &str, contents: &str) -> std::path::PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, contents).unwrap();
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A tilted glass quad from an OBJ file in front of a wall whose left half
+/// is dark and right half green; `material` is the quad's `material = …`
+/// line (empty: its MTL material), `glass` the TOML material `glass`.
+fn obj_scene(mtl: &str, material: &str, glass: &str) -> Scene {
+    let dir = TempDir::new("mtl");
+    dir.write("pane.mtl", &format!("newmtl glass\nKa 1 0 0\n{mtl}"));
+    dir.write(
+        "pane.obj",
+        "mtllib pane.mtl\nv -0.8 -0.8 0.6\nv 0.8 -0.8 -0.6\nv 0.8 0.8 -0.6\nv -0.8 0.8 0.6\n\
+         usemtl glass\nf 1 2 3 4\n",
+    );
+    let toml = format!(
+        "[image]\nwidth = 120\nheight = 90\nbackground = [0.05, 0.05, 0.1]\n\
+         [camera]\neye = [0, 0, 5]\ntarget = [0, 0, 0]\nfov_y = 40\n\
+         [render]\nshading = \"flat\"\n[ambient]\nintensity = 1.0\n\
+         [materials.dark]\nka = 0.1\n[materials.green]\nka = [0.2, 0.8, 0.3]\n\
+         [materials.glass]\nka = [1, 0, 0]\n{glass}\n\
+         [[objects]]\nmesh = \"pane.obj\"\n{material}\ntranslate = [0, 0, 1]\n\
+         [[objects]]\nplane = {{ size = [10, 20] }}\nmaterial = \"dark\"\n\
+         rotate = [90, 0, 0]\ntranslate = [-5, 0, -1]\n\
+         [[objects]]\nplane = {{ size = [10, 20] }}\nmaterial = \"green\"\n\
+         rotate = [90, 0, 0]\ntranslate = [5, 0, -1]\n"
+    );
+    let path = dir.write("s.toml", &toml);
+    // The mesh is read while parsing, before the directory goes.
+    Scene::from_file(&path).unwrap()
+}
+
+/// MTL `d` (k_t = 1 − d), `Tr` (k_t = Tr, used only without `d`) and `Ni`
+/// (η) reach the renderer: the OBJ's own material renders bit for bit as
+/// the same quad with the equivalent TOML material, and the values matter
+/// (another k_t or η gives another frame).
+#[test]
+fn mtl_transparency_renders_as_the_equivalent_toml_material() {
+    let override_line = "material = \"glass\"";
+    for (mtl, toml) in [
+        ("d 0.25\nNi 1.5\n", "kt = 0.75\nior = 1.5"),
+        ("Tr 0.375\nNi 1.25\n", "kt = 0.375\nior = 1.25"),
+        // Both: `d` wins; no `Ni`: η 1.
+        ("d 0.5\nTr 0.875\n", "kt = 0.5"),
+    ] {
+        let from_mtl = obj_scene(mtl, "", "");
+        let m = &from_mtl.materials[from_mtl.objects[0].material];
+        assert!(m.name.ends_with("glass") && m.name != "glass", "{}", m.name);
+        let from_toml = obj_scene("", override_line, toml);
+        let a = render(&from_mtl);
+        let b = render(&from_toml);
+        assert!(
+            a.stats.transparent_fragments > 1000,
+            "{mtl:?}: drawn as glass"
+        );
+        assert_eq!(bits(&a), bits(&b), "{mtl:?} vs {toml:?}");
+    }
+    // The values are used: another η (or an opaque quad) changes the frame.
+    let glass = render(&obj_scene("d 0.25\nNi 1.5\n", "", ""));
+    for other in ["d 0.25\nNi 1.0\n", "d 0.5\nNi 1.5\n", "d 1\nNi 1.5\n"] {
+        assert_ne!(
+            bits(&glass),
+            bits(&render(&obj_scene(other, "", ""))),
+            "{other:?}"
+        );
+    }
+}
+
+/// Bad transparency values in a scene file: the command prints one line,
+/// `FILE:LINE:COL: FIELD: message`, and exits 2, writing nothing.
+#[test]
+fn bad_transparency_values_are_located_errors_with_exit_2() {
+    let dir = TempDir::new("cli");
+    let head =
+        "[image]\nwidth = 8\nheight = 8\n[camera]\neye = [0, 0, 5]\ntarget = 0\nfov_y = 40\n";
+    let tail = "[[objects]]\nsphere = { radius = 1 }\nmaterial = \"m\"\n";
+    for (bad, want) in [
+        (
+            "[materials.m]\nkt = 1.5\n",
+            ":9:6: materials.m.kt: must be in [0, 1], got 1.5",
+        ),
+        (
+            "[materials.m]\nkt = -0.25\n",
+            ":9:6: materials.m.kt: must be in [0, 1], got -0.25",
+        ),
+        (
+            "[materials.m]\nior = 0\n",
+            ":9:7: materials.m.ior: must be > 0, got 0",
+        ),
+        (
+            "[materials.m]\nior = -1.5\n",
+            ":9:7: materials.m.ior: must be > 0, got -1.5",
+        ),
+        (
+            "[materials.m]\nthickness = -0.1\n",
+            ":9:13: materials.m.thickness: must be >= 0, got -0.1",
+        ),
+        (
+            "[render]\nmedium_ior = 0.0\n[materials.m]\n",
+            ":9:14: render.medium_ior: must be > 0, got 0",
+        ),
+    ] {
+        let scene = dir.write("bad.toml", &format!("{head}{bad}{tail}"));
+        let out_png = dir.0.join("out.png");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_scanline"))
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out_png)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{bad:?}: {err}");
+        assert_eq!(
+            err.trim_end(),
+            format!("{}{want}", scene.display()),
+            "{bad:?}"
+        );
+        assert!(!out_png.exists(), "no output on bad input");
     }
 }
