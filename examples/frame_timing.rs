@@ -17,7 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let r = Renderer::new(&scene)?;
     let mut frame: Frame = r.render();
-    println!("prepare {:.2} ms", frame.stats.prepare_ms);
+    println!(
+        "prepare {:.2} ms, {} triangles, {} fragments",
+        frame.stats.prepare_ms, frame.stats.triangles, frame.stats.fragments
+    );
     let mut totals = Vec::new();
     for _ in 0..frames {
         r.render_into(&mut frame);

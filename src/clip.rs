@@ -103,16 +103,25 @@ impl ClipVolume {
     #[inline]
     #[must_use]
     pub fn outcode(&self, p: DVec3) -> u8 {
+        // Almost every vertex is inside: one combined test of the same
+        // distances first (NaN fails it), the per-plane bits only if it
+        // fails.
         let d = self.distances(p);
+        let inside = (d[0] >= 0.0)
+            & (d[1] >= 0.0)
+            & (d[2] >= 0.0)
+            & (d[3] >= 0.0)
+            & (d[4] >= 0.0)
+            & (d[5] >= 0.0);
+        if inside {
+            return 0;
+        }
         let mut code = 0;
         for (i, di) in d.iter().enumerate() {
             // NaN counts as outside: only a distance known to be ≥ 0 is in.
-            if di
-                .partial_cmp(&0.0)
-                .is_none_or(|o| o == std::cmp::Ordering::Less)
-            {
-                code |= 1 << i;
-            }
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let out = !(*di >= 0.0);
+            code |= u8::from(out) << i;
         }
         code
     }

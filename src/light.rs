@@ -195,7 +195,9 @@ pub fn spec_pow(x: f64, s: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }
-    if s <= 64.0 && s == s.trunc() {
+    // 0 < s ≤ 64 here, so the cast is exact exactly when s is an integer
+    // (no call to `trunc`, which is a library call on baseline x86-64).
+    if s <= 64.0 && f64::from(s as u32) == s {
         let mut n = s as u32;
         let mut base = x;
         let mut acc = 1.0;

@@ -1253,6 +1253,17 @@ impl Verts {
         }
         let slot = &self.attrs[i * na..(i + 1) * na];
         if self.ready[i].load(Ordering::Acquire) {
+            // Three attributes (a Gouraud colour) are the common case: a
+            // fixed-length copy.
+            if let (Ok(o3), Ok(s3)) = (
+                <&mut [f64; 3]>::try_from(&mut *out),
+                <&[AtomicU64; 3]>::try_from(slot),
+            ) {
+                *o3 = s3
+                    .each_ref()
+                    .map(|a| f64::from_bits(a.load(Ordering::Relaxed)));
+                return;
+            }
             for (o, a) in out.iter_mut().zip(slot) {
                 *o = f64::from_bits(a.load(Ordering::Relaxed));
             }
@@ -1635,11 +1646,11 @@ fn raster_stage(
         for (b, band) in &mut bands {
             // The fragment modes read the depth of an earlier pass.
             if !stage.mode.appends() {
-                band.color.fill(background);
+                clear_rows(band.color, w as usize, background);
                 band.depth.fill(0.0);
-                band.normal.fill([0.0; 3]);
+                clear_rows(band.normal, w as usize, [0.0; 3]);
                 for t in &mut band.terms {
-                    t.fill([0.0; 3]);
+                    clear_rows(t, w as usize, [0.0; 3]);
                 }
             }
             for (chunk, cb) in chunks.iter().zip(bins) {
@@ -1662,6 +1673,20 @@ fn raster_stage(
             .collect();
         handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
     })
+}
+
+/// Sets every pixel of a band of rows `width` wide to `value`: the first
+/// row element by element, the others copied from it (a block copy, several
+/// times faster than storing 12-byte pixels one by one).
+fn clear_rows(buf: &mut [[f32; 3]], width: usize, value: [f32; 3]) {
+    if width == 0 || buf.is_empty() {
+        return;
+    }
+    let (first, rest) = buf.split_at_mut(width.min(buf.len()));
+    first.fill(value);
+    for row in rest.chunks_mut(width) {
+        row.copy_from_slice(&first[..row.len()]);
+    }
 }
 
 impl Stage<'_> {
@@ -1865,12 +1890,13 @@ impl Stage<'_> {
         bins.clipped.clear();
         let o = &self.objects[chunk.object];
         let v = &self.verts[chunk.object];
-        for ti in chunk.start..chunk.end {
-            let tri = o.mesh.triangles[ti];
+        let (code, screen) = (&v.code[..], &v.screen[..]);
+        let tris = &o.mesh.triangles[chunk.start..chunk.end];
+        for (ti, &tri) in (chunk.start..).zip(tris) {
             let [a, b, c] = tri.map(|i| i as usize);
-            let (ca, cb, cc) = (v.code[a], v.code[b], v.code[c]);
+            let (ca, cb, cc) = (code[a], code[b], code[c]);
             if ca | cb | cc == 0 {
-                let pts = [v.screen[a].p, v.screen[b].p, v.screen[c].p];
+                let pts = [screen[a].p, screen[b].p, screen[c].p];
                 let Some(back) = facing(o, signed_area2(&pts), self.mode) else {
                     continue;
                 };
@@ -2023,11 +2049,19 @@ impl Stage<'_> {
         };
         let mut fragments = 0;
         for &(row, x0, x1) in &spans[..n] {
-            fragments += match self.mode {
-                Mode::Color => self.span(&mut target, o, setup, row, x0, x1),
-                Mode::Split => self.span_split(&mut target, o, setup, row, x0, x1),
-                Mode::Depth => span_depth(&mut target, setup, self.width, row, x0, x1),
-                Mode::Fragments | Mode::DepthFragments => 0,
+            fragments += match (self.mode, self.ctx.shading) {
+                (Mode::Color, Shading::Flat) => {
+                    self.span::<FLAT>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Color, Shading::Gouraud) => {
+                    self.span::<GOURAUD>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Color, Shading::Phong) => {
+                    self.span::<PHONG>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Split, _) => self.span_split(&mut target, o, setup, row, x0, x1),
+                (Mode::Depth, _) => span_depth(&mut target, setup, self.width, row, x0, x1),
+                (Mode::Fragments | Mode::DepthFragments, _) => 0,
             };
         }
         fragments
@@ -2089,7 +2123,7 @@ impl Stage<'_> {
     /// Depth-tests and shades the pixels `x0..x1` of scan line `row`.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    fn span(
+    fn span<const SHADING: u8>(
         &self,
         band: &mut Target<'_, '_>,
         o: &Prepared,
@@ -2101,7 +2135,7 @@ impl Stage<'_> {
         let width = self.width;
         let base = ((row - band.y0) * width) as usize;
         let mut q = s.basis.at(&s.q, x0, row);
-        let shading = self.ctx.shading;
+        let shading = shading_of(SHADING);
         let na = match shading {
             Shading::Flat => 0,
             Shading::Gouraud => 3,
@@ -2140,6 +2174,21 @@ impl Stage<'_> {
             q += s.q.gx;
         }
         fragments
+    }
+}
+
+/// [`Shading`] as a const generic parameter of [`Stage::span`], so that
+/// each method's span loop is compiled on its own.
+const FLAT: u8 = 0;
+const GOURAUD: u8 = 1;
+const PHONG: u8 = 2;
+
+#[inline(always)]
+fn shading_of(k: u8) -> Shading {
+    match k {
+        FLAT => Shading::Flat,
+        GOURAUD => Shading::Gouraud,
+        _ => Shading::Phong,
     }
 }
 
@@ -2271,9 +2320,15 @@ fn make_setup(
             let Some(basis) = Basis::new(&[s[0].p, s[1].p, s[2].p]) else {
                 return false;
             };
+            let na = v.n_attrs;
+            // The common case (Gouraud colour of a one-sided object, Phong):
+            // every attribute in order, written straight into place.
+            let whole = runs[0] == (0, na) && runs[1].1 == 0 && na <= MAX_PLANES;
             for k in 0..3 {
                 q3[k] = s[k].q;
-                if count > 0 {
+                if whole {
+                    v.attrs_into(o, ctx, idx[k], &mut out.a3[k][..na]);
+                } else if count > 0 {
                     v.attrs_into(o, ctx, idx[k], &mut out.gather[..v.n_attrs]);
                     let mut at = 0;
                     for &(first, len) in &runs {
@@ -2302,8 +2357,14 @@ fn make_setup(
     out.q = basis.plane(q3[0], q3[1], q3[2]);
     let w = if geo.perspective { q3 } else { [1.0; 3] };
     let a3 = &out.a3;
-    for (k, plane) in out.attrs.iter_mut().enumerate().take(count) {
-        *plane = basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
+    let fit = |k: usize| basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
+    if count == 3 {
+        // A colour (the common case), unrolled.
+        out.attrs[..3].copy_from_slice(&[fit(0), fit(1), fit(2)]);
+    } else {
+        for (k, plane) in out.attrs.iter_mut().enumerate().take(count) {
+            *plane = fit(k);
+        }
     }
     out.basis = basis;
     out.back = back;

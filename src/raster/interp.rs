@@ -45,8 +45,12 @@ pub struct Basis {
 impl Basis {
     /// Chooses the best-conditioned fan triangle (0, i, i+1) of a polygon.
     /// `None` when the polygon has no area.
+    #[inline]
     #[must_use]
     pub fn new(pts: &[Point]) -> Option<Self> {
+        if let [a, b, c] = *pts {
+            return Self::triangle(a, b, c);
+        }
         let f = |p: Point| (f64::from(p.x) / ONE as f64, f64::from(p.y) / ONE as f64);
         let p0 = f(pts[0]);
         let mut best: Option<(f64, usize)> = None;
@@ -64,6 +68,25 @@ impl Basis {
         let (a, b) = (f(pts[i]), f(pts[i + 1]));
         Some(Basis {
             idx: [0, i, i + 1],
+            x0: p0.0,
+            y0: p0.1,
+            e1: (a.0 - p0.0, a.1 - p0.1),
+            e2: (b.0 - p0.0, b.1 - p0.1),
+            inv_det: 1.0 / det,
+        })
+    }
+
+    /// [`Basis::new`] for a triangle: the same values, without the search.
+    #[inline]
+    fn triangle(p0: Point, a: Point, b: Point) -> Option<Self> {
+        let f = |p: Point| (f64::from(p.x) / ONE as f64, f64::from(p.y) / ONE as f64);
+        let (p0, a, b) = (f(p0), f(a), f(b));
+        let det = (a.0 - p0.0) * (b.1 - p0.1) - (b.0 - p0.0) * (a.1 - p0.1);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        Some(Basis {
+            idx: [0, 1, 2],
             x0: p0.0,
             y0: p0.1,
             e1: (a.0 - p0.0, a.1 - p0.1),

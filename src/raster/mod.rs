@@ -325,8 +325,15 @@ fn fill<const N: usize, O: Observer>(
     if row_hi - row_lo <= SMALL_ROWS && col_hi - col_lo <= SMALL_SPAN {
         obs.bounds(FillPath::Small, (row_lo, row_hi), (col_lo, col_hi));
         if let [a, b, c] = pts[..n] {
-            for row in row_lo..row_hi {
-                single_row3([a, b, c], row, (col_lo, col_hi), &mut emit, obs);
+            let (rows, cols) = ((row_lo, row_hi), (col_lo, col_hi));
+            // Most triangles of a fine mesh span one or two pixel centres
+            // across; testing only those columns halves the work.
+            if col_hi - col_lo == 1 {
+                small_triangle::<1>([a, b, c], rows, cols, &mut emit, obs);
+            } else if col_hi - col_lo == 2 {
+                small_triangle::<2>([a, b, c], rows, cols, &mut emit, obs);
+            } else {
+                small_triangle::<{ SMALL_SPAN as usize }>([a, b, c], rows, cols, &mut emit, obs);
             }
         } else {
             for row in row_lo..row_hi {
@@ -396,42 +403,65 @@ fn single_row(
     }
 }
 
-/// [`single_row`] for a triangle, without data-dependent branches (tiny
-/// triangles make those unpredictable): every edge's crossing is counted
-/// over a fixed [`SMALL_SPAN`] columns with the ones past the box masked
-/// off, and exactly two edges are active on a scan line through a
-/// triangle, so the span runs from the smaller crossing to the larger.
+/// [`single_row`] for a triangle over all the rows of its small bounding
+/// box, without data-dependent branches (tiny triangles make those
+/// unpredictable): each edge is set up once, then on every scan line its
+/// crossing is counted over a fixed `C ≥ ncols` columns with the ones past
+/// the box masked off. Exactly two edges are active on a scan line
+/// through a triangle (a horizontal edge's row range is empty), so the
+/// span runs from the smaller crossing to the larger.
 #[inline]
-fn single_row3(
+fn small_triangle<const C: usize>(
     pts: [Point; 3],
-    row: i64,
+    rows: (i64, i64),
     cols: (i64, i64),
     emit: &mut impl FnMut(i32, i32, i32),
     obs: &mut impl Observer,
 ) {
-    let yc = row * ONE + HALF;
-    let ncols = cols.1 - cols.0;
-    let (mut lo, mut hi, mut active) = (i64::MAX, i64::MIN, 0);
-    for i in 0..3 {
-        let (a, b) = (pts[i], pts[next(i, 3)]);
-        let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
-        let on = (a.y != b.y) & (first_row(top.y) <= row) & (row < first_row(bottom.y));
-        let dy = i64::from(bottom.y) - i64::from(top.y);
-        let dx = i64::from(bottom.x) - i64::from(top.x);
-        let rhs = (yc - i64::from(top.y)) * dx;
-        let mut px = cols.0;
-        let mut ex = cols.0 * ONE + HALF - i64::from(top.x);
-        for k in 0..SMALL_SPAN {
-            px += i64::from((ex * dy < rhs) & (k < ncols));
-            ex += ONE;
-        }
-        lo = if on { lo.min(px) } else { lo };
-        hi = if on { hi.max(px) } else { hi };
-        active += i32::from(on);
-        obs.small_crossing(row, i, on, px);
+    struct Edge {
+        lo: i64,
+        hi: i64,
+        top_y: i64,
+        dx: i64,
+        dy: i64,
+        /// E at the first column: 256·col + 128 − top.x.
+        e0: i64,
     }
-    if active == 2 && lo < hi {
-        emit(row as i32, lo as i32, hi as i32);
+    let ncols = cols.1 - cols.0;
+    #[inline(always)]
+    fn edge(a: Point, b: Point, col0: i64) -> Edge {
+        let (top, bottom) = if a.y < b.y { (a, b) } else { (b, a) };
+        Edge {
+            lo: first_row(top.y),
+            hi: first_row(bottom.y),
+            top_y: i64::from(top.y),
+            dx: i64::from(bottom.x) - i64::from(top.x),
+            dy: i64::from(bottom.y) - i64::from(top.y),
+            e0: col0 * ONE + HALF - i64::from(top.x),
+        }
+    }
+    let [a, b, c] = pts;
+    let edges = [edge(a, b, cols.0), edge(b, c, cols.0), edge(c, a, cols.0)];
+    for row in rows.0..rows.1 {
+        let yc = row * ONE + HALF;
+        let (mut lo, mut hi, mut active) = (i64::MAX, i64::MIN, 0);
+        for (i, e) in edges.iter().enumerate() {
+            let on = (e.lo <= row) & (row < e.hi);
+            let rhs = (yc - e.top_y) * e.dx;
+            let mut px = cols.0;
+            let mut ex = e.e0;
+            for k in 0..C as i64 {
+                px += i64::from((ex * e.dy < rhs) & (k < ncols));
+                ex += ONE;
+            }
+            lo = if on { lo.min(px) } else { lo };
+            hi = if on { hi.max(px) } else { hi };
+            active += i32::from(on);
+            obs.small_crossing(row, i, on, px);
+        }
+        if active == 2 && lo < hi {
+            emit(row as i32, lo as i32, hi as i32);
+        }
     }
 }
 
