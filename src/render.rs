@@ -1245,7 +1245,7 @@ impl Verts {
 
     /// Writes the attributes of vertex `i` (all `n_attrs` of them) into
     /// `out`, computing and caching them on first use.
-    #[inline]
+    #[inline(always)]
     fn attrs_into(&self, o: &Prepared, ctx: &ShadeContext, i: usize, out: &mut [f64]) {
         let na = self.n_attrs;
         if na == 0 {
@@ -1268,16 +1268,25 @@ impl Verts {
                 *o = f64::from_bits(a.load(Ordering::Relaxed));
             }
         } else {
-            let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
-            ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, out);
-            if let Some(k) = o.normal_at {
-                out[k..k + 3].copy_from_slice(&n.to_array());
-            }
-            for (v, a) in out.iter().zip(slot) {
-                a.store(v.to_bits(), Ordering::Relaxed);
-            }
-            self.ready[i].store(true, Ordering::Release);
+            self.light_vertex(o, ctx, i, out);
         }
+    }
+
+    /// The first use of vertex `i`: computes its attributes into `out` and
+    /// caches them. Kept out of line so that the cached path inlines small.
+    #[inline(never)]
+    fn light_vertex(&self, o: &Prepared, ctx: &ShadeContext, i: usize, out: &mut [f64]) {
+        let na = self.n_attrs;
+        let slot = &self.attrs[i * na..(i + 1) * na];
+        let n = (o.normal_matrix * o.mesh.normals[i]).normalize_or_zero();
+        ctx.vertex_attrs(&o.coeffs, Self::world(o, i), n, o.two_sided, out);
+        if let Some(k) = o.normal_at {
+            out[k..k + 3].copy_from_slice(&n.to_array());
+        }
+        for (v, a) in out.iter().zip(slot) {
+            a.store(v.to_bits(), Ordering::Relaxed);
+        }
+        self.ready[i].store(true, Ordering::Release);
     }
 }
 
@@ -2002,8 +2011,11 @@ impl Stage<'_> {
     }
 
     /// Scan-converts a polygon into one band: coverage first, into a small
-    /// span buffer; the interpolation setup runs only if a pixel is covered.
+    /// span buffer (inlined into the loop over the band's polygons: most
+    /// polygons of a fine mesh cover nothing); the interpolation setup and
+    /// shading run only if a pixel is covered.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn fill(
         &self,
         band: &mut Band<'_>,
@@ -2027,6 +2039,23 @@ impl Stage<'_> {
         if n == 0 {
             return 0;
         }
+        self.shade_spans(band, n, o, v, tri, back, src)
+    }
+
+    /// The second half of [`Stage::fill`]: the setup and the `n` buffered
+    /// spans.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn shade_spans(
+        &self,
+        band: &mut Band<'_>,
+        n: usize,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        src: Source<'_>,
+    ) -> u64 {
         let Band {
             y0,
             color,

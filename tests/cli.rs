@@ -207,6 +207,40 @@ fn size_overrides_and_stats() {
     let err = stderr(&out);
     assert!(err.contains("triangles"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    // The default scene has no glass: no transparency line.
+    assert!(!err.contains("transparency"), "{err}");
+}
+
+#[test]
+fn stats_report_the_transparency_pass_when_it_runs() {
+    let dir = TempDir::new("glass-stats");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/glass-panes.toml");
+    let out = run(
+        dir.path(),
+        &[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            "g.png",
+            "--width",
+            "120",
+            "--height",
+            "80",
+            "--stats",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    let err = stderr(&out);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("transparency: "))
+        .unwrap_or_else(|| panic!("no transparency line in {err:?}"));
+    let kept: u64 = line["transparency: ".len()..]
+        .split(' ')
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no fragment count in {line:?}"));
+    assert!(kept > 0, "{line}");
 }
 
 #[test]

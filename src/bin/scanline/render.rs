@@ -127,6 +127,12 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
             "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
             s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms, s.shadow_ms
         );
+        if s.transparent_fragments > 0 || s.transparency_ms > 0.0 {
+            eprintln!(
+                "transparency: {} fragments kept, {:.2} ms",
+                s.transparent_fragments, s.transparency_ms
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
