@@ -1,0 +1,624 @@
+//! Pass 2 of the raster stage and its driver: every thread fills its bands
+//! (band b belongs to thread b mod T), chunk by chunk in scene order:
+//! coverage by the scanline fill, then, only if a pixel centre is
+//! covered, the interpolation setup and the spans (module `span`).
+//!
+//! What it does not do: binning (module `bin`) or the per-pixel work of a
+//! span.
+
+use glam::DVec3;
+
+use crate::clip::MAX_ATTRS;
+use crate::raster::interp::{Basis, Plane};
+use crate::raster::{fill_polygon, Point, MAX_VERTICES};
+use crate::scene::Shading;
+use crate::shade::{face_normal, ShadeContext, MAX_SHADOWED};
+use crate::transparency::{BandLayers, Fragment, ShadowFragment};
+
+use super::bin::{chunks_of, parallel_for, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
+use super::prepare::Prepared;
+use super::span::{span_depth, span_depth_fragments, FLAT, GOURAUD, PHONG};
+use super::vertex::{Geometry, ScreenVertex, Verts};
+use super::BAND_ROWS;
+
+/// Planes a setup holds: Phong's 6, or in the shadow mode the normal plus
+/// the base colour and one term per shadow-casting light.
+pub(super) const MAX_PLANES: usize = 3 + 3 * (MAX_SHADOWED + 1);
+
+/// Per-polygon interpolation and shading state, made on its first span.
+/// One per band, reused: nothing here is cleared per polygon.
+pub(super) struct Setup {
+    pub(super) basis: Basis,
+    pub(super) q: Plane,
+    pub(super) attrs: [Plane; MAX_PLANES],
+    pub(super) flat: [f32; 3],
+    pub(super) face_normal: DVec3,
+    pub(super) back: bool,
+    /// Flat shading in the shadow mode: the base and the terms.
+    pub(super) flat_split: [DVec3; MAX_SHADOWED + 1],
+    /// Scratch: the fitted vertices' attributes.
+    pub(super) a3: [[f64; MAX_PLANES]; 3],
+    /// Scratch: one vertex's attributes.
+    pub(super) gather: [f64; MAX_ATTRS],
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            basis: Basis::default(),
+            q: Plane::default(),
+            attrs: [Plane::default(); MAX_PLANES],
+            flat: [0.0; 3],
+            face_normal: DVec3::ZERO,
+            back: false,
+            flat_split: [DVec3::ZERO; MAX_SHADOWED + 1],
+            a3: [[0.0; MAX_PLANES]; 3],
+            gather: [0.0; MAX_ATTRS],
+        }
+    }
+}
+
+/// The pixels of one band a polygon is shaded into.
+pub(super) struct Target<'b, 'a> {
+    pub(super) y0: i32,
+    pub(super) color: &'b mut [[f32; 3]],
+    pub(super) depth: &'b mut [f32],
+    pub(super) normal: &'b mut [[f32; 3]],
+    pub(super) terms: &'b mut Vec<&'a mut [[f32; 3]]>,
+}
+
+/// What a raster pass writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Mode {
+    /// Final colours.
+    Color,
+    /// The shadow mode: base colour, normal and per-light terms.
+    Split,
+    /// Depth only (a light's hidden-surface pass): no shading, no culling.
+    Depth,
+    /// A light's transparency pass: fragments in front of the depth map
+    /// are appended to the band's list; no shading, no culling.
+    DepthFragments,
+    /// The camera's transparency pass: fragments in front of the depth
+    /// are shaded (as `Color`, or as `Split` in the shadow mode) and
+    /// appended to the band's fragment list; the frame is not written.
+    Fragments,
+}
+
+impl Mode {
+    /// Whether the mode appends to fragment lists rather than writing the
+    /// frame (which it then only reads the depth of).
+    pub(super) fn appends(self) -> bool {
+        matches!(self, Mode::Fragments | Mode::DepthFragments)
+    }
+
+    /// Whether both faces are drawn whatever the object says.
+    pub(super) fn all_faces(self) -> bool {
+        matches!(self, Mode::Depth | Mode::DepthFragments)
+    }
+}
+
+/// Which objects a raster pass draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Which {
+    /// Every object (a scene without transparency).
+    All,
+    /// Those with k_t = 0.
+    Opaque,
+    /// Those with k_t > 0.
+    Transparent,
+}
+
+impl Which {
+    pub(super) fn takes(self, o: &Prepared) -> bool {
+        match self {
+            Which::All => true,
+            Which::Opaque => !o.transparent,
+            Which::Transparent => o.transparent,
+        }
+    }
+}
+
+/// Where the fragment modes append: one list per band.
+pub(super) enum Sinks<'s> {
+    None,
+    Camera(&'s mut [BandLayers<Fragment>]),
+    Light(&'s mut [BandLayers<ShadowFragment>]),
+}
+
+impl<'s> Sinks<'s> {
+    /// One [`Sink`] per band, in band order.
+    pub(super) fn per_band(self) -> Box<dyn Iterator<Item = Sink<'s>> + 's> {
+        match self {
+            Sinks::None => Box::new(std::iter::repeat_with(|| Sink::None)),
+            Sinks::Camera(b) => Box::new(b.iter_mut().map(Sink::Camera)),
+            Sinks::Light(b) => Box::new(b.iter_mut().map(Sink::Light)),
+        }
+    }
+}
+
+/// A band's fragment list, if the pass makes fragments.
+pub(super) enum Sink<'a> {
+    None,
+    Camera(&'a mut BandLayers<Fragment>),
+    Light(&'a mut BandLayers<ShadowFragment>),
+}
+
+/// The buffers a raster pass writes, each `width × height` (or empty when
+/// the mode does not write it).
+pub(crate) struct Targets<'f> {
+    pub color: &'f mut [[f32; 3]],
+    pub depth: &'f mut [f32],
+    pub normal: &'f mut [[f32; 3]],
+    pub terms: Vec<&'f mut [[f32; 3]]>,
+}
+
+/// One band of rows of the frame, with its thread's span buffer.
+pub(super) struct Band<'a> {
+    pub(super) y0: i32,
+    pub(super) y1: i32,
+    pub(super) color: &'a mut [[f32; 3]],
+    pub(super) depth: &'a mut [f32],
+    pub(super) normal: &'a mut [[f32; 3]],
+    pub(super) terms: Vec<&'a mut [[f32; 3]]>,
+    pub(super) sink: Sink<'a>,
+    pub(super) spans: &'a mut [(i32, i32, i32); SPAN_BUFFER],
+    pub(super) setup: &'a mut Setup,
+}
+
+/// What the raster stage reads, shared by all threads.
+pub(super) struct Stage<'g> {
+    pub(super) objects: &'g [Prepared],
+    pub(super) verts: &'g [Verts],
+    pub(super) ctx: &'g ShadeContext,
+    pub(super) geo: &'g Geometry,
+    pub(super) width: i32,
+    pub(super) height: i32,
+    pub(super) nbands: usize,
+    pub(super) mode: Mode,
+}
+
+/// Rasterizes the objects `which` selects into `targets` (or, in the
+/// fragment modes, into `sinks`, reading the targets' depth): bins in
+/// parallel, then fills the bands. Returns the number of fragments that
+/// passed the depth test.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn raster_stage(
+    objects: &[Prepared],
+    verts: &[Verts],
+    ctx: &ShadeContext,
+    geo: &Geometry,
+    threads: usize,
+    (w, h): (u32, u32),
+    mode: Mode,
+    which: Which,
+    targets: Targets<'_>,
+    sinks: Sinks<'_>,
+    bins: &mut Vec<Bins>,
+    background: [f32; 3],
+) -> u64 {
+    let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
+    let stage = Stage {
+        objects,
+        verts,
+        ctx,
+        geo,
+        width: w as i32,
+        height: h as i32,
+        nbands,
+        mode,
+    };
+    // Pass 1: cull, clip and bin every chunk of triangles.
+    let chunks = chunks_of(objects, which);
+    bins.resize_with(chunks.len(), Bins::default);
+    bins.truncate(chunks.len());
+    let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
+    parallel_for(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
+    drop(work);
+    // Pass 2: every thread fills its bands, chunk by chunk in scene order.
+    let t = threads.clamp(1, nbands.max(1));
+    let band_px = BAND_ROWS as usize * w as usize;
+    let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
+    let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
+        vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
+    let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
+    let Targets {
+        color,
+        depth,
+        normal,
+        terms,
+    } = targets;
+    let mut color = color.chunks_mut(band_px);
+    let mut normal = normal.chunks_mut(band_px);
+    let mut terms: Vec<_> = terms.into_iter().map(|t| t.chunks_mut(band_px)).collect();
+    let mut sinks = sinks.per_band();
+    let bands = depth
+        .chunks_mut(band_px)
+        .zip(span_buffers.iter_mut())
+        .zip(setups.iter_mut());
+    for (b, ((d, spans), setup)) in bands.enumerate() {
+        let y0 = b as i32 * BAND_ROWS;
+        let band = Band {
+            y0,
+            y1: (y0 + BAND_ROWS).min(h as i32),
+            color: color.next().unwrap_or_default(),
+            depth: d,
+            normal: normal.next().unwrap_or_default(),
+            terms: terms
+                .iter_mut()
+                .map(|t| t.next().unwrap_or_default())
+                .collect(),
+            sink: sinks.next().unwrap_or(Sink::None),
+            spans,
+            setup,
+        };
+        per_thread[b % t].push((b, band));
+    }
+    let bins = &*bins;
+    let chunks = &chunks;
+    let stage = &stage;
+    let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
+        let mut fragments = 0;
+        for (b, band) in &mut bands {
+            // The fragment modes read the depth of an earlier pass.
+            if !stage.mode.appends() {
+                clear_rows(band.color, w as usize, background);
+                band.depth.fill(0.0);
+                clear_rows(band.normal, w as usize, [0.0; 3]);
+                for t in &mut band.terms {
+                    clear_rows(t, w as usize, [0.0; 3]);
+                }
+            }
+            for (chunk, cb) in chunks.iter().zip(bins) {
+                fragments += if stage.mode.appends() {
+                    stage.fill_band_from::<true>(*chunk, cb, *b, band)
+                } else {
+                    stage.fill_band_from::<false>(*chunk, cb, *b, band)
+                };
+            }
+        }
+        fragments
+    };
+    if t == 1 {
+        return per_thread.into_iter().map(work).sum();
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = per_thread
+            .into_iter()
+            .map(|b| s.spawn(move || work(b)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
+    })
+}
+
+/// Sets every pixel of a band of rows `width` wide to `value`: the first
+/// row element by element, the others copied from it (a block copy, several
+/// times faster than storing 12-byte pixels one by one).
+pub(super) fn clear_rows(buf: &mut [[f32; 3]], width: usize, value: [f32; 3]) {
+    if width == 0 || buf.is_empty() {
+        return;
+    }
+    let (first, rest) = buf.split_at_mut(width.min(buf.len()));
+    first.fill(value);
+    for row in rest.chunks_mut(width) {
+        row.copy_from_slice(&first[..row.len()]);
+    }
+}
+
+/// Spans buffered per polygon and band before shading: one per scan line
+/// of a band for the convex polygons the pipeline makes, and room for the
+/// even-odd rule's worst case.
+pub(super) const SPAN_BUFFER: usize = BAND_ROWS as usize * MAX_VERTICES / 2;
+
+/// Where a polygon's vertices come from: an unclipped triangle of the
+/// vertex stage's output, or a clipped polygon.
+pub(super) enum Source<'p> {
+    Tri {
+        idx: [usize; 3],
+        s: [ScreenVertex; 3],
+    },
+    Poly(&'p Poly),
+}
+
+/// The attribute indices a setup interpolates, as (first, count) runs.
+pub(super) fn setup_runs(
+    ctx: &ShadeContext,
+    mode: Mode,
+    o: &Prepared,
+    back: bool,
+) -> [(usize, usize); 2] {
+    let flip = back && o.two_sided;
+    match (mode, ctx.shading) {
+        (Mode::Depth | Mode::DepthFragments, _) | (_, Shading::Flat) => [(0, 0), (0, 0)],
+        (_, Shading::Phong) => [(0, 6), (0, 0)],
+        (Mode::Color, Shading::Gouraud) => [(if flip { 3 } else { 0 }, 3), (0, 0)],
+        // The colour, then the normal after all colours.
+        (Mode::Fragments, Shading::Gouraud) if ctx.shadowed == 0 => {
+            [(if flip { 3 } else { 0 }, 3), (o.normal_at.unwrap_or(0), 3)]
+        }
+        (Mode::Split | Mode::Fragments, Shading::Gouraud) => {
+            let b = ctx.block();
+            [(0, 3), (if flip { 3 + b } else { 3 }, b)]
+        }
+    }
+}
+
+/// Interpolation planes and per-polygon shading for a polygon, made in
+/// place. `false` for a polygon with no area. Inlined into each fill, as
+/// when it had one caller.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn make_setup(
+    src: &Source<'_>,
+    o: &Prepared,
+    v: &Verts,
+    tri: [u32; 3],
+    back: bool,
+    geo: &Geometry,
+    ctx: &ShadeContext,
+    mode: Mode,
+    out: &mut Setup,
+) -> bool {
+    let runs = setup_runs(ctx, mode, o, back);
+    let count = runs[0].1 + runs[1].1;
+    // The three vertices the planes are fitted through: 1/w and the
+    // attributes in use.
+    let mut q3 = [0.0; 3];
+    let basis = match src {
+        Source::Tri { idx, s } => {
+            let Some(basis) = Basis::new(&[s[0].p, s[1].p, s[2].p]) else {
+                return false;
+            };
+            let na = v.n_attrs;
+            // The common case (Gouraud colour of a one-sided object, Phong):
+            // every attribute in order, written straight into place.
+            let whole = runs[0] == (0, na) && runs[1].1 == 0 && na <= MAX_PLANES;
+            for k in 0..3 {
+                q3[k] = s[k].q;
+                if whole {
+                    v.attrs_into(o, ctx, idx[k], &mut out.a3[k][..na]);
+                } else if count > 0 {
+                    v.attrs_into(o, ctx, idx[k], &mut out.gather[..v.n_attrs]);
+                    let mut at = 0;
+                    for &(first, len) in &runs {
+                        out.a3[k][at..at + len].copy_from_slice(&out.gather[first..first + len]);
+                        at += len;
+                    }
+                }
+            }
+            basis
+        }
+        Source::Poly(p) => {
+            let Some(basis) = Basis::new(&p.pts[..p.n]) else {
+                return false;
+            };
+            for (k, &i) in basis.idx.iter().enumerate() {
+                q3[k] = p.q[i];
+                let mut at = 0;
+                for &(first, len) in &runs {
+                    out.a3[k][at..at + len].copy_from_slice(&p.attrs[i][first..first + len]);
+                    at += len;
+                }
+            }
+            basis
+        }
+    };
+    out.q = basis.plane(q3[0], q3[1], q3[2]);
+    let w = if geo.perspective { q3 } else { [1.0; 3] };
+    let a3 = &out.a3;
+    let fit = |k: usize| basis.plane(a3[0][k] * w[0], a3[1][k] * w[1], a3[2][k] * w[2]);
+    if count == 3 {
+        // A colour (the common case), unrolled.
+        out.attrs[..3].copy_from_slice(&[fit(0), fit(1), fit(2)]);
+    } else {
+        for (k, plane) in out.attrs.iter_mut().enumerate().take(count) {
+            *plane = fit(k);
+        }
+    }
+    out.basis = basis;
+    out.back = back;
+    if mode.all_faces() || (mode == Mode::Color && ctx.shading == Shading::Gouraud) {
+        return true;
+    }
+    let p = tri.map(|i| Verts::world(o, i as usize));
+    let mut fnrm = face_normal(p);
+    if o.mirrored != back {
+        fnrm = -fnrm;
+    }
+    out.face_normal = fnrm;
+    if ctx.shading == Shading::Flat {
+        if mode == Mode::Split || (mode == Mode::Fragments && ctx.shadowed > 0) {
+            let centroid = (p[0] + p[1] + p[2]) / 3.0;
+            let view = (ctx.eye - centroid).try_normalize().unwrap_or(fnrm);
+            let (head, tail) = out.flat_split.split_at_mut(1);
+            head[0] =
+                ctx.split_illuminate(&o.coeffs, centroid, fnrm, view, &mut tail[..ctx.shadowed]);
+        } else {
+            out.flat = ctx.flat_color(&o.coeffs, fnrm, p);
+        }
+    }
+    true
+}
+
+impl Stage<'_> {
+    /// Pass 2: fills one chunk's polygons binned into band `b` (`FRAGMENTS`:
+    /// in a fragment mode, appending to the band's list).
+    pub(super) fn fill_band_from<const FRAGMENTS: bool>(
+        &self,
+        chunk: Chunk,
+        bins: &Bins,
+        b: usize,
+        band: &mut Band<'_>,
+    ) -> u64 {
+        let Some(entries) = bins.per_band.get(b) else {
+            return 0;
+        };
+        let o = &self.objects[chunk.object];
+        let v = &self.verts[chunk.object];
+        let mut fragments = 0;
+        for &e in entries {
+            let back = e & BACK != 0;
+            let index = (e & INDEX_MASK) as usize;
+            if e & CLIPPED != 0 {
+                let (poly, tri) = &bins.clipped[index];
+                let (pts, src) = (&poly.pts[..poly.n], Source::Poly(poly));
+                fragments += if FRAGMENTS {
+                    self.fill_fragments(band, o, v, *tri, back, pts, src)
+                } else {
+                    self.fill(band, o, v, *tri, back, pts, src)
+                };
+            } else {
+                let tri = o.mesh.triangles[index];
+                let idx = tri.map(|i| i as usize);
+                let s = idx.map(|i| v.screen[i]);
+                let pts = [s[0].p, s[1].p, s[2].p];
+                let src = Source::Tri { idx, s };
+                fragments += if FRAGMENTS {
+                    self.fill_fragments(band, o, v, tri, back, &pts, src)
+                } else {
+                    self.fill(band, o, v, tri, back, &pts, src)
+                };
+            }
+        }
+        fragments
+    }
+
+    /// Scan-converts a polygon into one band: coverage first, into a small
+    /// span buffer (inlined into the loop over the band's polygons: most
+    /// polygons of a fine mesh cover nothing); the interpolation setup and
+    /// shading run only if a pixel is covered.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn fill(
+        &self,
+        band: &mut Band<'_>,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        pts: &[Point],
+        src: Source<'_>,
+    ) -> u64 {
+        let spans = &mut *band.spans;
+        let mut n = 0;
+        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
+            // A convex polygon has at most one span per scan line of the
+            // band; the even-odd rule at most MAX_VERTICES / 2.
+            if n < SPAN_BUFFER {
+                spans[n] = (row, x0, x1);
+                n += 1;
+            }
+        });
+        if n == 0 {
+            return 0;
+        }
+        self.shade_spans(band, n, o, v, tri, back, src)
+    }
+
+    /// The second half of [`Stage::fill`]: the setup and the `n` buffered
+    /// spans.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    pub(super) fn shade_spans(
+        &self,
+        band: &mut Band<'_>,
+        n: usize,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        src: Source<'_>,
+    ) -> u64 {
+        let Band {
+            y0,
+            color,
+            depth,
+            normal,
+            terms,
+            spans,
+            setup,
+            ..
+        } = band;
+        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, self.mode, setup) {
+            return 0;
+        }
+        let mut target = Target {
+            y0: *y0,
+            color,
+            depth,
+            normal,
+            terms,
+        };
+        let mut fragments = 0;
+        for &(row, x0, x1) in &spans[..n] {
+            fragments += match (self.mode, self.ctx.shading) {
+                (Mode::Color, Shading::Flat) => {
+                    self.span::<FLAT>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Color, Shading::Gouraud) => {
+                    self.span::<GOURAUD>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Color, Shading::Phong) => {
+                    self.span::<PHONG>(&mut target, o, setup, row, x0, x1)
+                }
+                (Mode::Split, _) => self.span_split(&mut target, o, setup, row, x0, x1),
+                (Mode::Depth, _) => span_depth(&mut target, setup, self.width, row, x0, x1),
+                (Mode::Fragments | Mode::DepthFragments, _) => 0,
+            };
+        }
+        fragments
+    }
+
+    /// [`Stage::fill`] for the fragment modes: the same coverage and setup,
+    /// the fragments appended to the band's list instead of written.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    pub(super) fn fill_fragments(
+        &self,
+        band: &mut Band<'_>,
+        o: &Prepared,
+        v: &Verts,
+        tri: [u32; 3],
+        back: bool,
+        pts: &[Point],
+        src: Source<'_>,
+    ) -> u64 {
+        // A closure of its own that also counts the covered pixels, so
+        // that it is not folded into the opaque fill's (which then stays
+        // inlined where it was).
+        let spans = &mut *band.spans;
+        let (mut n, mut covered) = (0, 0);
+        fill_polygon(pts, (band.y0, band.y1), self.width, |row, x0, x1| {
+            if n < SPAN_BUFFER {
+                spans[n] = (row, x0, x1);
+                n += 1;
+                covered += x1 - x0;
+            }
+        });
+        if covered == 0 {
+            return 0;
+        }
+        let Band {
+            y0,
+            depth,
+            sink,
+            spans,
+            setup,
+            ..
+        } = band;
+        if !make_setup(&src, o, v, tri, back, self.geo, self.ctx, self.mode, setup) {
+            return 0;
+        }
+        let mut fragments = 0;
+        for &(row, x0, x1) in &spans[..n] {
+            fragments += match sink {
+                Sink::Camera(list) => self.span_fragments(*y0, depth, list, o, setup, row, x0, x1),
+                Sink::Light(list) => {
+                    span_depth_fragments(*y0, depth, list, o, setup, self.width, row, x0, x1)
+                }
+                Sink::None => 0,
+            };
+        }
+        fragments
+    }
+}

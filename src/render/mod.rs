@@ -1,0 +1,571 @@
+//! The pipeline: plans and runs the passes a scene needs.
+//!
+//! ```text
+//! Scene ─ validate ─ prepare (tessellate, matrices, coefficients, lights)
+//!   │                                                      [prepare]
+//!   ├─ vertex stage (per object, vertices split over threads):
+//!   │    clip = P·V·M·p and its outcode; inside vertices are divided and
+//!   │    snapped once; attributes (Gouraud colours, Phong position and
+//!   │    normal) are computed on first use and cached         [vertex]
+//!   │
+//!   └─ raster stage
+//!        pass 1 (fixed chunks of triangles split over threads): trivial
+//!          rejection, clipping in homogeneous space, back-face culling by
+//!          the snapped area, sorting into bands of BAND_ROWS rows [bin]
+//!        pass 2 (band b owned by thread b mod T): each band's polygons in
+//!          scene order: scanline coverage, then for covered ones the
+//!          interpolation setup and the spans: depth test (1/w, nearer
+//!          wins, ties keep the first) and shading          [fill, span]
+//!
+//!  (only for a scene with shadow-casting lights:) the shading is split
+//!   into a base and per-light terms; each light's depth passes run
+//!   through the same raster stage, the masks are looked up per pixel and
+//!   the terms resolved                                     [shadows]
+//!  (only for a scene with transparent materials, module `transparency`:)
+//!   opaque objects in the raster stage as above; then the transparent
+//!   ones through the same stage in mode `Fragments`, which appends the
+//!   fragments in front of the opaque depth to per-band lists instead of
+//!   writing colour; the lists are sorted, and composited per pixel after
+//!   the shadow masks
+//!  (only when asked for:) the shading layers              [layers]
+//! ```
+//!
+//! Determinism: every pixel's value depends only on the triangles that
+//! cover it, in scene order, and on values computed per vertex or per
+//! span start, never on which thread or band computed them; so the output
+//! is the same bits for every thread count.
+//!
+//! Depth: the buffer holds q = 1/w in f32 (w the distance along the view
+//! axis), larger is nearer, 0 is the background. f32 keeps 24 significant
+//! bits at every magnitude, so q resolves depth to a relative 2⁻²⁴ ≈ 6·10⁻⁸
+//! of the distance (3·10⁻⁷ units at distance 5) whatever near and far are;
+//! plain z/w would lose almost all of it to a small near plane.
+
+use std::time::Instant;
+
+use glam::{DMat4, DVec3};
+
+use crate::camera::{projection_matrix, view_matrix, Rays};
+use crate::clip::ClipVolume;
+use crate::error::{Error, Location, Result};
+use crate::light::ShadingLight;
+use crate::scene::{Interpolation, Scene, Shading};
+use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
+use crate::shadow::{self, LightPlan, LightView};
+use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics};
+
+mod bin;
+mod fill;
+mod layers;
+mod prepare;
+mod shadows;
+mod span;
+mod vertex;
+
+use bin::Bins;
+use fill::{raster_stage, Mode, Sinks, Targets, Which};
+use prepare::{prepare, Prepared};
+use shadows::{resolve_fragments, world_bounds};
+use vertex::{vertex_stage, Geometry, Verts};
+
+/// Rows per band of the raster stage's fixed partition.
+pub const BAND_ROWS: i32 = 32;
+
+/// A rendered image: linear colour and depth, row-major from the top left.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Linear RGB per pixel, each channel in [0, 1] (after the display's
+    /// exposure, which the renderer applies to the lights).
+    pub color: Vec<[f32; 3]>,
+    /// 1/w per pixel (larger is nearer) of the nearest opaque surface (the
+    /// z-buffer; transparent surfaces do not write it); 0 where no opaque
+    /// surface was drawn.
+    pub depth: Vec<f32>,
+    /// The shadow mask of every light that casts shadows, in scene order.
+    pub masks: Vec<LightMask>,
+    /// What the render did and how long it took.
+    pub stats: Stats,
+    /// How the colour is shown and stored: the scene's `[display]`,
+    /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
+    pub display: crate::display::Display,
+    /// The shading split into its terms, when asked for
+    /// ([`Renderer::with_layers`]); `None` otherwise.
+    pub layers: Option<ShadingLayers>,
+}
+
+/// The illumination model's terms per pixel, each a layer over the image:
+/// what the renderer adds up into [`Frame::color`]. Where nothing clips
+/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1) and
+/// no transparent surface is in front, `ambient + Σ (diffuse + specular)`
+/// is the colour. The layers are of the opaque surfaces the z-buffer keeps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ShadingLayers {
+    /// k_a·I_a per pixel; 0 on the background.
+    pub ambient: Vec<[f32; 3]>,
+    /// Every light that lights anything, in scene order.
+    pub lights: Vec<LightLayer>,
+    /// The visible surface's unit normal, facing the viewer, as the
+    /// shading used it; 0 on the background.
+    pub normal: Vec<[f32; 3]>,
+}
+
+/// One light's terms per pixel, its shadow mask (and tint) applied.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LightLayer {
+    /// The light's index in the scene's `[[lights]]`.
+    pub light: usize,
+    /// f(d)·I_L·k_d·(N·L).
+    pub diffuse: Vec<[f32; 3]>,
+    /// f(d)·I_L·k_s·(N·H)^s.
+    pub specular: Vec<[f32; 3]>,
+}
+
+/// One light's shadow mask (a pattern array over the image) and, when
+/// asked for ([`Renderer::keep_light_depth`]), the depth maps of its passes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightMask {
+    /// The light's index in the scene's `[[lights]]`.
+    pub light: usize,
+    /// Per pixel, how much of the light reaches the visible opaque point: 0
+    /// fully shadowed (or facing away, N·L ≤ 0), 1 lit; behind transparent
+    /// occluders the product of their k_t. 0 on the background.
+    pub mask: Vec<f32>,
+    /// Per pixel, the colour transparent occluders filter the light with
+    /// (the product of their tints, see `transparency::tint`), multiplied
+    /// into the light's term with the mask; 1 where no tinted surface is
+    /// in the way. Empty (meaning 1 everywhere) unless the scene has a
+    /// transparent material with a coloured diffuse term.
+    pub tint: Vec<[f32; 3]>,
+    /// Each view's depth map, `size`² values: distance along the view in
+    /// [0, 1] of its depth range (0 near, 1 far or empty).
+    pub depth_maps: Vec<DepthMap>,
+}
+
+/// A light view's depth map, normalised for display, and as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthMap {
+    /// The view it was rendered from.
+    pub view: LightView,
+    /// The map as the pass stored it: 1/w (perspective) or 2 − d/far
+    /// (orthographic), larger nearer, 0 where nothing was drawn; what
+    /// [`LightView::visibility`] reads.
+    pub q: Vec<f32>,
+    /// Texels per side.
+    pub size: u32,
+    /// Row-major, top row first: 0 at the near plane, 1 at the far plane or
+    /// where nothing was drawn.
+    pub depth: Vec<f32>,
+}
+
+/// Counters and timings of one render. Timings are wall-clock and never
+/// reach a pixel.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Stats {
+    /// Triangles submitted (after tessellation).
+    pub triangles: u64,
+    /// Fragments that passed the depth test.
+    pub fragments: u64,
+    /// Threads used.
+    pub threads: usize,
+    /// Milliseconds spent tessellating and preparing.
+    pub prepare_ms: f64,
+    /// Milliseconds in the vertex stage.
+    pub vertex_ms: f64,
+    /// Milliseconds in the raster stage.
+    pub raster_ms: f64,
+    /// Milliseconds making shadow masks (light passes and look-ups).
+    pub shadow_ms: f64,
+    /// Transparent fragments kept in the per-pixel lists (in front of the
+    /// opaque depth, at most `transparency::MAX_LAYERS` per pixel).
+    pub transparent_fragments: u64,
+    /// Milliseconds in the transparency pass (fragment lists, sorting,
+    /// refraction and blending; the fragments' shadow look-ups are in
+    /// `shadow_ms`).
+    pub transparency_ms: f64,
+}
+
+/// Renders a scene.
+///
+/// ```
+/// let scene = scanline::Scene::default_scene();
+/// let frame = scanline::render(&scene).unwrap();
+/// assert_eq!(frame.color.len(), (frame.width * frame.height) as usize);
+/// ```
+pub fn render(scene: &Scene) -> Result<Frame> {
+    Ok(Renderer::new(scene)?.render())
+}
+
+/// A scene prepared for rendering: validated, tessellated, with its
+/// matrices, coefficients and lights resolved. Render it as often as
+/// needed (benchmarks, animations) without preparing again.
+pub struct Renderer {
+    display: crate::display::Display,
+    objects: Vec<Prepared>,
+    ctx: ShadeContext,
+    vp: DMat4,
+    geo: Geometry,
+    threads: usize,
+    width: u32,
+    height: u32,
+    background: [f32; 3],
+    prepare_ms: f64,
+    scratch: std::sync::Mutex<Scratch>,
+    /// The shadow-casting lights' plans, in scene order.
+    shadows: Vec<LightPlan>,
+    /// Camera ray basis for reconstructing visible points.
+    rays: Rays,
+    keep_depth: bool,
+    /// Whether frames carry [`ShadingLayers`].
+    layers: bool,
+    /// The scene index of each light in `ctx.lights`.
+    light_index: Vec<usize>,
+    /// Per object, its optical values (k_t = 0: opaque).
+    optics: Vec<Optics>,
+    /// Whether any object is transparent: only then do the fragment
+    /// passes run and fragment lists exist.
+    transparent: bool,
+    /// Whether a transparent object filters light with a colour: only
+    /// then do the masks get a tint layer.
+    tinted: bool,
+    /// η of the surrounding medium.
+    medium_ior: f64,
+    /// The camera's far distance.
+    far: f64,
+}
+
+/// Buffers kept between frames.
+#[derive(Default)]
+struct Scratch {
+    verts: Vec<Verts>,
+    bins: Vec<Bins>,
+    /// The shadow mode's per-pixel normals and per-light terms.
+    normal: Vec<[f32; 3]>,
+    terms: Vec<Vec<[f32; 3]>>,
+}
+
+impl Renderer {
+    /// Validates and prepares a scene.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        scene.validate()?;
+        // The display stage: its exposure scales the lights (so it comes
+        // before every clamp), its lookup table is built once here.
+        let display = crate::display::Display::new(&scene.display)?;
+        let exposed = crate::display::expose(scene);
+        let scene = &*exposed;
+        let t0 = Instant::now();
+        let (w, h) = (scene.image.width, scene.image.height);
+        let mut lights = Vec::new();
+        let mut light_index = Vec::new();
+        let mut shadow_slot = Vec::new();
+        let mut casting = Vec::new();
+        for (i, l) in scene.lights.iter().enumerate() {
+            let Some(resolved) = ShadingLight::resolve(l) else {
+                continue;
+            };
+            lights.push(resolved);
+            light_index.push(i);
+            if l.shadow.enabled {
+                shadow_slot.push(Some(casting.len()));
+                casting.push(i);
+            } else {
+                shadow_slot.push(None);
+            }
+        }
+        if casting.len() > MAX_SHADOWED {
+            return Err(Error::input(
+                Location::default().field(format!("lights[{}].shadows", casting[MAX_SHADOWED])),
+                format!("at most {MAX_SHADOWED} lights may cast shadows"),
+            ));
+        }
+        let ctx = ShadeContext {
+            lights,
+            eye: scene.camera.eye,
+            shading: scene.render.shading,
+            shadow_slot,
+            shadowed: casting.len(),
+        };
+        let mut objects = prepare(scene);
+        let optics = Optics::ranked(
+            scene
+                .objects
+                .iter()
+                .map(|o| {
+                    let m = &scene.materials[o.material];
+                    Optics {
+                        kt: m.kt,
+                        ior: m.ior,
+                        thickness: m.thickness,
+                        tint: transparency::tint(m.diffuse()),
+                        rank: 0,
+                    }
+                })
+                .collect(),
+        );
+        for (o, optic) in objects.iter_mut().zip(&optics) {
+            o.rank = optic.rank;
+            // Gouraud colours carry no normal: a transparent object's
+            // vertices get theirs after the colours, for refraction (the
+            // shadow mode's Gouraud attributes start with it anyway).
+            if o.transparent && ctx.shading == Shading::Gouraud && ctx.shadowed == 0 {
+                o.normal_at = Some(ctx.vertex_attr_count(o.two_sided));
+            }
+        }
+        let transparent = objects.iter().any(|o| o.transparent);
+        let tinted = objects
+            .iter()
+            .zip(&optics)
+            .any(|(o, optic)| o.transparent && optic.tint != DVec3::ONE);
+        let shadows = if casting.is_empty() {
+            Vec::new()
+        } else {
+            let bounds = world_bounds(&objects);
+            casting
+                .iter()
+                .map(|&i| {
+                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
+                        LightPlan {
+                            light: i,
+                            pcf: 0,
+                            bias: [0.0; 2],
+                            emitters: Vec::new(),
+                        },
+                    )
+                })
+                .collect()
+        };
+        let vp = projection_matrix(&scene.camera, w, h) * view_matrix(&scene.camera);
+        let geo = Geometry {
+            vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
+            half_w: f64::from(w) * 0.5,
+            half_h: f64::from(h) * 0.5,
+            perspective: scene.render.interpolation == Interpolation::Perspective,
+            ortho_far: None,
+        };
+        Ok(Renderer {
+            display,
+            objects,
+            ctx,
+            vp,
+            geo,
+            threads: resolve_threads(scene.render.threads),
+            width: w,
+            height: h,
+            background: clamp_rgb(scene.image.background),
+            prepare_ms: (Instant::now() - t0).as_secs_f64() * 1e3,
+            scratch: std::sync::Mutex::new(Scratch::default()),
+            shadows,
+            rays: Rays::new(&scene.camera, w, h),
+            keep_depth: false,
+            layers: false,
+            light_index,
+            optics,
+            transparent,
+            tinted,
+            medium_ior: scene.render.medium_ior,
+            far: scene.camera.far,
+        })
+    }
+
+    /// Whether frames carry the shading split into layers
+    /// ([`Frame::layers`]: ambient, each light's diffuse and specular, the
+    /// normals): off by default. It costs one more pass of the raster stage
+    /// for the ambient term and the normals and two per light, after the
+    /// frame is done; nothing when off.
+    #[must_use]
+    pub fn with_layers(mut self, on: bool) -> Self {
+        self.layers = on;
+        self
+    }
+
+    /// Whether frames keep each shadow pass's depth map
+    /// ([`LightMask::depth_maps`]): off by default, as the maps are large.
+    #[must_use]
+    pub fn keep_light_depth(mut self, keep: bool) -> Self {
+        self.keep_depth = keep;
+        self
+    }
+
+    /// Renders one frame.
+    #[must_use]
+    pub fn render(&self) -> Frame {
+        let mut frame = Frame {
+            width: 0,
+            height: 0,
+            color: Vec::new(),
+            depth: Vec::new(),
+            masks: Vec::new(),
+            stats: Stats::default(),
+            display: self.display.clone(),
+            layers: None,
+        };
+        self.render_into(&mut frame);
+        frame
+    }
+
+    /// Renders one frame into `frame`, reusing its buffers (and the
+    /// renderer's own per-vertex buffers) from earlier frames.
+    pub fn render_into(&self, frame: &mut Frame) {
+        let (w, h) = (self.width, self.height);
+        let threads = self.threads;
+        let t1 = Instant::now();
+        let mut scratch = match self.scratch.lock() {
+            Ok(mut g) => std::mem::take(&mut *g),
+            Err(_) => Scratch::default(),
+        };
+        let verts = &mut scratch.verts;
+        verts.resize_with(self.objects.len(), Verts::default);
+        for (o, v) in self.objects.iter().zip(verts.iter_mut()) {
+            let extra = if o.normal_at.is_some() { 3 } else { 0 };
+            let na = self.ctx.vertex_attr_count(o.two_sided) + extra;
+            vertex_stage(o, na, &self.vp, &self.geo, threads, v);
+        }
+        let t2 = Instant::now();
+        let npix = w as usize * h as usize;
+        frame.width = w;
+        frame.display = self.display.clone();
+        frame.height = h;
+        // Sized here, cleared band by band by the raster threads.
+        frame.color.resize(npix, self.background);
+        frame.depth.resize(npix, 0.0);
+        let split = self.ctx.shadowed > 0;
+        if split {
+            scratch.normal.resize(npix, [0.0; 3]);
+            scratch.terms.resize_with(self.ctx.shadowed, Vec::new);
+            for t in &mut scratch.terms {
+                t.resize(npix, [0.0; 3]);
+            }
+        }
+        let targets = Targets {
+            color: &mut frame.color,
+            depth: &mut frame.depth,
+            normal: if split { &mut scratch.normal } else { &mut [] },
+            terms: if split {
+                scratch.terms.iter_mut().map(|t| t.as_mut_slice()).collect()
+            } else {
+                Vec::new()
+            },
+        };
+        let mode = if split { Mode::Split } else { Mode::Color };
+        // Transparent objects are left out of the z-buffer: their own pass
+        // follows.
+        let which = if self.transparent {
+            Which::Opaque
+        } else {
+            Which::All
+        };
+        let fragments = raster_stage(
+            &self.objects,
+            &scratch.verts,
+            &self.ctx,
+            &self.geo,
+            threads,
+            (w, h),
+            mode,
+            which,
+            targets,
+            Sinks::None,
+            &mut scratch.bins,
+            self.background,
+        );
+        let t3 = Instant::now();
+        let mut layers = self
+            .transparent
+            .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
+        let t4 = Instant::now();
+        frame.masks.clear();
+        if split {
+            let fragment_masks = self.shadow_pass(frame, &scratch.normal, layers.as_ref());
+            self.resolve(frame, &scratch.terms);
+            if let Some(layers) = &mut layers {
+                resolve_fragments(layers, &fragment_masks);
+            }
+        }
+        let t5 = Instant::now();
+        if let Some(layers) = &layers {
+            let composite = Composite {
+                layers,
+                optics: &self.optics,
+                rays: &self.rays,
+                far: self.far,
+                medium_ior: self.medium_ior,
+                width: w as usize,
+                height: h as usize,
+            };
+            composite.run(&mut frame.color, &frame.depth, threads);
+        }
+        let t6 = Instant::now();
+        if let Ok(mut g) = self.scratch.lock() {
+            *g = scratch;
+        }
+        frame.layers = self.layers.then(|| self.layer_pass(frame));
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        frame.stats = Stats {
+            triangles: self
+                .objects
+                .iter()
+                .map(|o| o.mesh.triangles.len() as u64)
+                .sum(),
+            fragments,
+            threads,
+            prepare_ms: self.prepare_ms,
+            vertex_ms: ms(t1, t2),
+            raster_ms: ms(t2, t3),
+            shadow_ms: if split { ms(t4, t5) } else { 0.0 },
+            transparent_fragments: layers.as_ref().map_or(0, |l| l.len() as u64),
+            transparency_ms: if self.transparent {
+                ms(t3, t4) + ms(t5, t6)
+            } else {
+                0.0
+            },
+        };
+    }
+
+    /// The transparent objects through the raster stage in mode
+    /// `Fragments`: their fragments in front of the opaque `depth`, in
+    /// per-pixel lists (module `transparency`).
+    fn fragment_pass(
+        &self,
+        depth: &mut [f32],
+        verts: &[Verts],
+        bins: &mut Vec<Bins>,
+    ) -> Layers<Fragment> {
+        let (w, h) = (self.width, self.height);
+        let band_px = BAND_ROWS as usize * w as usize;
+        let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
+        let mut bands: Vec<BandLayers<Fragment>> = (0..nbands)
+            .map(|_| BandLayers::new(band_px, self.ctx.shadowed))
+            .collect();
+        raster_stage(
+            &self.objects,
+            verts,
+            &self.ctx,
+            &self.geo,
+            self.threads,
+            (w, h),
+            Mode::Fragments,
+            Which::Transparent,
+            Targets {
+                color: &mut [],
+                depth,
+                normal: &mut [],
+                terms: Vec::new(),
+            },
+            Sinks::Camera(&mut bands),
+            bins,
+            self.background,
+        );
+        Layers::finish(bands, (w as usize, h as usize), self.threads)
+    }
+}
+
+fn resolve_threads(n: usize) -> usize {
+    if n > 0 {
+        n
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+}

@@ -1,0 +1,430 @@
+//! The shadow pass: each shadow-casting light's hidden-surface passes
+//! through the same raster stage in depth mode, the per-pixel mask
+//! look-ups (module `shadow` does the geometry and filtering), the
+//! transparent occluders' transmission, and the resolve of the split
+//! shading with the masks.
+//!
+//! What it does not do: plan the light views (module `shadow`).
+
+use glam::DVec3;
+
+use crate::clip::ClipVolume;
+use crate::scene::Shading;
+use crate::shade::{clamp_rgb, ShadeContext};
+use crate::shadow::LightView;
+use crate::transparency::{BandLayers, Fragment, Layers, ShadowFragment};
+use crate::{shadow, transparency};
+
+use super::fill::{raster_stage, Mode, Sinks, Targets, Which};
+use super::prepare::Prepared;
+use super::vertex::{vertex_stage, Geometry, Verts};
+use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
+
+impl Renderer {
+    /// Makes every shadow-casting light's mask: the light's depth passes,
+    /// then a look-up per visible pixel, and per transparent fragment of
+    /// `layers` (returned, in the same order as `frame.masks`).
+    pub(super) fn shadow_pass(
+        &self,
+        frame: &mut Frame,
+        normal: &[[f32; 3]],
+        layers: Option<&Layers<Fragment>>,
+    ) -> Vec<FragmentMask> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        // The visible point and normal of every covered pixel, once.
+        let points: Vec<Option<(DVec3, DVec3)>> = (0..w * h)
+            .map(|i| {
+                let q = frame.depth[i];
+                (q > 0.0).then(|| {
+                    let p = self.rays.point(i % w, i / w, q);
+                    (p, DVec3::from(normal[i].map(f64::from)))
+                })
+            })
+            .collect();
+        // The transparent fragments are receivers too.
+        let frag_points: Vec<(DVec3, DVec3)> = layers.map_or_else(Vec::new, |l| {
+            l.fragments()
+                .iter()
+                .map(|f| {
+                    let i = f.pixel as usize;
+                    (
+                        self.rays.point(i % w, i / w, f.q),
+                        DVec3::from(f.normal.map(f64::from)),
+                    )
+                })
+                .collect()
+        });
+        let nf = frag_points.len();
+        let mut face = vec![0u8; w * h];
+        let mut frag_face = vec![0u8; nf];
+        let mut fragment_masks = Vec::new();
+        for plan in &self.shadows {
+            let mut mask = vec![0.0f32; w * h];
+            let mut depth_maps = Vec::new();
+            // Tinted scenes: Σ weight·(light through) and Σ weight·(RGB
+            // through), per pixel and per fragment; the tint is the ratio.
+            let mut light = Light::new(if self.tinted { w * h } else { 0 });
+            let mut frag_mask = vec![0.0f32; nf];
+            let mut frag_light = Light::new(if self.tinted { nf } else { 0 });
+            let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            for emitter in &plan.emitters {
+                // Which view each pixel is looked up in, and N·L there
+                // (0 where the emitter cannot light the point).
+                let mut ndotl = vec![0.0f64; w * h];
+                for (i, pn) in points.iter().enumerate() {
+                    let Some((p, n)) = pn else { continue };
+                    if let Some(l) = emitter.toward(*p) {
+                        ndotl[i] = n.dot(l);
+                        face[i] = emitter.view_for(*p) as u8;
+                    }
+                }
+                let mut frag_ndotl = vec![0.0f64; nf];
+                for (i, (p, n)) in frag_points.iter().enumerate() {
+                    if let Some(l) = emitter.toward(*p) {
+                        frag_ndotl[i] = n.dot(l);
+                        frag_face[i] = emitter.view_for(*p) as u8;
+                    }
+                }
+                for (vi, view) in emitter.views.iter().enumerate() {
+                    let (map, deep) =
+                        depth_pass(&self.objects, view, self.threads, self.transparent);
+                    let deep = deep.filter(|d| !d.is_empty());
+                    // Light through at p: the scalar and the RGB fraction.
+                    let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+                        match &deep {
+                            Some(deep) => view.transmission(
+                                &map,
+                                p,
+                                ndotl,
+                                plan.pcf,
+                                plan.bias,
+                                |texel, d, b| {
+                                    transparency::transmittance(
+                                        deep,
+                                        &self.optics,
+                                        view,
+                                        texel,
+                                        d,
+                                        b,
+                                    )
+                                },
+                            ),
+                            None => {
+                                let v =
+                                    f64::from(view.visibility(&map, p, ndotl, plan.pcf, plan.bias));
+                                (v, DVec3::splat(v))
+                            }
+                        }
+                    };
+                    if deep.is_none() && !self.tinted {
+                        // Nothing transparent in this view: the plain masks.
+                        let rows = |y0: usize, out: &mut [f32]| {
+                            for (k, m) in out.iter_mut().enumerate() {
+                                let i = y0 * w + k;
+                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                    continue;
+                                };
+                                if usize::from(face[i]) == vi {
+                                    *m += weight
+                                        * view.visibility(&map, p, ndotl[i], plan.pcf, plan.bias);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut mask, w, self.threads, rows);
+                    } else {
+                        let mut got = vec![(0.0f64, DVec3::ZERO); w * h];
+                        let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
+                            for (k, g) in out.iter_mut().enumerate() {
+                                let i = y0 * w + k;
+                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                    continue;
+                                };
+                                if usize::from(face[i]) == vi {
+                                    *g = look(p, ndotl[i]);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut got, w, self.threads, rows);
+                        light.add(&mut mask, &got, weight);
+                    }
+                    if nf > 0 {
+                        let mut got = vec![(0.0f64, DVec3::ZERO); nf];
+                        let each = |start: usize, out: &mut [(f64, DVec3)]| {
+                            for (k, g) in out.iter_mut().enumerate() {
+                                let i = start + k;
+                                if frag_ndotl[i] > 0.0 && usize::from(frag_face[i]) == vi {
+                                    *g = look(frag_points[i].0, frag_ndotl[i]);
+                                }
+                            }
+                        };
+                        parallel_rows(&mut got, 1, self.threads, each);
+                        frag_light.add(&mut frag_mask, &got, weight);
+                    }
+                    if self.keep_depth {
+                        depth_maps.push(display_depth(view, &map));
+                    }
+                }
+            }
+            frame.masks.push(LightMask {
+                light: plan.light,
+                mask,
+                depth_maps,
+                tint: light.tint(),
+            });
+            fragment_masks.push(FragmentMask {
+                mask: frag_mask,
+                tint: frag_light.tint(),
+            });
+        }
+        fragment_masks
+    }
+
+    /// colour = clamp(base + Σ mask · tint · term) per pixel.
+    pub(super) fn resolve(&self, frame: &mut Frame, terms: &[Vec<[f32; 3]>]) {
+        for (i, c) in frame.color.iter_mut().enumerate() {
+            if frame.depth[i] <= 0.0 {
+                continue;
+            }
+            let mut sum = DVec3::from(c.map(f64::from));
+            for (m, t) in frame.masks.iter().zip(terms) {
+                let term = DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+                sum += match m.tint.get(i) {
+                    Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                    None => term,
+                };
+            }
+            *c = clamp_rgb(sum);
+        }
+    }
+}
+
+/// One shadow-casting light's mask and tint over the transparent
+/// fragments (in the order of their lists).
+pub(super) struct FragmentMask {
+    pub(super) mask: Vec<f32>,
+    /// Empty when the scene has no tinted transparency.
+    pub(super) tint: Vec<[f32; 3]>,
+}
+
+/// The accumulated light through transparent occluders of a tinted scene:
+/// Σ weight·(scalar) and Σ weight·(RGB) per receiver. Empty otherwise.
+pub(super) struct Light {
+    pub(super) plain: Vec<f64>,
+    pub(super) rgb: Vec<DVec3>,
+}
+
+impl Light {
+    pub(super) fn new(n: usize) -> Self {
+        Light {
+            plain: vec![0.0; n],
+            rgb: vec![DVec3::ZERO; n],
+        }
+    }
+
+    /// Adds one view's look-ups `got` with `weight` to `mask` (rounded as
+    /// the plain masks are) and, when tinted, to the sums.
+    pub(super) fn add(&mut self, mask: &mut [f32], got: &[(f64, DVec3)], weight: f32) {
+        let w64 = f64::from(weight);
+        for (i, (m, (t, rgb))) in mask.iter_mut().zip(got).enumerate() {
+            *m += weight * (*t as f32);
+            if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
+                *p += w64 * t;
+                *c += *rgb * w64;
+            }
+        }
+    }
+
+    /// The tint layer: RGB over scalar (1 where no light got through);
+    /// exactly 1 wherever no tinted surface was in the way.
+    pub(super) fn tint(&self) -> Vec<[f32; 3]> {
+        self.plain
+            .iter()
+            .zip(&self.rgb)
+            .map(|(p, c)| {
+                if *p > 0.0 {
+                    (*c / *p)
+                        .clamp(DVec3::ZERO, DVec3::ONE)
+                        .as_vec3()
+                        .to_array()
+                } else {
+                    [1.0; 3]
+                }
+            })
+            .collect()
+    }
+}
+
+/// The shadow mode's I_reflect of every transparent fragment:
+/// clamp(base + Σ mask · tint · term), replacing the stored base.
+pub(super) fn resolve_fragments(layers: &mut Layers<Fragment>, masks: &[FragmentMask]) {
+    for i in 0..layers.len() {
+        let mut sum = DVec3::from(layers.fragments()[i].color.map(f64::from));
+        for (m, t) in masks.iter().zip(layers.extra(i)) {
+            let term = DVec3::from(t.map(f64::from)) * f64::from(m.mask[i]);
+            sum += match m.tint.get(i) {
+                Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                None => term,
+            };
+        }
+        layers.fragments_mut()[i].color = clamp_rgb(sum);
+    }
+}
+
+/// A light view's depth map with depths as 0 (near) .. 1 (far or empty).
+pub(super) fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
+    let depth = map
+        .iter()
+        .map(|&q| {
+            if q <= 0.0 {
+                return 1.0;
+            }
+            let d = match view.ortho_far {
+                Some(far) => (2.0 - f64::from(q)) * far,
+                None => 1.0 / f64::from(q),
+            };
+            ((d - view.near) / (view.far - view.near)).clamp(0.0, 1.0) as f32
+        })
+        .collect();
+    DepthMap {
+        view: view.clone(),
+        q: map.to_vec(),
+        size: view.size,
+        depth,
+    }
+}
+
+/// A light's hidden-surface pass: the scene rasterized from `view` into a
+/// depth map with the camera pass's rasterizer (depth only, both faces).
+/// With `transparent` objects in the scene, only the opaque ones are
+/// written to the map; the transparent ones' fragments in front of it are
+/// returned as per-texel lists.
+pub(super) fn depth_pass(
+    objects: &[Prepared],
+    view: &LightView,
+    threads: usize,
+    transparent: bool,
+) -> (Vec<f32>, Option<Layers<ShadowFragment>>) {
+    let size = view.size;
+    let mut vol = ClipVolume::new(view.near, view.far, size, size);
+    vol.ortho = view.ortho_far.is_some();
+    let geo = Geometry {
+        vol,
+        half_w: f64::from(size) * 0.5,
+        half_h: f64::from(size) * 0.5,
+        perspective: true,
+        ortho_far: view.ortho_far,
+    };
+    let ctx = ShadeContext {
+        lights: Vec::new(),
+        eye: DVec3::ZERO,
+        shading: Shading::Flat,
+        shadow_slot: Vec::new(),
+        shadowed: 0,
+    };
+    let mut verts: Vec<Verts> = objects.iter().map(|_| Verts::default()).collect();
+    for (o, v) in objects.iter().zip(verts.iter_mut()) {
+        vertex_stage(o, 0, &view.matrix, &geo, threads, v);
+    }
+    let mut map = vec![0.0f32; size as usize * size as usize];
+    let mut bins = Vec::new();
+    raster_stage(
+        objects,
+        &verts,
+        &ctx,
+        &geo,
+        threads,
+        (size, size),
+        Mode::Depth,
+        if transparent {
+            Which::Opaque
+        } else {
+            Which::All
+        },
+        Targets {
+            color: &mut [],
+            depth: &mut map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        Sinks::None,
+        &mut bins,
+        [0.0; 3],
+    );
+    if !transparent {
+        return (map, None);
+    }
+    let band_px = BAND_ROWS as usize * size as usize;
+    let mut bands: Vec<BandLayers<ShadowFragment>> = (0..(size as usize)
+        .div_ceil(BAND_ROWS as usize))
+        .map(|_| BandLayers::new(band_px, 0))
+        .collect();
+    raster_stage(
+        objects,
+        &verts,
+        &ctx,
+        &geo,
+        threads,
+        (size, size),
+        Mode::DepthFragments,
+        Which::Transparent,
+        Targets {
+            color: &mut [],
+            depth: &mut map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        Sinks::Light(&mut bands),
+        &mut bins,
+        [0.0; 3],
+    );
+    (
+        map,
+        Some(Layers::finish(
+            bands,
+            (size as usize, size as usize),
+            threads,
+        )),
+    )
+}
+
+/// The world-space bounds of every object's vertices.
+pub(super) fn world_bounds(objects: &[Prepared]) -> shadow::Bounds {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for o in objects {
+        for p in &o.mesh.positions {
+            let w = o.model.transform_point3(*p);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    if lo.x > hi.x {
+        (DVec3::ZERO, DVec3::ZERO)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Runs `f(first_row, rows)` over `buf` (rows of `width`) split into
+/// contiguous runs of rows, one per thread. Each element's value depends
+/// only on its own inputs, so the split never changes a result.
+pub(super) fn parallel_rows<T: Send>(
+    buf: &mut [T],
+    width: usize,
+    threads: usize,
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let rows = buf.len() / width.max(1);
+    let t = threads.clamp(1, rows.max(1));
+    let per = rows.div_ceil(t).max(1) * width;
+    if t == 1 {
+        f(0, buf);
+        return;
+    }
+    std::thread::scope(|s| {
+        for (k, chunk) in buf.chunks_mut(per).enumerate() {
+            let f = &f;
+            s.spawn(move || f(k * per / width, chunk));
+        }
+    });
+}

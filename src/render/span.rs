@@ -1,0 +1,315 @@
+//! The spans: depth test and shading of the pixels `x0..x1` of one scan
+//! line, in each mode (colour, the shadow mode's split terms, depth only,
+//! and the transparency fragment modes).
+//!
+//! What it does not do: coverage or setup (module `fill`).
+
+use glam::DVec3;
+
+use crate::scene::Shading;
+use crate::shade::{clamp_rgb, MAX_SHADOWED};
+use crate::transparency::{BandLayers, Fragment, ShadowFragment};
+
+use super::fill::{Setup, Stage, Target, MAX_PLANES};
+use super::prepare::Prepared;
+
+impl Stage<'_> {
+    /// Depth-tests and shades the pixels `x0..x1` of scan line `row`.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn span<const SHADING: u8>(
+        &self,
+        band: &mut Target<'_, '_>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
+        let width = self.width;
+        let base = ((row - band.y0) * width) as usize;
+        let mut q = s.basis.at(&s.q, x0, row);
+        let shading = shading_of(SHADING);
+        let na = match shading {
+            Shading::Flat => 0,
+            Shading::Gouraud => 3,
+            Shading::Phong => 6,
+        };
+        // Attribute interpolants at the span start.
+        let mut start = [0.0; 6];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(na) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let depth = &mut band.depth[base + x0 as usize..base + x1 as usize];
+        let color = &mut band.color[base + x0 as usize..base + x1 as usize];
+        let mut fragments = 0;
+        for (i, (d, c)) in depth.iter_mut().zip(color.iter_mut()).enumerate() {
+            let qf = q as f32;
+            if qf > *d {
+                *d = qf;
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                *c = match shading {
+                    Shading::Flat => s.flat,
+                    Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
+                    Shading::Phong => {
+                        let p = DVec3::new(at(0), at(1), at(2));
+                        let mut nrm = DVec3::new(at(3), at(4), at(5));
+                        if s.back {
+                            nrm = -nrm;
+                        }
+                        self.ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
+                    }
+                };
+            }
+            q += s.q.gx;
+        }
+        fragments
+    }
+
+    /// The shadow mode's span: depth test, then the base colour (unclamped),
+    /// the unit normal facing the viewer and each shadow-casting light's
+    /// term, for the masks to be applied later.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn span_split(
+        &self,
+        t: &mut Target<'_, '_>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
+        let width = self.width;
+        let ctx = self.ctx;
+        let ns = ctx.shadowed;
+        let base_idx = ((row - t.y0) * width) as usize;
+        let mut q = s.basis.at(&s.q, x0, row);
+        let np = match ctx.shading {
+            Shading::Flat => 0,
+            Shading::Gouraud => 3 + ctx.block(),
+            Shading::Phong => 6,
+        };
+        let mut start = [0.0; MAX_PLANES];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let mut terms = [DVec3::ZERO; MAX_SHADOWED];
+        let mut fragments = 0;
+        for (i, x) in (x0..x1).enumerate() {
+            let idx = base_idx + x as usize;
+            let qf = q as f32;
+            if qf > t.depth[idx] {
+                t.depth[idx] = qf;
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
+                let (base, nrm) = match ctx.shading {
+                    Shading::Flat => {
+                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
+                        (s.flat_split[0], s.face_normal)
+                    }
+                    Shading::Gouraud => {
+                        for (k, term) in terms[..ns].iter_mut().enumerate() {
+                            *term = v3(6 + 3 * k);
+                        }
+                        let n = v3(0).try_normalize().unwrap_or(s.face_normal);
+                        (v3(3), if s.back { -n } else { n })
+                    }
+                    Shading::Phong => {
+                        let p = v3(0);
+                        let n = if s.back { -v3(3) } else { v3(3) };
+                        let n = n.try_normalize().unwrap_or(s.face_normal);
+                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
+                        (
+                            ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]),
+                            n,
+                        )
+                    }
+                };
+                t.color[idx] = base.as_vec3().to_array();
+                t.normal[idx] = nrm.as_vec3().to_array();
+                for (buf, term) in t.terms.iter_mut().zip(&terms[..ns]) {
+                    buf[idx] = term.as_vec3().to_array();
+                }
+            }
+            q += s.q.gx;
+        }
+        fragments
+    }
+
+    /// The camera's transparency span: every pixel in front of the opaque
+    /// depth is shaded (its colour, or in the shadow mode its base and
+    /// per-light terms) and appended to the band's fragment list with its
+    /// unit normal facing the viewer; the frame is not written.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn span_fragments(
+        &self,
+        y0: i32,
+        depth: &[f32],
+        list: &mut BandLayers<Fragment>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        x0: i32,
+        x1: i32,
+    ) -> u64 {
+        let width = self.width;
+        let ctx = self.ctx;
+        let ns = ctx.shadowed;
+        let split = ns > 0;
+        let base_idx = ((row - y0) * width) as usize;
+        let first_pixel = (y0 as usize) * (width as usize);
+        let mut q = s.basis.at(&s.q, x0, row);
+        let np = match ctx.shading {
+            Shading::Flat => 0,
+            Shading::Gouraud if split => 3 + ctx.block(),
+            Shading::Gouraud | Shading::Phong => 6,
+        };
+        let mut start = [0.0; MAX_PLANES];
+        for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let mut terms = [DVec3::ZERO; MAX_SHADOWED];
+        let mut terms32 = [[0.0f32; 3]; MAX_SHADOWED];
+        // An interpolated normal, facing the viewer, unit (the face normal
+        // where it vanishes).
+        let facing = |n: DVec3| {
+            let n = if s.back { -n } else { n };
+            n.try_normalize().unwrap_or(s.face_normal)
+        };
+        let mut fragments = 0;
+        for (i, x) in (x0..x1).enumerate() {
+            let idx = base_idx + x as usize;
+            let qf = q as f32;
+            if qf > depth[idx] {
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
+                let (color, nrm) = match (ctx.shading, split) {
+                    (Shading::Flat, false) => (s.flat, s.face_normal),
+                    (Shading::Flat, true) => {
+                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
+                        (s.flat_split[0].as_vec3().to_array(), s.face_normal)
+                    }
+                    (Shading::Gouraud, false) => (clamp_rgb(v3(0)), facing(v3(3))),
+                    (Shading::Gouraud, true) => {
+                        for (k, term) in terms[..ns].iter_mut().enumerate() {
+                            *term = v3(6 + 3 * k);
+                        }
+                        (v3(3).as_vec3().to_array(), facing(v3(0)))
+                    }
+                    (Shading::Phong, false) => {
+                        let n = facing(v3(3));
+                        (ctx.phong_color(&o.coeffs, v3(0), n, s.face_normal), n)
+                    }
+                    (Shading::Phong, true) => {
+                        let (p, n) = (v3(0), facing(v3(3)));
+                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
+                        let base = ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]);
+                        (base.as_vec3().to_array(), n)
+                    }
+                };
+                for (out, term) in terms32[..ns].iter_mut().zip(&terms[..ns]) {
+                    *out = term.as_vec3().to_array();
+                }
+                let f = Fragment::new(
+                    first_pixel + idx,
+                    qf,
+                    o.id,
+                    s.back,
+                    o.rank,
+                    color,
+                    nrm.as_vec3().to_array(),
+                );
+                list.push(f, &terms32[..ns]);
+            }
+            q += s.q.gx;
+        }
+        fragments
+    }
+}
+
+/// [`Shading`] as a const generic parameter of [`Stage::span`], so that
+/// each method's span loop is compiled on its own.
+pub(super) const FLAT: u8 = 0;
+
+pub(super) const GOURAUD: u8 = 1;
+
+pub(super) const PHONG: u8 = 2;
+
+#[inline(always)]
+pub(super) fn shading_of(k: u8) -> Shading {
+    match k {
+        FLAT => Shading::Flat,
+        GOURAUD => Shading::Gouraud,
+        _ => Shading::Phong,
+    }
+}
+
+/// Depth only: the light passes.
+pub(super) fn span_depth(
+    t: &mut Target<'_, '_>,
+    s: &Setup,
+    width: i32,
+    row: i32,
+    x0: i32,
+    x1: i32,
+) -> u64 {
+    let base = ((row - t.y0) * width) as usize;
+    let mut q = s.basis.at(&s.q, x0, row);
+    let mut fragments = 0;
+    for d in &mut t.depth[base + x0 as usize..base + x1 as usize] {
+        let qf = q as f32;
+        if qf > *d {
+            *d = qf;
+            fragments += 1;
+        }
+        q += s.q.gx;
+    }
+    fragments
+}
+
+/// A light's transparency span: texels in front of the depth map are
+/// appended to the band's list.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn span_depth_fragments(
+    y0: i32,
+    depth: &[f32],
+    list: &mut BandLayers<ShadowFragment>,
+    o: &Prepared,
+    s: &Setup,
+    width: i32,
+    row: i32,
+    x0: i32,
+    x1: i32,
+) -> u64 {
+    let base = ((row - y0) * width) as usize;
+    let first = (y0 as usize) * (width as usize) + base;
+    let mut q = s.basis.at(&s.q, x0, row);
+    let mut fragments = 0;
+    for x in x0 as usize..x1 as usize {
+        let qf = q as f32;
+        if qf > depth[base + x] {
+            let f = ShadowFragment {
+                texel: (first + x) as u32,
+                q: qf,
+                rank: o.rank,
+                object: o.id as u32,
+            };
+            list.push(f, &[]);
+            fragments += 1;
+        }
+        q += s.q.gx;
+    }
+    fragments
+}
