@@ -13,6 +13,7 @@ pub mod golden;
 pub mod light;
 mod output;
 pub mod overlay;
+mod parallel;
 pub mod raster;
 mod render;
 pub mod scene;

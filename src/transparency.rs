@@ -123,6 +123,7 @@ use std::cmp::Ordering;
 use glam::DVec3;
 
 use crate::camera::Rays;
+use crate::parallel;
 use crate::shadow::LightView;
 
 /// The most transparent layers kept per pixel (and per shadow-map texel).
@@ -520,7 +521,7 @@ impl<F: Layer> Layers<F> {
         (width, height): (usize, usize),
         threads: usize,
     ) -> Self {
-        parallel_for(&mut bands, threads, |b| {
+        parallel::for_each(&mut bands, threads, |b| {
             if b.len() > 0 {
                 b.compact();
             }
@@ -586,21 +587,6 @@ impl<F: Layer> Layers<F> {
     }
 }
 
-/// Runs `f` on every item, split into `threads` contiguous runs.
-fn parallel_for<T: Send>(items: &mut [T], threads: usize, f: impl Fn(&mut T) + Sync) {
-    if threads <= 1 || items.len() <= 1 {
-        items.iter_mut().for_each(f);
-        return;
-    }
-    let per = items.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        for run in items.chunks_mut(per) {
-            let f = &f;
-            s.spawn(move || run.iter_mut().for_each(f));
-        }
-    });
-}
-
 /// What a transmitted ray sees: a layer, an opaque pixel, or nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Seen {
@@ -659,7 +645,7 @@ impl Composite<'_> {
             .enumerate()
             .map(|(k, s)| (k * per, s))
             .collect();
-        parallel_for(&mut runs, threads, |(start, out)| {
+        parallel::for_each(&mut runs, threads, |(start, out)| {
             for (k, s) in out.iter_mut().enumerate() {
                 *s = self.source(*start + k, depth);
             }

@@ -70,22 +70,6 @@ pub(super) fn chunks_of(objects: &[Prepared], which: Which) -> Vec<Chunk> {
     chunks
 }
 
-/// Runs `f` on every item, the items split into `threads` contiguous runs
-/// (each item's result depends only on the item).
-pub(super) fn parallel_for<T: Send>(items: &mut [T], threads: usize, f: impl Fn(&mut T) + Sync) {
-    if threads <= 1 || items.len() <= 1 {
-        items.iter_mut().for_each(f);
-        return;
-    }
-    let per = items.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        for run in items.chunks_mut(per) {
-            let f = &f;
-            s.spawn(move || run.iter_mut().for_each(f));
-        }
-    });
-}
-
 /// Whether a polygon of snapped signed area `area2` is drawn, and if so
 /// whether as a back face: `None` for degenerate polygons and culled back
 /// faces.

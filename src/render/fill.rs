@@ -9,13 +9,14 @@
 use glam::DVec3;
 
 use crate::clip::MAX_ATTRS;
+use crate::parallel;
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{fill_polygon, Point, MAX_VERTICES};
 use crate::scene::Shading;
 use crate::shade::{face_normal, ShadeContext, MAX_SHADOWED};
 use crate::transparency::{BandLayers, Fragment, ShadowFragment};
 
-use super::bin::{chunks_of, parallel_for, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
+use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
 use super::prepare::Prepared;
 use super::span::{span_depth, span_depth_fragments, FLAT, GOURAUD, PHONG};
 use super::vertex::{Geometry, ScreenVertex, Verts};
@@ -213,7 +214,7 @@ pub(super) fn raster_stage(
     bins.resize_with(chunks.len(), Bins::default);
     bins.truncate(chunks.len());
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
-    parallel_for(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
+    parallel::for_each(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
     drop(work);
     // Pass 2: every thread fills its bands, chunk by chunk in scene order.
     let t = threads.clamp(1, nbands.max(1));

@@ -9,6 +9,7 @@
 use glam::DVec3;
 
 use crate::clip::ClipVolume;
+use crate::parallel;
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, ShadeContext};
 use crate::shadow::LightView;
@@ -130,7 +131,7 @@ impl Renderer {
                                 }
                             }
                         };
-                        parallel_rows(&mut mask, w, self.threads, rows);
+                        parallel::rows(&mut mask, w, self.threads, rows);
                     } else {
                         let mut got = vec![(0.0f64, DVec3::ZERO); w * h];
                         let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
@@ -144,7 +145,7 @@ impl Renderer {
                                 }
                             }
                         };
-                        parallel_rows(&mut got, w, self.threads, rows);
+                        parallel::rows(&mut got, w, self.threads, rows);
                         light.add(&mut mask, &got, weight);
                     }
                     if nf > 0 {
@@ -157,7 +158,7 @@ impl Renderer {
                                 }
                             }
                         };
-                        parallel_rows(&mut got, 1, self.threads, each);
+                        parallel::rows(&mut got, 1, self.threads, each);
                         frag_light.add(&mut frag_mask, &got, weight);
                     }
                     if self.keep_depth {
@@ -403,28 +404,4 @@ pub(super) fn world_bounds(objects: &[Prepared]) -> shadow::Bounds {
     } else {
         (lo, hi)
     }
-}
-
-/// Runs `f(first_row, rows)` over `buf` (rows of `width`) split into
-/// contiguous runs of rows, one per thread. Each element's value depends
-/// only on its own inputs, so the split never changes a result.
-pub(super) fn parallel_rows<T: Send>(
-    buf: &mut [T],
-    width: usize,
-    threads: usize,
-    f: impl Fn(usize, &mut [T]) + Sync,
-) {
-    let rows = buf.len() / width.max(1);
-    let t = threads.clamp(1, rows.max(1));
-    let per = rows.div_ceil(t).max(1) * width;
-    if t == 1 {
-        f(0, buf);
-        return;
-    }
-    std::thread::scope(|s| {
-        for (k, chunk) in buf.chunks_mut(per).enumerate() {
-            let f = &f;
-            s.spawn(move || f(k * per / width, chunk));
-        }
-    });
 }
