@@ -496,3 +496,46 @@ fn mesh_caster_with_a_degenerate_triangle() {
     assert!(frame.color.iter().all(|c| c.iter().all(|v| v.is_finite())));
     assert!(frame.masks[0].mask.contains(&0.0));
 }
+
+/// The shadow pass keeps its buffers (points, depth maps, masks) between
+/// frames of one renderer: frames after the first, into the same `Frame`
+/// or a fresh one, are the same bits as the first, with lights whose maps
+/// differ in size (so a kept map must be resized) and whose views differ
+/// in number (one for the directional light, six for the point light).
+#[test]
+fn repeated_frames_reuse_the_shadow_buffers_without_changing_a_bit() {
+    let mut small = casting(Light::directional(DVec3::new(-1.0, -2.0, -0.5)));
+    small.shadow.map_size = Some(128);
+    let mut big = casting(Light::point(DVec3::new(1.5, 3.0, 1.0)));
+    big.shadow.map_size = Some(512);
+    big.shadow.pcf = 1;
+    let s = scene(
+        top_camera(6.0, 60.0),
+        vec![small, big],
+        vec![floor(8.0), sphere_object(DVec3::new(0.0, 1.0, 0.0), 0.7)],
+        Shading::Gouraud,
+    );
+    let r = Renderer::new(&s).unwrap();
+    let bits = |f: &scanline::Frame| -> (Vec<u32>, Vec<Vec<u32>>) {
+        (
+            f.color.iter().flatten().map(|v| v.to_bits()).collect(),
+            f.masks
+                .iter()
+                .map(|m| m.mask.iter().map(|v| v.to_bits()).collect())
+                .collect(),
+        )
+    };
+    let mut frame = r.render();
+    let first = bits(&frame);
+    assert_eq!(first.1.len(), 2, "two masks");
+    for (k, m) in first.1.iter().enumerate() {
+        let lit = m.iter().filter(|&&v| v == 1.0f32.to_bits()).count();
+        let dark = m.iter().filter(|&&v| v == 0).count();
+        assert!(lit > 0 && dark > 0, "mask {k} has light and shadow");
+    }
+    for _ in 0..2 {
+        r.render_into(&mut frame);
+        assert!(bits(&frame) == first, "render_into changed a bit");
+    }
+    assert!(bits(&r.render()) == first, "a fresh frame changed a bit");
+}

@@ -207,12 +207,13 @@ impl ActiveEdge {
 
     #[inline]
     fn step(&mut self) {
+        // Branch-free: the carry follows the slope's fraction, which no
+        // predictor can guess.
         self.q += self.qs;
         self.r += self.rs;
-        if self.r >= self.d {
-            self.r -= self.d;
-            self.q += 1;
-        }
+        let carry = i64::from(self.r >= self.d);
+        self.r -= carry * self.d;
+        self.q += carry;
     }
 }
 

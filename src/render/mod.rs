@@ -65,7 +65,7 @@ mod vertex;
 use bin::Bins;
 use fill::{raster_stage, Mode, Sinks, Targets, Which};
 use prepare::{prepare, Prepared};
-use shadows::{resolve_fragments, world_bounds};
+use shadows::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
 
 /// Rows per band of the raster stage's fixed partition.
@@ -245,6 +245,8 @@ struct Scratch {
     /// The shadow mode's per-pixel normals and per-light terms.
     normal: Vec<[f32; 3]>,
     terms: Vec<Vec<[f32; 3]>>,
+    /// The shadow pass's buffers.
+    shadow: ShadowScratch,
 }
 
 impl Renderer {
@@ -476,9 +478,12 @@ impl Renderer {
             .transparent
             .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
         let t4 = Instant::now();
-        frame.masks.clear();
+        // The previous frame's mask buffers are reused by the shadow pass.
+        let spare: Vec<Vec<f32>> = frame.masks.drain(..).map(|m| m.mask).collect();
+        scratch.shadow.spare_masks = spare;
         if split {
-            let fragment_masks = self.shadow_pass(frame, &scratch.normal, layers.as_ref());
+            let fragment_masks =
+                self.shadow_pass(frame, &scratch.normal, layers.as_ref(), &mut scratch.shadow);
             self.resolve(frame, &scratch.terms);
             if let Some(layers) = &mut layers {
                 resolve_fragments(layers, &fragment_masks);

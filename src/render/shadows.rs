@@ -16,6 +16,7 @@ use crate::shadow::LightView;
 use crate::transparency::{BandLayers, Fragment, Layers, ShadowFragment};
 use crate::{shadow, transparency};
 
+use super::bin::Bins;
 use super::fill::{raster_stage, Mode, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
@@ -30,18 +31,28 @@ impl Renderer {
         frame: &mut Frame,
         normal: &[[f32; 3]],
         layers: Option<&Layers<Fragment>>,
+        scratch: &mut ShadowScratch,
     ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
-        // The visible point and normal of every covered pixel, once.
-        let points: Vec<Option<(DVec3, DVec3)>> = (0..w * h)
-            .map(|i| {
-                let q = frame.depth[i];
-                (q > 0.0).then(|| {
-                    let p = self.rays.point(i % w, i / w, q);
-                    (p, DVec3::from(normal[i].map(f64::from)))
-                })
-            })
-            .collect();
+        let ShadowScratch {
+            points,
+            lit,
+            map,
+            verts,
+            bins,
+            spare_masks,
+        } = scratch;
+        // The visible point of every covered pixel, once, in parallel rows.
+        points.resize(w * h, None);
+        let depth = &frame.depth;
+        parallel::rows(points, w, self.threads, |y0, out| {
+            for (k, p) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                let q = depth[i];
+                *p = (q > 0.0).then(|| self.rays.point(i % w, i / w, q));
+            }
+        });
+        let points = &*points;
         // The transparent fragments are receivers too.
         let frag_points: Vec<(DVec3, DVec3)> = layers.map_or_else(Vec::new, |l| {
             l.fragments()
@@ -56,11 +67,12 @@ impl Renderer {
                 .collect()
         });
         let nf = frag_points.len();
-        let mut face = vec![0u8; w * h];
         let mut frag_face = vec![0u8; nf];
         let mut fragment_masks = Vec::new();
         for plan in &self.shadows {
-            let mut mask = vec![0.0f32; w * h];
+            let mut mask = spare_masks.pop().unwrap_or_default();
+            mask.clear();
+            mask.resize(w * h, 0.0);
             let mut depth_maps = Vec::new();
             // Tinted scenes: Σ weight·(light through) and Σ weight·(RGB
             // through), per pixel and per fragment; the tint is the ratio.
@@ -69,16 +81,21 @@ impl Renderer {
             let mut frag_light = Light::new(if self.tinted { nf } else { 0 });
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
             for emitter in &plan.emitters {
-                // Which view each pixel is looked up in, and N·L there
-                // (0 where the emitter cannot light the point).
-                let mut ndotl = vec![0.0f64; w * h];
-                for (i, pn) in points.iter().enumerate() {
-                    let Some((p, n)) = pn else { continue };
-                    if let Some(l) = emitter.toward(*p) {
-                        ndotl[i] = n.dot(l);
-                        face[i] = emitter.view_for(*p) as u8;
+                // N·L at each pixel (0 where the emitter cannot light the
+                // point) and which view it is looked up in.
+                lit.resize(w * h, (0.0, 0));
+                parallel::rows(lit, w, self.threads, |y0, out| {
+                    for (k, o) in out.iter_mut().enumerate() {
+                        let i = y0 * w + k;
+                        *o = (0.0, 0);
+                        let Some(p) = points[i] else { continue };
+                        if let Some(l) = emitter.toward(p) {
+                            let n = DVec3::from(normal[i].map(f64::from));
+                            *o = (n.dot(l), emitter.view_for(p) as u8);
+                        }
                     }
-                }
+                });
+                let lit = &*lit;
                 let mut frag_ndotl = vec![0.0f64; nf];
                 for (i, (p, n)) in frag_points.iter().enumerate() {
                     if let Some(l) = emitter.toward(*p) {
@@ -87,14 +104,20 @@ impl Renderer {
                     }
                 }
                 for (vi, view) in emitter.views.iter().enumerate() {
-                    let (map, deep) =
-                        depth_pass(&self.objects, view, self.threads, self.transparent);
+                    let deep = depth_pass(
+                        &self.objects,
+                        view,
+                        self.threads,
+                        self.transparent,
+                        (map, verts, bins),
+                    );
+                    let map = &*map;
                     let deep = deep.filter(|d| !d.is_empty());
                     // Light through at p: the scalar and the RGB fraction.
                     let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
                         match &deep {
                             Some(deep) => view.transmission(
-                                &map,
+                                map,
                                 p,
                                 ndotl,
                                 plan.pcf,
@@ -112,7 +135,7 @@ impl Renderer {
                             ),
                             None => {
                                 let v =
-                                    f64::from(view.visibility(&map, p, ndotl, plan.pcf, plan.bias));
+                                    f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
                                 (v, DVec3::splat(v))
                             }
                         }
@@ -122,12 +145,13 @@ impl Renderer {
                         let rows = |y0: usize, out: &mut [f32]| {
                             for (k, m) in out.iter_mut().enumerate() {
                                 let i = y0 * w + k;
-                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                let (ndotl, face) = lit[i];
+                                let (Some(p), true) = (points[i], ndotl > 0.0) else {
                                     continue;
                                 };
-                                if usize::from(face[i]) == vi {
+                                if usize::from(face) == vi {
                                     *m += weight
-                                        * view.visibility(&map, p, ndotl[i], plan.pcf, plan.bias);
+                                        * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
                                 }
                             }
                         };
@@ -137,11 +161,12 @@ impl Renderer {
                         let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
                             for (k, g) in out.iter_mut().enumerate() {
                                 let i = y0 * w + k;
-                                let (Some((p, _)), true) = (points[i], ndotl[i] > 0.0) else {
+                                let (ndotl, face) = lit[i];
+                                let (Some(p), true) = (points[i], ndotl > 0.0) else {
                                     continue;
                                 };
-                                if usize::from(face[i]) == vi {
-                                    *g = look(p, ndotl[i]);
+                                if usize::from(face) == vi {
+                                    *g = look(p, ndotl);
                                 }
                             }
                         };
@@ -162,7 +187,7 @@ impl Renderer {
                         frag_light.add(&mut frag_mask, &got, weight);
                     }
                     if self.keep_depth {
-                        depth_maps.push(display_depth(view, &map));
+                        depth_maps.push(display_depth(view, map));
                     }
                 }
             }
@@ -304,7 +329,8 @@ pub(super) fn depth_pass(
     view: &LightView,
     threads: usize,
     transparent: bool,
-) -> (Vec<f32>, Option<Layers<ShadowFragment>>) {
+    (map, verts, bins): (&mut Vec<f32>, &mut Vec<Verts>, &mut Vec<Bins>),
+) -> Option<Layers<ShadowFragment>> {
     let size = view.size;
     let mut vol = ClipVolume::new(view.near, view.far, size, size);
     vol.ortho = view.ortho_far.is_some();
@@ -322,12 +348,12 @@ pub(super) fn depth_pass(
         shadow_slot: Vec::new(),
         shadowed: 0,
     };
-    let mut verts: Vec<Verts> = objects.iter().map(|_| Verts::default()).collect();
+    verts.resize_with(objects.len(), Verts::default);
     for (o, v) in objects.iter().zip(verts.iter_mut()) {
         vertex_stage(o, 0, &view.matrix, &geo, threads, v);
     }
-    let mut map = vec![0.0f32; size as usize * size as usize];
-    let mut bins = Vec::new();
+    // Cleared band by band by the raster stage.
+    map.resize(size as usize * size as usize, 0.0);
     raster_stage(
         objects,
         &verts,
@@ -343,16 +369,16 @@ pub(super) fn depth_pass(
         },
         Targets {
             color: &mut [],
-            depth: &mut map,
+            depth: map,
             normal: &mut [],
             terms: Vec::new(),
         },
         Sinks::None,
-        &mut bins,
+        bins,
         [0.0; 3],
     );
     if !transparent {
-        return (map, None);
+        return None;
     }
     let band_px = BAND_ROWS as usize * size as usize;
     let mut bands: Vec<BandLayers<ShadowFragment>> = (0..(size as usize)
@@ -370,22 +396,34 @@ pub(super) fn depth_pass(
         Which::Transparent,
         Targets {
             color: &mut [],
-            depth: &mut map,
+            depth: map,
             normal: &mut [],
             terms: Vec::new(),
         },
         Sinks::Light(&mut bands),
-        &mut bins,
+        bins,
         [0.0; 3],
     );
-    (
-        map,
-        Some(Layers::finish(
-            bands,
-            (size as usize, size as usize),
-            threads,
-        )),
-    )
+    Some(Layers::finish(
+        bands,
+        (size as usize, size as usize),
+        threads,
+    ))
+}
+
+/// Buffers of the shadow pass kept between frames (in the renderer's
+/// scratch), so that a frame does not fault in fresh pages for them: the
+/// visible points, N·L and view per pixel, one light view's depth map
+/// and its pass's vertices and bins, and the masks' buffers.
+#[derive(Default)]
+pub(super) struct ShadowScratch {
+    points: Vec<Option<DVec3>>,
+    lit: Vec<(f64, u8)>,
+    map: Vec<f32>,
+    verts: Vec<Verts>,
+    bins: Vec<Bins>,
+    /// The previous frame's mask buffers, to be filled again.
+    pub(super) spare_masks: Vec<Vec<f32>>,
 }
 
 /// The world-space bounds of every object's vertices.
