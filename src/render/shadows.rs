@@ -356,7 +356,7 @@ pub(super) fn depth_pass(
     map.resize(size as usize * size as usize, 0.0);
     raster_stage(
         objects,
-        &verts,
+        verts,
         &ctx,
         &geo,
         threads,
@@ -387,7 +387,7 @@ pub(super) fn depth_pass(
         .collect();
     raster_stage(
         objects,
-        &verts,
+        verts,
         &ctx,
         &geo,
         threads,
