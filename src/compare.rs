@@ -23,8 +23,15 @@
 //! One varied key lays the cells out in a row; two make a grid (the first
 //! along the row, the second down the columns).
 //!
+//! Error next to time: with a reference variant (`--reference KEY=V` on
+//! the command line), each cell is measured against it with the `diff`
+//! module's metrics ([`error_against`]); its RMSE and largest difference
+//! go under its label ([`error_label`]), and the command prints each
+//! cell's render time beside them. The sheet itself holds no times, so it
+//! stays the same bytes from run to run.
+//!
 //! What it does not do: render (the caller renders each [`Variant`]) or
-//! compare pixels (module `diff`).
+//! compare pixels itself (module `diff`).
 
 use std::path::Path;
 
@@ -370,6 +377,41 @@ pub fn variants(
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// A cell's error against a reference image: the `diff` module's metrics
+/// (pixelmatch-compatible count, largest difference, MAE, RMSE, PSNR, in
+/// 8-bit levels) with its default tolerance and nothing ignored.
+///
+/// ```
+/// let a = image::RgbImage::from_pixel(4, 4, image::Rgb([10, 20, 30]));
+/// let mut b = a.clone();
+/// b.put_pixel(1, 1, image::Rgb([10, 20, 40]));
+/// let m = scanline::compare::error_against(&a, &b).unwrap();
+/// assert_eq!((m.changed_pixels, m.max_channel_delta()), (1, 10));
+/// assert_eq!(scanline::compare::error_against(&a, &a).unwrap().rmse, 0.0);
+/// ```
+///
+/// Errors: images of different sizes ([`Error::Input`]).
+pub fn error_against(reference: &RgbImage, cell: &RgbImage) -> Result<crate::diff::Metrics> {
+    let image = |i: &RgbImage| crate::diff::Image::from_rgb8(i.width(), i.height(), i.as_raw());
+    crate::diff::metrics(
+        &image(reference)?,
+        &image(cell)?,
+        &crate::diff::Tolerance::DEFAULT,
+        &crate::diff::Ignore::NONE,
+    )
+}
+
+/// The line a cell's label gets for its error against the reference:
+/// RMSE and the largest difference, in 8-bit levels.
+#[must_use]
+pub fn error_label(m: &crate::diff::Metrics) -> String {
+    if m.identical() {
+        "= reference".to_string()
+    } else {
+        format!("RMSE {:.2}, max {}", m.rmse, m.max_channel_delta())
+    }
 }
 
 /// The sheet's background.

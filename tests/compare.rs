@@ -116,3 +116,90 @@ fn the_command_writes_a_sheet_and_rejects_bad_values() {
     assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Error next to time: `--reference` measures every cell against one more
+/// variant. The cell equal to the reference has no error; the others have
+/// what the diff module measures between the two images, which this test
+/// computes itself from the two cells' pixels; the sheet holds no times,
+/// so two runs give the same pixels.
+#[test]
+fn a_reference_puts_each_cells_error_beside_its_time() {
+    let dir = std::env::temp_dir().join(format!("scanline-compare-ref-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |name: &str| {
+        let out = dir.join(name);
+        let o = scanline(&[
+            "compare",
+            "examples/scenes/shading-phong.toml",
+            "--shading",
+            "flat,phong",
+            "--reference",
+            "shading=phong",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            image::open(&out).unwrap().to_rgb8(),
+        )
+    };
+    let (table, sheet) = run("a.png");
+    let row = |name: &str| -> Vec<String> {
+        let line = table
+            .lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("no row {name:?} in\n{table}"));
+        line[name.len()..]
+            .split_whitespace()
+            .map(str::to_string)
+            .collect()
+    };
+    // ms, RMSE, max, changed
+    let phong = row("shading = phong");
+    assert_eq!(&phong[1..], ["0.000", "0", "0.00%"], "{table}");
+    let flat = row("shading = flat");
+    let ms: f64 = flat[0].parse().unwrap();
+    assert!(ms > 0.0, "{table}");
+    // The error, computed here from the two renders.
+    let render = |shading: &str| {
+        let mut s = scanline::Scene::from_file("examples/scenes/shading-phong.toml").unwrap();
+        s.render.shading = match shading {
+            "flat" => scanline::Shading::Flat,
+            _ => scanline::Shading::Phong,
+        };
+        scanline::render(&s).unwrap().to_rgb8()
+    };
+    let (a, b) = (render("flat"), render("phong"));
+    let (mut sq, mut max) = (0.0f64, 0u8);
+    for (p, q) in a.as_raw().iter().zip(b.as_raw()) {
+        let d = p.abs_diff(*q);
+        sq += f64::from(d) * f64::from(d);
+        max = max.max(d);
+    }
+    let rmse = (sq / a.as_raw().len() as f64).sqrt();
+    assert_eq!(flat[1], format!("{rmse:.3}"), "{table}");
+    assert_eq!(flat[2], max.to_string(), "{table}");
+    assert!(max > 0);
+    assert!(table.contains("reference: shading = phong"), "{table}");
+    // No times on the sheet: a second run gives the same pixels.
+    let (_, again) = run("b.png");
+    assert!(sheet == again, "the sheet changed between runs");
+    // A reference takes one value.
+    let o = scanline(&[
+        "compare",
+        SCENE,
+        "--shading",
+        "flat",
+        "--reference",
+        "shading=flat,phong",
+        "-o",
+        dir.join("c.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("--reference: "), "{err}");
+    assert!(!dir.join("c.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use scanline::compare::{contact_sheet, variants, Vary};
 use scanline::{Error, Location, Renderer};
@@ -24,6 +25,13 @@ pub struct CompareArgs {
     /// fov_y, gamma, …). Twice for a grid.
     #[arg(long, value_name = "KEY=V1,V2,...")]
     vary: Vec<String>,
+    /// Measure every cell against a reference variant: KEY=VALUE (a key as
+    /// for --vary, one value; twice for two keys), such as
+    /// shadow_map=8192 or shading=phong. Each cell's label gets its RMSE
+    /// and largest difference in levels, and a table of render time and
+    /// error per cell is printed.
+    #[arg(long, value_name = "KEY=VALUE")]
+    reference: Vec<String>,
     /// Leave out the title line (the scene file's name).
     #[arg(long)]
     no_title: bool,
@@ -70,20 +78,32 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
         "--vary"
     };
     let rows = variants(&text, &base, label.as_deref(), &vary, flag)?;
+    let reference = reference_variant(&args.reference, &text, &base, label.as_deref())?;
+    let reference = match reference {
+        Some(v) => {
+            let (img, ms) = render_cell(v.scene, &args.overlay)?;
+            Some((v.label, img, ms))
+        }
+        None => None,
+    };
     let mut cells = Vec::new();
+    let mut table = Vec::new();
     for row in rows {
         let mut out = Vec::new();
-        for mut v in row {
-            args.overlay.apply(&mut v.scene.overlay)?;
-            let frame = Renderer::new(&v.scene)?.render();
-            let img = if v.scene.overlay.any() {
-                scanline::overlay::draw(&v.scene, &frame, &v.scene.overlay)?
-            } else {
-                frame.to_rgb8()
-            };
-            out.push((v.label, img));
+        for v in row {
+            let (img, ms) = render_cell(v.scene, &args.overlay)?;
+            let mut cell_label = v.label;
+            if let Some((_, r, _)) = &reference {
+                let m = scanline::compare::error_against(r, &img)?;
+                table.push((cell_label.clone(), ms, m.clone()));
+                cell_label = format!("{cell_label}: {}", scanline::compare::error_label(&m));
+            }
+            out.push((cell_label, img));
         }
         cells.push(out);
+    }
+    if let Some((ref_label, _, ref_ms)) = &reference {
+        print_table(ref_label, *ref_ms, &table);
     }
     let title = (!args.no_title).then(|| {
         label.as_ref().and_then(|p| p.file_name()).map_or_else(
@@ -94,4 +114,74 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
     let sheet = contact_sheet(&cells, title.as_deref())?;
     scanline::save_rgb8_png(&sheet, &args.output)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Renders one cell (with its overlays): the image and the render time in
+/// milliseconds (preparation and frame).
+fn render_cell(
+    mut scene: scanline::Scene,
+    overlay: &crate::overlay::OverlayFlags,
+) -> Result<(image::RgbImage, f64), Error> {
+    overlay.apply(&mut scene.overlay)?;
+    let t = Instant::now();
+    let frame = Renderer::new(&scene)?.render();
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    let img = if scene.overlay.any() {
+        scanline::overlay::draw(&scene, &frame, &scene.overlay)?
+    } else {
+        frame.to_rgb8()
+    };
+    Ok((img, ms))
+}
+
+/// The `--reference` variant: each spec one key with one value.
+fn reference_variant(
+    specs: &[String],
+    text: &str,
+    base: &Path,
+    label: Option<&Path>,
+) -> Result<Option<scanline::compare::Variant>, Error> {
+    if specs.is_empty() {
+        return Ok(None);
+    }
+    let mut keys = Vec::new();
+    for spec in specs {
+        let v = Vary::parse(spec, "--reference")?;
+        if v.values.len() != 1 {
+            return Err(Error::input(
+                Location::default().field("--reference"),
+                format!("{spec}: give one value (KEY=VALUE)"),
+            ));
+        }
+        keys.push(v);
+    }
+    let rows = variants(text, base, label, &keys, "--reference")?;
+    Ok(rows.into_iter().flatten().next())
+}
+
+/// Error next to time: one line per cell.
+fn print_table(
+    reference: &str,
+    reference_ms: f64,
+    rows: &[(String, f64, scanline::diff::Metrics)],
+) {
+    let width = rows
+        .iter()
+        .map(|r| r.0.chars().count())
+        .chain([reference.chars().count(), 4])
+        .max()
+        .unwrap_or(4);
+    println!(
+        "{:<width$}  {:>9}  {:>7}  {:>5}  {:>9}",
+        "cell", "ms", "RMSE", "max", "changed"
+    );
+    for (label, ms, m) in rows {
+        let changed = 100.0 * m.changed_pixels as f64 / m.pixels.max(1) as f64;
+        println!(
+            "{label:<width$}  {ms:>9.1}  {:>7.3}  {:>5}  {changed:>8.2}%",
+            m.rmse,
+            m.max_channel_delta()
+        );
+    }
+    println!("reference: {reference} ({reference_ms:.1} ms); RMSE and max in 8-bit levels");
 }
