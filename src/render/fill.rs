@@ -1,7 +1,9 @@
-//! Pass 2 of the raster stage and its driver: every thread fills its bands
-//! (band b belongs to thread b mod T), chunk by chunk in scene order:
-//! coverage by the scanline fill, then, only if a pixel centre is
-//! covered, the interpolation setup and the spans (module `span`).
+//! Pass 2 of the raster stage and its driver: every thread fills a
+//! contiguous run of bands of about equal estimated work (fixed by the
+//! bins, see [`band_owners`]), each band's polygons chunk by chunk in
+//! scene order: coverage by the scanline fill, then, only if a pixel
+//! centre is covered, the interpolation setup and the spans (module
+//! `span`).
 //!
 //! What it does not do: binning (module `bin`) or the per-pixel work of a
 //! span.
@@ -220,6 +222,7 @@ pub(super) fn raster_stage(
     let t = threads.clamp(1, nbands.max(1));
     let band_px = BAND_ROWS as usize * w as usize;
     let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
+    let owner = band_owners(bins, nbands, w as usize, t);
     let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
         vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
     let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
@@ -253,7 +256,7 @@ pub(super) fn raster_stage(
             spans,
             setup,
         };
-        per_thread[b % t].push((b, band));
+        per_thread[owner[b]].push((b, band));
     }
     let bins = &*bins;
     let chunks = &chunks;
@@ -290,6 +293,36 @@ pub(super) fn raster_stage(
             .collect();
         handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
     })
+}
+
+/// Which thread fills each band: `threads` contiguous runs of bands of
+/// about equal estimated work, the polygons binned into a band plus its
+/// pixels (to clear) at 1/64 of a polygon each. The estimate comes from
+/// the bins alone, so the partition is fixed by the scene, never by
+/// timing; and a band's pixels do not depend on which thread fills it.
+/// Contiguous runs keep each thread's vertices and rows apart (bands
+/// dealt out in turn made both threads work on neighbouring vertex data
+/// and cost about a fifth more time on two threads).
+fn band_owners(bins: &[Bins], nbands: usize, width: usize, threads: usize) -> Vec<usize> {
+    let px = (BAND_ROWS as usize * width).div_ceil(64);
+    let cost: Vec<usize> = (0..nbands)
+        .map(|b| {
+            px + bins
+                .iter()
+                .map(|c| c.per_band.get(b).map_or(0, Vec::len))
+                .sum::<usize>()
+        })
+        .collect();
+    let total: usize = cost.iter().sum();
+    let mut done = 0;
+    cost.iter()
+        .map(|&c| {
+            // The run holding this band's midpoint of work.
+            let mid = done + c / 2;
+            done += c;
+            (mid * threads / total.max(1)).min(threads - 1)
+        })
+        .collect()
 }
 
 /// Sets every pixel of a band of rows `width` wide to `value`: the first
@@ -621,5 +654,45 @@ impl Stage<'_> {
             };
         }
         fragments
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bins(per_band: &[usize]) -> Vec<Bins> {
+        vec![Bins {
+            per_band: per_band.iter().map(|&n| vec![0; n]).collect(),
+            clipped: Vec::new(),
+        }]
+    }
+
+    #[test]
+    fn band_owners_are_contiguous_runs_of_equal_work() {
+        // Uniform work: halves, thirds.
+        let uniform = bins(&[100; 12]);
+        assert_eq!(band_owners(&uniform, 12, 64, 1), vec![0; 12]);
+        assert_eq!(
+            band_owners(&uniform, 12, 64, 2),
+            [vec![0; 6], vec![1; 6]].concat()
+        );
+        assert_eq!(
+            band_owners(&uniform, 12, 64, 3),
+            [vec![0; 4], vec![1; 4], vec![2; 4]].concat()
+        );
+        // All the work in the last quarter: the second thread takes only
+        // the busiest bands, the first the empty ones and the rest.
+        let mut skewed = vec![0; 12];
+        skewed[9..].fill(1000);
+        let own = band_owners(&bins(&skewed), 12, 64, 2);
+        assert!(own.windows(2).all(|w| w[0] <= w[1]), "contiguous: {own:?}");
+        assert_eq!(own[..10], [0; 10], "{own:?}");
+        assert_eq!(own[10..], [1; 2], "{own:?}");
+        // More threads than bands: every owner in range.
+        let own = band_owners(&bins(&[5, 5]), 2, 64, 8);
+        assert!(own.iter().all(|&t| t < 8), "{own:?}");
+        // No bands at all.
+        assert!(band_owners(&[], 0, 64, 2).is_empty());
     }
 }

@@ -12,7 +12,8 @@
 //!        pass 1 (fixed chunks of triangles split over threads): trivial
 //!          rejection, clipping in homogeneous space, back-face culling by
 //!          the snapped area, sorting into bands of BAND_ROWS rows [bin]
-//!        pass 2 (band b owned by thread b mod T): each band's polygons in
+//!        pass 2 (each thread a contiguous run of bands of about equal
+//!          work, as the bins estimate it): each band's polygons in
 //!          scene order: scanline coverage, then for covered ones the
 //!          interpolation setup and the spans: depth test (1/w, nearer
 //!          wins, ties keep the first) and shading          [fill, span]
