@@ -110,29 +110,7 @@ impl Stage<'_> {
                 let inv = if perspective { 1.0 / q } else { 1.0 };
                 let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
                 let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
-                let (base, nrm) = match ctx.shading {
-                    Shading::Flat => {
-                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
-                        (s.flat_split[0], s.face_normal)
-                    }
-                    Shading::Gouraud => {
-                        for (k, term) in terms[..ns].iter_mut().enumerate() {
-                            *term = v3(6 + 3 * k);
-                        }
-                        let n = v3(0).try_normalize().unwrap_or(s.face_normal);
-                        (v3(3), if s.back { -n } else { n })
-                    }
-                    Shading::Phong => {
-                        let p = v3(0);
-                        let n = if s.back { -v3(3) } else { v3(3) };
-                        let n = n.try_normalize().unwrap_or(s.face_normal);
-                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
-                        (
-                            ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]),
-                            n,
-                        )
-                    }
-                };
+                let (base, nrm) = self.split_pixel(o, s, v3, &mut terms[..ns]);
                 t.color[idx] = base.as_vec3().to_array();
                 t.normal[idx] = nrm.as_vec3().to_array();
                 for (buf, term) in t.terms.iter_mut().zip(&terms[..ns]) {
@@ -179,12 +157,7 @@ impl Stage<'_> {
         let perspective = self.geo.perspective;
         let mut terms = [DVec3::ZERO; MAX_SHADOWED];
         let mut terms32 = [[0.0f32; 3]; MAX_SHADOWED];
-        // An interpolated normal, facing the viewer, unit (the face normal
-        // where it vanishes).
-        let facing = |n: DVec3| {
-            let n = if s.back { -n } else { n };
-            n.try_normalize().unwrap_or(s.face_normal)
-        };
+        let facing = |n: DVec3| facing(s, n);
         let mut fragments = 0;
         for (i, x) in (x0..x1).enumerate() {
             let idx = base_idx + x as usize;
@@ -196,27 +169,15 @@ impl Stage<'_> {
                 let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
                 let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
                 let (color, nrm) = match (ctx.shading, split) {
+                    (_, true) => {
+                        let (base, n) = self.split_pixel(o, s, v3, &mut terms[..ns]);
+                        (base.as_vec3().to_array(), n)
+                    }
                     (Shading::Flat, false) => (s.flat, s.face_normal),
-                    (Shading::Flat, true) => {
-                        terms[..ns].copy_from_slice(&s.flat_split[1..=ns]);
-                        (s.flat_split[0].as_vec3().to_array(), s.face_normal)
-                    }
                     (Shading::Gouraud, false) => (clamp_rgb(v3(0)), facing(v3(3))),
-                    (Shading::Gouraud, true) => {
-                        for (k, term) in terms[..ns].iter_mut().enumerate() {
-                            *term = v3(6 + 3 * k);
-                        }
-                        (v3(3).as_vec3().to_array(), facing(v3(0)))
-                    }
                     (Shading::Phong, false) => {
                         let n = facing(v3(3));
                         (ctx.phong_color(&o.coeffs, v3(0), n, s.face_normal), n)
-                    }
-                    (Shading::Phong, true) => {
-                        let (p, n) = (v3(0), facing(v3(3)));
-                        let view = (ctx.eye - p).try_normalize().unwrap_or(n);
-                        let base = ctx.split_illuminate(&o.coeffs, p, n, view, &mut terms[..ns]);
-                        (base.as_vec3().to_array(), n)
                     }
                 };
                 for (out, term) in terms32[..ns].iter_mut().zip(&terms[..ns]) {
@@ -237,6 +198,48 @@ impl Stage<'_> {
         }
         fragments
     }
+}
+
+impl Stage<'_> {
+    /// The shadow mode's values at one pixel, from the interpolated
+    /// attributes `v3(k)` (components k..k+3): the base colour (ambient,
+    /// unclamped), the unit normal facing the viewer, and each
+    /// shadow-casting light's term into `terms`, for the masks to weigh.
+    #[inline(always)]
+    fn split_pixel(
+        &self,
+        o: &Prepared,
+        s: &Setup,
+        v3: impl Fn(usize) -> DVec3,
+        terms: &mut [DVec3],
+    ) -> (DVec3, DVec3) {
+        match self.ctx.shading {
+            Shading::Flat => {
+                terms.copy_from_slice(&s.flat_split[1..=terms.len()]);
+                (s.flat_split[0], s.face_normal)
+            }
+            Shading::Gouraud => {
+                for (k, term) in terms.iter_mut().enumerate() {
+                    *term = v3(6 + 3 * k);
+                }
+                (v3(3), facing(s, v3(0)))
+            }
+            Shading::Phong => {
+                let (p, n) = (v3(0), facing(s, v3(3)));
+                let view = (self.ctx.eye - p).try_normalize().unwrap_or(n);
+                (self.ctx.split_illuminate(&o.coeffs, p, n, view, terms), n)
+            }
+        }
+    }
+}
+
+/// An interpolated normal turned to face the viewer (flipped on a back
+/// face) and made unit; where it vanishes, the face normal (which the
+/// setup has already turned to face the viewer).
+#[inline(always)]
+fn facing(s: &Setup, n: DVec3) -> DVec3 {
+    let n = if s.back { -n } else { n };
+    n.try_normalize().unwrap_or(s.face_normal)
 }
 
 /// [`Shading`] as a const generic parameter of [`Stage::span`], so that
