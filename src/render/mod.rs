@@ -480,8 +480,7 @@ impl Renderer {
             .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
         let t4 = Instant::now();
         // The previous frame's mask buffers are reused by the shadow pass.
-        let spare: Vec<Vec<f32>> = frame.masks.drain(..).map(|m| m.mask).collect();
-        scratch.shadow.spare_masks = spare;
+        scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
         if split {
             let fragment_masks =
                 self.shadow_pass(frame, &scratch.normal, layers.as_ref(), &mut scratch.shadow);

@@ -67,7 +67,8 @@ impl Renderer {
                 .collect()
         });
         let nf = frag_points.len();
-        let mut frag_face = vec![0u8; nf];
+        lit.resize(w * h, (0.0, 0));
+        let mut frag_lit = vec![(0.0f64, 0u8); nf];
         let mut fragment_masks = Vec::new();
         for plan in &self.shadows {
             let mut mask = spare_masks.pop().unwrap_or_default();
@@ -81,27 +82,24 @@ impl Renderer {
             let mut frag_light = Light::new(if self.tinted { nf } else { 0 });
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
             for emitter in &plan.emitters {
-                // N·L at each pixel (0 where the emitter cannot light the
-                // point) and which view it is looked up in.
-                lit.resize(w * h, (0.0, 0));
+                // N·L at each receiver (0 where the emitter cannot light
+                // the point) and which view it is looked up in.
+                let lit_at = |p: DVec3, n: DVec3| {
+                    emitter
+                        .toward(p)
+                        .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
+                };
                 parallel::rows(lit, w, self.threads, |y0, out| {
                     for (k, o) in out.iter_mut().enumerate() {
                         let i = y0 * w + k;
-                        *o = (0.0, 0);
-                        let Some(p) = points[i] else { continue };
-                        if let Some(l) = emitter.toward(p) {
-                            let n = DVec3::from(normal[i].map(f64::from));
-                            *o = (n.dot(l), emitter.view_for(p) as u8);
-                        }
+                        *o = points[i].map_or((0.0, 0), |p| {
+                            lit_at(p, DVec3::from(normal[i].map(f64::from)))
+                        });
                     }
                 });
                 let lit = &*lit;
-                let mut frag_ndotl = vec![0.0f64; nf];
-                for (i, (p, n)) in frag_points.iter().enumerate() {
-                    if let Some(l) = emitter.toward(*p) {
-                        frag_ndotl[i] = n.dot(l);
-                        frag_face[i] = emitter.view_for(*p) as u8;
-                    }
+                for (o, &(p, n)) in frag_lit.iter_mut().zip(&frag_points) {
+                    *o = lit_at(p, n);
                 }
                 for (vi, view) in emitter.views.iter().enumerate() {
                     let deep = depth_pass(
@@ -178,8 +176,9 @@ impl Renderer {
                         let each = |start: usize, out: &mut [(f64, DVec3)]| {
                             for (k, g) in out.iter_mut().enumerate() {
                                 let i = start + k;
-                                if frag_ndotl[i] > 0.0 && usize::from(frag_face[i]) == vi {
-                                    *g = look(frag_points[i].0, frag_ndotl[i]);
+                                let (ndotl, face) = frag_lit[i];
+                                if ndotl > 0.0 && usize::from(face) == vi {
+                                    *g = look(frag_points[i].0, ndotl);
                                 }
                             }
                         };
