@@ -50,21 +50,44 @@ impl Frame {
     }
 }
 
+/// Raw samples (row-major, `color`'s layout, 16-bit samples in native byte
+/// order) encoded as PNG: the one place the crate calls the encoder.
+pub(crate) fn png_bytes(
+    raw: &[u8],
+    width: u32,
+    height: u32,
+    color: image::ExtendedColorType,
+) -> image::ImageResult<Vec<u8>> {
+    let mut data = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut data).write_image(raw, width, height, color)?;
+    Ok(data)
+}
+
+/// [`png_bytes`] written to `path` atomically; an encoding error names
+/// the file.
+pub(crate) fn save_png(
+    raw: &[u8],
+    width: u32,
+    height: u32,
+    color: image::ExtendedColorType,
+    path: &Path,
+) -> Result<()> {
+    let data = png_bytes(raw, width, height, color).map_err(|e| Error::Image {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_atomic(path, &data)
+}
+
 /// Writes an RGB image as PNG atomically (temporary file, then rename).
 pub fn save_rgb8_png(img: &RgbImage, path: &Path) -> Result<()> {
-    let mut data = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut data)
-        .write_image(
-            img.as_raw(),
-            img.width(),
-            img.height(),
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| Error::Image {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    write_atomic(path, &data)
+    save_png(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgb8,
+        path,
+    )
 }
 
 /// Writes `data` to `path` through a temporary file in the same folder.
@@ -128,19 +151,13 @@ impl crate::render::LightMask {
 
 /// Writes a grey image as PNG atomically.
 pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
-    let mut data = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut data)
-        .write_image(
-            img.as_raw(),
-            img.width(),
-            img.height(),
-            image::ExtendedColorType::L8,
-        )
-        .map_err(|e| Error::Image {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    write_atomic(path, &data)
+    save_png(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::L8,
+        path,
+    )
 }
 
 #[cfg(test)]

@@ -247,7 +247,7 @@ impl Image {
     /// Encodes as PNG: 8-bit RGB if opaque, else RGBA; 16-bit likewise.
     /// Decoding the result gives back exactly this image.
     pub fn encode_png(&self) -> Result<Vec<u8>> {
-        use image::{ExtendedColorType as E, ImageEncoder};
+        use image::ExtendedColorType as E;
         let (data, color): (Vec<u8>, E) = match (&self.rgba16, self.opaque) {
             (None, true) => (
                 self.rgba8.iter().flat_map(|p| [p[0], p[1], p[2]]).collect(),
@@ -267,11 +267,8 @@ impl Image {
                 E::Rgba16,
             ),
         };
-        let mut out = Vec::new();
-        image::codecs::png::PngEncoder::new(&mut out)
-            .write_image(&data, self.width, self.height, color)
-            .map_err(|e| Error::Internal(format!("PNG encoding failed: {e}")))?;
-        Ok(out)
+        crate::output::png_bytes(&data, self.width, self.height, color)
+            .map_err(|e| Error::Internal(format!("PNG encoding failed: {e}")))
     }
 
     /// Writes the image as PNG ([`Image::encode_png`]), atomically.

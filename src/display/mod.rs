@@ -61,7 +61,7 @@ mod table;
 use std::path::Path;
 use std::sync::Arc;
 
-use image::{ImageBuffer, ImageEncoder, Rgb, RgbImage};
+use image::{ImageBuffer, Rgb, RgbImage};
 
 use crate::error::{Error, Result};
 
@@ -301,10 +301,8 @@ impl DisplayImage {
 
     /// The image encoded as PNG (8- or 16-bit RGB).
     pub fn encode_png(&self, path: &Path) -> Result<Vec<u8>> {
-        let mut data = Vec::new();
-        let encoder = image::codecs::png::PngEncoder::new(&mut data);
         let result = match self {
-            DisplayImage::Rgb8(i) => encoder.write_image(
+            DisplayImage::Rgb8(i) => crate::output::png_bytes(
                 i.as_raw(),
                 i.width(),
                 i.height(),
@@ -312,7 +310,7 @@ impl DisplayImage {
             ),
             DisplayImage::Rgb16(i) => {
                 let bytes: Vec<u8> = i.as_raw().iter().flat_map(|v| v.to_ne_bytes()).collect();
-                encoder.write_image(
+                crate::output::png_bytes(
                     &bytes,
                     i.width(),
                     i.height(),
@@ -323,8 +321,7 @@ impl DisplayImage {
         result.map_err(|e| Error::Image {
             path: path.to_path_buf(),
             message: e.to_string(),
-        })?;
-        Ok(data)
+        })
     }
 
     /// Writes the image as PNG, atomically.

@@ -29,7 +29,7 @@ mod story;
 
 use std::path::Path;
 
-use image::{ImageEncoder, RgbaImage};
+use image::RgbaImage;
 
 pub use draw::{FRAME_H, FRAME_W};
 pub use fill::MAX_LINE_FRAMES;
@@ -84,19 +84,13 @@ pub fn write_frames(ex: &Explanation, dir: &Path) -> Result<()> {
     })?;
     for (k, f) in ex.frames.iter().enumerate() {
         let path = dir.join(format!("frame-{k:03}.png"));
-        let mut data = Vec::new();
-        image::codecs::png::PngEncoder::new(&mut data)
-            .write_image(
-                f.image.as_raw(),
-                f.image.width(),
-                f.image.height(),
-                image::ExtendedColorType::Rgba8,
-            )
-            .map_err(|e| Error::Image {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
-        crate::write_atomic(&path, &data)?;
+        crate::output::save_png(
+            f.image.as_raw(),
+            f.image.width(),
+            f.image.height(),
+            image::ExtendedColorType::Rgba8,
+            &path,
+        )?;
     }
     Ok(())
 }

@@ -7,7 +7,6 @@ use std::process::ExitCode;
 use clap::ValueEnum;
 use scanline::explain::{encode_gif, explain_shadows, explain_triangle, write_frames, ShadowProbe};
 use scanline::{Error, Location, Scene};
-use scanline::{Interpolation, Shading};
 
 use crate::render::{InterpolationArg, ShadingArg};
 
@@ -76,17 +75,10 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         None => (Scene::default_scene(), "default scene".to_string()),
     };
     if let Some(s) = args.shading {
-        scene.render.shading = match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        };
+        scene.render.shading = s.into();
     }
     if let Some(i) = args.interpolation {
-        scene.render.interpolation = match i {
-            InterpolationArg::Perspective => Interpolation::Perspective,
-            InterpolationArg::Screen => Interpolation::Screen,
-        };
+        scene.render.interpolation = i.into();
     }
     let ex = match args.stage {
         Stage::Fill => {

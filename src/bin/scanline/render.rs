@@ -63,6 +63,25 @@ pub enum InterpolationArg {
     Screen,
 }
 
+impl From<ShadingArg> for Shading {
+    fn from(s: ShadingArg) -> Self {
+        match s {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        }
+    }
+}
+
+impl From<InterpolationArg> for Interpolation {
+    fn from(i: InterpolationArg) -> Self {
+        match i {
+            InterpolationArg::Perspective => Interpolation::Perspective,
+            InterpolationArg::Screen => Interpolation::Screen,
+        }
+    }
+}
+
 /// Writes `light-K.png` and `light-K-depth.png` for every mask.
 fn write_masks(frame: &scanline::Frame, dir: &std::path::Path) -> Result<(), Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io {
@@ -93,17 +112,10 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
         scene.image.height = h;
     }
     if let Some(s) = args.shading {
-        scene.render.shading = match s {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        };
+        scene.render.shading = s.into();
     }
     if let Some(i) = args.interpolation {
-        scene.render.interpolation = match i {
-            InterpolationArg::Perspective => Interpolation::Perspective,
-            InterpolationArg::Screen => Interpolation::Screen,
-        };
+        scene.render.interpolation = i.into();
     }
     if let Some(t) = args.threads {
         scene.render.threads = t;
