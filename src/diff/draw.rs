@@ -232,11 +232,7 @@ fn heat(t: f64) -> [u8; 3] {
         [248.0, 149.0, 64.0],
         [240.0, 249.0, 33.0],
     ];
-    let t = t.clamp(0.0, 1.0) * 4.0;
-    let k = (t as usize).min(3);
-    let f = t - k as f64;
-    let (c0, c1) = (STOPS[k], STOPS[k + 1]);
-    [0, 1, 2].map(|c| (c0[c] + (c1[c] - c0[c]) * f + 0.5) as u8)
+    crate::overlay::between_stops(&STOPS, t)
 }
 
 /// Glyphs of the digits 0–9, 3×5 cells, rows top to bottom, bit 2 = left.

@@ -189,10 +189,19 @@ pub fn ramp(t: f64) -> [u8; 3] {
         [110.0, 30.0, 140.0],
         [20.0, 16.0, 60.0],
     ];
-    let t = t.clamp(0.0, 1.0) * 4.0;
-    let i = (t as usize).min(3);
+    between_stops(&STOPS, t)
+}
+
+/// The colour at t in [0, 1] of a ramp linear between evenly spaced
+/// `stops` (at least two), rounded to bytes. Shared by the depth ramp and
+/// the diff heat map.
+#[must_use]
+pub(crate) fn between_stops(stops: &[[f64; 3]], t: f64) -> [u8; 3] {
+    let n = stops.len() - 1;
+    let t = t.clamp(0.0, 1.0) * n as f64;
+    let i = (t as usize).min(n - 1);
     let f = t - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let (a, b) = (stops[i], stops[i + 1]);
     [0, 1, 2].map(|k| (a[k] + (b[k] - a[k]) * f + 0.5) as u8)
 }
 
