@@ -51,65 +51,6 @@ pub struct Vary {
     pub values: Vec<String>,
 }
 
-/// Bare keys and the table they belong to (`lights[*]`: every light).
-const BARE: &[(&str, &[&str])] = &[
-    ("image", &["width", "height", "background"]),
-    ("camera", &["eye", "target", "up", "fov_y", "near", "far"]),
-    (
-        "render",
-        &["shading", "interpolation", "threads", "medium_ior"],
-    ),
-    (
-        "display",
-        &[
-            "levels",
-            "min_intensity",
-            "gamma",
-            "a",
-            "exposure",
-            "dither",
-            "bayer",
-            "bit_depth",
-        ],
-    ),
-    (
-        "lights[*]",
-        &[
-            "type",
-            "position",
-            "direction",
-            "intensity",
-            "attenuation",
-            "cone",
-            "falloff",
-            "u",
-            "v",
-            "samples",
-            "shadows",
-            "shadow_map",
-            "pcf",
-            "shadow_bias",
-        ],
-    ),
-    (
-        "overlay",
-        &[
-            "wireframe",
-            "hidden_lines",
-            "edges",
-            "normals",
-            "face_normals",
-            "normal_length",
-            "axes",
-            "bounds",
-            "masks",
-            "depth",
-            "labels",
-            "line_width",
-        ],
-    ),
-];
-
 fn flag_error(flag: &str, message: impl Into<String>) -> Error {
     Error::input(Location::default().field(flag.to_string()), message)
 }
@@ -167,9 +108,9 @@ impl Vary {
         let full = if key.contains('.') || key.contains('[') {
             key.to_string()
         } else {
-            let tables: Vec<&str> = BARE
+            let tables: Vec<&str> = crate::scene::TABLE_KEYS
                 .iter()
-                .filter(|(_, keys)| keys.contains(&key))
+                .filter(|(_, groups)| groups.iter().any(|keys| keys.contains(&key)))
                 .map(|(t, _)| *t)
                 .collect();
             match tables.as_slice() {

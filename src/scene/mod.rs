@@ -22,6 +22,8 @@ pub use mesh::Mesh;
 pub use obj::load_obj;
 pub use primitives::tessellate;
 
+pub(crate) use parse::TABLE_KEYS;
+
 use glam::DVec3;
 
 use crate::error::{Error, Location, Result};

@@ -37,6 +37,26 @@ mod display;
 /// `[overlay]`, in its own file (`parse/overlay.rs`).
 mod overlay;
 
+/// The keys of `[image]`.
+const IMAGE_KEYS: &[&str] = &["width", "height", "background"];
+/// The keys of `[camera]`.
+const CAMERA_KEYS: &[&str] = &["eye", "target", "up", "fov_y", "near", "far"];
+/// The keys of `[render]`.
+const RENDER_KEYS: &[&str] = &["shading", "interpolation", "threads", "medium_ior"];
+
+/// The keys of the tables that hold plain values, as the file spells
+/// them, by table (`lights[*]`: every light, its keys in groups): what
+/// `compare` resolves a bare key through, so that it knows exactly the
+/// keys the parser takes.
+pub(crate) const TABLE_KEYS: &[(&str, &[&[&str]])] = &[
+    ("image", &[IMAGE_KEYS]),
+    ("camera", &[CAMERA_KEYS]),
+    ("render", &[RENDER_KEYS]),
+    ("display", &[display::KEYS]),
+    ("lights[*]", &[&LIGHT_KEYS, &LIGHT_TYPE_KEYS]),
+    ("overlay", &[overlay::KEYS]),
+];
+
 const TOP_KEYS: &[&str] = &[
     "image",
     "camera",
@@ -554,7 +574,7 @@ fn required_table<'a, 'i>(root: &Table<'a, 'i>, key: &str) -> Result<Table<'a, '
 
 /// `[image]`.
 fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
-    t.allow(&["width", "height", "background"])?;
+    t.allow(IMAGE_KEYS)?;
     let size = |key: &str| -> Result<u32> {
         let v = t.require(key)?.int_in(1, MAX_IMAGE_SIZE.into())?;
         Ok(u32::try_from(v).unwrap_or(MAX_IMAGE_SIZE))
@@ -568,7 +588,7 @@ fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
 
 /// `[camera]`.
 fn decode_camera(t: &Table<'_, '_>) -> Result<Camera> {
-    t.allow(&["eye", "target", "up", "fov_y", "near", "far"])?;
+    t.allow(CAMERA_KEYS)?;
     let eye = t.require("eye")?.triple()?;
     let target_field = t.require("target")?;
     let target = target_field.triple()?;
@@ -650,7 +670,7 @@ fn default_render() -> RenderSettings {
 
 /// `[render]`.
 fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
-    t.allow(&["shading", "interpolation", "threads", "medium_ior"])?;
+    t.allow(RENDER_KEYS)?;
     let mut render = default_render();
     if let Some(f) = t.get("shading") {
         let options = [
@@ -859,6 +879,17 @@ enum LightType {
 }
 
 /// Keys every light accepts.
+/// The keys only some light types take.
+const LIGHT_TYPE_KEYS: [&str; 7] = [
+    "position",
+    "direction",
+    "cone",
+    "falloff",
+    "u",
+    "v",
+    "samples",
+];
+
 const LIGHT_KEYS: [&str; 7] = [
     "type",
     "intensity",
@@ -890,15 +921,7 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
         LightType::Area => (&["position", "u", "v", "samples"], "area"),
     };
     // A key of another light type gets its own message, not "unknown".
-    for other in [
-        "position",
-        "direction",
-        "cone",
-        "falloff",
-        "u",
-        "v",
-        "samples",
-    ] {
+    for other in LIGHT_TYPE_KEYS {
         if own.contains(&other) {
             continue;
         }

@@ -31,7 +31,7 @@ use crate::display::{
 use crate::error::Result;
 
 /// The keys of `[display]`.
-const KEYS: &[&str] = &[
+pub(super) const KEYS: &[&str] = &[
     "levels",
     "min_intensity",
     "gamma",

@@ -25,7 +25,7 @@ use crate::error::Result;
 use crate::overlay::{Edges, HiddenLines, OverlaySettings};
 
 /// The keys of `[overlay]`.
-const KEYS: &[&str] = &[
+pub(super) const KEYS: &[&str] = &[
     "wireframe",
     "hidden_lines",
     "edges",
