@@ -4,23 +4,20 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use scanline::diff::Image;
 use scanline::Scene;
 
-const BIN: &str = env!("CARGO_BIN_EXE_scanline");
+mod common;
 
-/// A fresh, empty directory under the system temp dir, removed on drop.
-struct TempDir(PathBuf);
+use common::{code, run, stderr, stdout};
+
+/// A fresh temporary directory with empty `scenes/` and `golden/`.
+struct TempDir(common::TempDir);
 
 impl TempDir {
     fn new(name: &str) -> Self {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("scanline-check-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = common::TempDir::new("check", name);
         std::fs::create_dir_all(dir.join("scenes")).unwrap();
         std::fs::create_dir_all(dir.join("golden")).unwrap();
         TempDir(dir)
@@ -29,33 +26,10 @@ impl TempDir {
     fn join(&self, name: &str) -> PathBuf {
         self.0.join(name)
     }
-}
 
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+    fn path(&self) -> &Path {
+        self.0.path()
     }
-}
-
-fn run(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("running the scanline binary")
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit code")
 }
 
 /// A small lit sphere; `kd` its diffuse colour, `extra` appended.
@@ -102,7 +76,7 @@ fn check(dir: &TempDir, extra: &[&str]) -> Output {
         "check", "scenes", "--golden", "golden", "--report", "report",
     ];
     args.extend_from_slice(extra);
-    run(&dir.0, &args)
+    run(dir.path(), &args)
 }
 
 /// The line of stdout that starts with `prefix`.

@@ -1,59 +1,13 @@
 //! `scanline diff`: metrics, tolerances, exit codes (0 within tolerance,
 //! 1 different, 2 bad input), diff images and JSON, through the binary.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
 use image::{ImageEncoder, RgbImage};
 
-const BIN: &str = env!("CARGO_BIN_EXE_scanline");
+mod common;
 
-/// A fresh, empty directory under the system temp dir, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("scanline-diff-{}-{n}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TempDir(dir)
-    }
-
-    fn join(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn run(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("running the scanline binary")
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn code(out: &Output) -> i32 {
-    out.status.code().expect("exit code")
-}
+use common::{code, run, stderr, stdout, TempDir};
 
 /// Writes a PNG of any colour type.
 fn write_png(path: &Path, w: u32, h: u32, data: &[u8], color: image::ExtendedColorType) {
@@ -89,7 +43,7 @@ fn json_value<'a>(json: &'a str, key: &str) -> &'a str {
 
 #[test]
 fn identical_images_have_exact_metrics() {
-    let dir = TempDir::new("identical");
+    let dir = TempDir::new("diff", "identical");
     save(&pattern(), &dir.join("a.png"));
     save(&pattern(), &dir.join("b.png"));
     let out = run(&dir.0, &["diff", "a.png", "b.png", "--json"]);
@@ -139,7 +93,7 @@ fn identical_images_have_exact_metrics() {
 
 #[test]
 fn one_pixel_changed_by_one_level() {
-    let dir = TempDir::new("one-level");
+    let dir = TempDir::new("diff", "one-level");
     let a = pattern();
     let mut b = a.clone();
     b.get_pixel_mut(5, 7).0[2] += 1;
@@ -191,7 +145,7 @@ fn one_pixel_changed_by_one_level() {
 
 #[test]
 fn fail_over_limits() {
-    let dir = TempDir::new("fail-over");
+    let dir = TempDir::new("diff", "fail-over");
     let a = pattern();
     let mut b = a.clone();
     for x in 0..5 {
@@ -222,7 +176,7 @@ fn fail_over_limits() {
 
 #[test]
 fn bad_input_exits_2_with_one_line() {
-    let dir = TempDir::new("bad");
+    let dir = TempDir::new("diff", "bad");
     save(&pattern(), &dir.join("a.png"));
     save(
         &RgbImage::from_pixel(17, 12, image::Rgb([0, 0, 0])),
@@ -277,7 +231,7 @@ fn bad_input_exits_2_with_one_line() {
 
 #[test]
 fn diff_and_heatmap_images() {
-    let dir = TempDir::new("images");
+    let dir = TempDir::new("diff", "images");
     let a = pattern();
     let mut b = a.clone();
     *b.get_pixel_mut(2, 3) = image::Rgb([255, 0, 255]);
@@ -333,7 +287,7 @@ fn diff_and_heatmap_images() {
 
 #[test]
 fn ignore_regions_and_masks() {
-    let dir = TempDir::new("ignore");
+    let dir = TempDir::new("diff", "ignore");
     let a = pattern();
     let mut b = a.clone();
     *b.get_pixel_mut(10, 2) = image::Rgb([255, 255, 255]);
@@ -381,7 +335,7 @@ fn ignore_regions_and_masks() {
 #[test]
 fn grey_and_sixteen_bit_inputs() {
     use image::ExtendedColorType as E;
-    let dir = TempDir::new("formats");
+    let dir = TempDir::new("diff", "formats");
     // Grey 8-bit against the same values as RGB: identical.
     let grey: Vec<u8> = (0..48u32).map(|i| (i * 5) as u8).collect();
     let rgb: Vec<u8> = grey.iter().flat_map(|&v| [v, v, v]).collect();
