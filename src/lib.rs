@@ -14,6 +14,7 @@ pub mod light;
 mod output;
 pub mod overlay;
 mod parallel;
+mod ramp;
 pub mod raster;
 mod render;
 pub mod scene;

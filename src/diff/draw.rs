@@ -232,7 +232,7 @@ fn heat(t: f64) -> [u8; 3] {
         [248.0, 149.0, 64.0],
         [240.0, 249.0, 33.0],
     ];
-    crate::overlay::between_stops(&STOPS, t)
+    crate::ramp::between_stops(&STOPS, t)
 }
 
 /// Glyphs of the digits 0–9, 3×5 cells, rows top to bottom, bit 2 = left.

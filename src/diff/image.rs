@@ -21,9 +21,7 @@ use std::path::Path;
 
 use image::{ImageDecoder, RgbImage, RgbaImage};
 
-use crate::display::DisplayImage;
 use crate::error::{Error, Location, Result};
-use crate::render::Frame;
 
 /// The PNG file signature.
 const PNG_SIGNATURE: &[u8; 8] = b"\x89PNG\r\n\x1a\n";
@@ -422,31 +420,6 @@ impl From<&RgbaImage> for Image {
             .map(|p| [p[0], p[1], p[2], p[3]])
             .collect();
         Image::from_pixels8(img.width(), img.height(), rgba8)
-    }
-}
-
-impl From<&Frame> for Image {
-    /// The frame as it is saved: through its display stage, at the
-    /// display's bit depth (8 or 16 bits).
-    fn from(frame: &Frame) -> Image {
-        Image::from(&frame.to_display_image())
-    }
-}
-
-impl From<&DisplayImage> for Image {
-    /// An opaque 8- or 16-bit RGB image.
-    fn from(img: &DisplayImage) -> Image {
-        match img {
-            DisplayImage::Rgb8(i) => Image::from(i),
-            DisplayImage::Rgb16(i) => {
-                let px = i
-                    .as_raw()
-                    .chunks_exact(3)
-                    .map(|p| [p[0], p[1], p[2], u16::MAX])
-                    .collect();
-                Image::from_pixels16(i.width(), i.height(), px)
-            }
-        }
     }
 }
 

@@ -34,7 +34,7 @@ use super::levels::Levels;
 use super::lut::VideoLut;
 
 /// The sizes of Bayer matrix offered.
-pub const BAYER_SIZES: [u32; 3] = [2, 4, 8];
+pub use crate::scene::BAYER_SIZES;
 
 /// The N×N Bayer index matrix (entries 0..N², row-major), N a power of two
 /// ≥ 2, built by the recursion B_2N = [[4B, 4B+2], [4B+3, 4B+1]].

@@ -153,15 +153,7 @@ impl VideoLut {
     }
 }
 
-/// 2^bits − 1 for 8 or 16 bits.
-#[must_use]
-pub(crate) fn max_code(bit_depth: u32) -> u32 {
-    if bit_depth == 16 {
-        u32::from(u16::MAX)
-    } else {
-        u32::from(u8::MAX)
-    }
-}
+pub(crate) use crate::scene::display_settings::max_code;
 
 #[cfg(test)]
 mod tests {

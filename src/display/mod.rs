@@ -55,7 +55,6 @@ mod gamma;
 mod levels;
 mod lut;
 mod plot;
-mod settings;
 mod table;
 
 use std::path::Path;
@@ -65,17 +64,13 @@ use image::{ImageBuffer, Rgb, RgbImage};
 
 use crate::error::{Error, Result};
 
+pub use crate::scene::{DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER};
 pub use dither::{bayer_matrix, Bayer, BAYER_SIZES};
 pub use gamma::{srgb_decode, srgb_encode, Transfer, SRGB_BREAK_ENCODED, SRGB_BREAK_LINEAR};
 pub use levels::{Levels, Spacing};
 pub use lut::{LutRow, VideoLut};
 pub use plot::{lut_figure, FigureOptions};
-pub use settings::{DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER};
 pub use table::{decimal, lut_csv, lut_table};
-
-pub(crate) use settings::{
-    check_bayer, check_bit_depth, check_levels, check_min_intensity, check_positive,
-};
 
 /// A checked display stage, ready to map images: its settings, per-channel
 /// levels and video lookup table. Cheap to clone (shared).
@@ -400,5 +395,22 @@ mod tests {
         let img = Display::default().apply(2, 2, &[[1.0; 3]]).to_rgb8();
         assert_eq!(img.get_pixel(0, 0).0, [255; 3]);
         assert_eq!(img.get_pixel(1, 1).0, [0; 3]);
+    }
+}
+
+impl From<&DisplayImage> for crate::diff::Image {
+    /// An opaque 8- or 16-bit RGB image.
+    fn from(img: &DisplayImage) -> crate::diff::Image {
+        match img {
+            DisplayImage::Rgb8(i) => crate::diff::Image::from(i),
+            DisplayImage::Rgb16(i) => {
+                let px = i
+                    .as_raw()
+                    .chunks_exact(3)
+                    .map(|p| [p[0], p[1], p[2], u16::MAX])
+                    .collect();
+                crate::diff::Image::from_pixels16(i.width(), i.height(), px)
+            }
+        }
     }
 }

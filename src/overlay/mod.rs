@@ -33,17 +33,16 @@ pub mod canvas;
 mod gizmo;
 mod layers;
 pub mod project;
-mod settings;
 pub mod wire;
 
 use image::RgbImage;
 use tiny_skia::{BlendMode, IntSize, Pixmap};
 
+pub use crate::scene::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use canvas::{Canvas, Rgba};
 pub use gizmo::{normal_length, scene_bounds, short, FACE_NORMAL, VERTEX_NORMAL};
 pub use layers::{composite_layers, layer_pixmap, normal_image};
 pub use project::{Projected, Projector};
-pub use settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use wire::{wire_segments, DepthTest, Segment};
 
 use crate::error::{Error, Result};
@@ -189,20 +188,7 @@ pub fn ramp(t: f64) -> [u8; 3] {
         [110.0, 30.0, 140.0],
         [20.0, 16.0, 60.0],
     ];
-    between_stops(&STOPS, t)
-}
-
-/// The colour at t in [0, 1] of a ramp linear between evenly spaced
-/// `stops` (at least two), rounded to bytes. Shared by the depth ramp and
-/// the diff heat map.
-#[must_use]
-pub(crate) fn between_stops(stops: &[[f64; 3]], t: f64) -> [u8; 3] {
-    let n = stops.len() - 1;
-    let t = t.clamp(0.0, 1.0) * n as f64;
-    let i = (t as usize).min(n - 1);
-    let f = t - i as f64;
-    let (a, b) = (stops[i], stops[i + 1]);
-    [0, 1, 2].map(|k| (a[k] + (b[k] - a[k]) * f + 0.5) as u8)
+    crate::ramp::between_stops(&STOPS, t)
 }
 
 /// The depth buffer as an image: distance mapped through [`ramp`] from

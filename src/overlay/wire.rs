@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use glam::{DVec2, DVec3};
 
 use super::project::{clip_to_rect, Projector};
-use super::settings::Edges;
+use crate::scene::Edges;
 use crate::scene::{tessellate, Scene};
 
 /// One drawn piece of an edge, in pixels.

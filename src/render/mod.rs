@@ -52,11 +52,12 @@ use crate::error::{Error, Location, Result};
 use crate::light::ShadingLight;
 use crate::scene::{Interpolation, Scene, Shading};
 use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
-use crate::shadow::{self, LightPlan, LightView};
+use crate::shadow::{self, LightPlan};
 use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics};
 
 mod bin;
 mod fill;
+mod frame;
 mod layers;
 mod prepare;
 mod shadows;
@@ -65,129 +66,13 @@ mod vertex;
 
 use bin::Bins;
 use fill::{raster_stage, Mode, Sinks, Targets, Which};
+pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
 use prepare::{prepare, Prepared};
 use shadows::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
 
 /// Rows per band of the raster stage's fixed partition.
 pub const BAND_ROWS: i32 = 32;
-
-/// A rendered image: linear colour and depth, row-major from the top left.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Linear RGB per pixel, each channel in [0, 1] (after the display's
-    /// exposure, which the renderer applies to the lights).
-    pub color: Vec<[f32; 3]>,
-    /// 1/w per pixel (larger is nearer) of the nearest opaque surface (the
-    /// z-buffer; transparent surfaces do not write it); 0 where no opaque
-    /// surface was drawn.
-    pub depth: Vec<f32>,
-    /// The shadow mask of every light that casts shadows, in scene order.
-    pub masks: Vec<LightMask>,
-    /// What the render did and how long it took.
-    pub stats: Stats,
-    /// How the colour is shown and stored: the scene's `[display]`,
-    /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
-    pub display: crate::display::Display,
-    /// The shading split into its terms, when asked for
-    /// ([`Renderer::with_layers`]); `None` otherwise.
-    pub layers: Option<ShadingLayers>,
-}
-
-/// The illumination model's terms per pixel, each a layer over the image:
-/// what the renderer adds up into [`Frame::color`]. Where nothing clips
-/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1) and
-/// no transparent surface is in front, `ambient + Σ (diffuse + specular)`
-/// is the colour. The layers are of the opaque surfaces the z-buffer keeps.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ShadingLayers {
-    /// k_a·I_a per pixel; 0 on the background.
-    pub ambient: Vec<[f32; 3]>,
-    /// Every light that lights anything, in scene order.
-    pub lights: Vec<LightLayer>,
-    /// The visible surface's unit normal, facing the viewer, as the
-    /// shading used it; 0 on the background.
-    pub normal: Vec<[f32; 3]>,
-}
-
-/// One light's terms per pixel, its shadow mask (and tint) applied.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct LightLayer {
-    /// The light's index in the scene's `[[lights]]`.
-    pub light: usize,
-    /// f(d)·I_L·k_d·(N·L).
-    pub diffuse: Vec<[f32; 3]>,
-    /// f(d)·I_L·k_s·(N·H)^s.
-    pub specular: Vec<[f32; 3]>,
-}
-
-/// One light's shadow mask (a pattern array over the image) and, when
-/// asked for ([`Renderer::keep_light_depth`]), the depth maps of its passes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LightMask {
-    /// The light's index in the scene's `[[lights]]`.
-    pub light: usize,
-    /// Per pixel, how much of the light reaches the visible opaque point: 0
-    /// fully shadowed (or facing away, N·L ≤ 0), 1 lit; behind transparent
-    /// occluders the product of their k_t. 0 on the background.
-    pub mask: Vec<f32>,
-    /// Per pixel, the colour transparent occluders filter the light with
-    /// (the product of their tints, see `transparency::tint`), multiplied
-    /// into the light's term with the mask; 1 where no tinted surface is
-    /// in the way. Empty (meaning 1 everywhere) unless the scene has a
-    /// transparent material with a coloured diffuse term.
-    pub tint: Vec<[f32; 3]>,
-    /// Each view's depth map, `size`² values: distance along the view in
-    /// [0, 1] of its depth range (0 near, 1 far or empty).
-    pub depth_maps: Vec<DepthMap>,
-}
-
-/// A light view's depth map, normalised for display, and as stored.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DepthMap {
-    /// The view it was rendered from.
-    pub view: LightView,
-    /// The map as the pass stored it: 1/w (perspective) or 2 − d/far
-    /// (orthographic), larger nearer, 0 where nothing was drawn; what
-    /// [`LightView::visibility`] reads.
-    pub q: Vec<f32>,
-    /// Texels per side.
-    pub size: u32,
-    /// Row-major, top row first: 0 at the near plane, 1 at the far plane or
-    /// where nothing was drawn.
-    pub depth: Vec<f32>,
-}
-
-/// Counters and timings of one render. Timings are wall-clock and never
-/// reach a pixel.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Stats {
-    /// Triangles submitted (after tessellation).
-    pub triangles: u64,
-    /// Fragments that passed the depth test.
-    pub fragments: u64,
-    /// Threads used.
-    pub threads: usize,
-    /// Milliseconds spent tessellating and preparing.
-    pub prepare_ms: f64,
-    /// Milliseconds in the vertex stage.
-    pub vertex_ms: f64,
-    /// Milliseconds in the raster stage.
-    pub raster_ms: f64,
-    /// Milliseconds making shadow masks (light passes and look-ups).
-    pub shadow_ms: f64,
-    /// Transparent fragments kept in the per-pixel lists (in front of the
-    /// opaque depth, at most `transparency::MAX_LAYERS` per pixel).
-    pub transparent_fragments: u64,
-    /// Milliseconds in the transparency pass (fragment lists, sorting,
-    /// refraction and blending; the fragments' shadow look-ups are in
-    /// `shadow_ms`).
-    pub transparency_ms: f64,
-}
 
 /// Renders a scene.
 ///

@@ -11,15 +11,20 @@
 //! Colours and coefficients are linear RGB triples (`DVec3`), one value per
 //! channel.
 
+pub(crate) mod display_settings;
 mod mesh;
 #[cfg(feature = "obj")]
 mod obj;
+pub(crate) mod overlay_settings;
 mod parse;
 mod primitives;
+mod transform;
 
+pub use display_settings::{DisplaySettings, Dither, Exposure, Gamma, BAYER_SIZES, DEFAULT_BAYER};
 pub use mesh::Mesh;
 #[cfg(feature = "obj")]
 pub use obj::load_obj;
+pub use overlay_settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use primitives::tessellate;
 
 pub(crate) use parse::TABLE_KEYS;
@@ -51,11 +56,11 @@ pub struct Scene {
     /// `[display]`: how the linear image is shown and stored (intensity
     /// levels, gamma, exposure, dithering, bit depth). Default: the plain
     /// byte = round(255·I).
-    pub display: crate::display::DisplaySettings,
+    pub display: DisplaySettings,
     /// `[overlay]`: what `scanline render` draws over the image: wireframe,
     /// normals, light gizmos, axes, bounding boxes, mask tints, depth
     /// (module `overlay`). Default: nothing. Not used by the renderer.
-    pub overlay: crate::overlay::OverlaySettings,
+    pub overlay: OverlaySettings,
 }
 
 /// `[check]`: per-scene overrides of the tolerance `scanline check`
@@ -457,7 +462,7 @@ impl Object {
     /// translate.
     #[must_use]
     pub fn model_matrix(&self) -> glam::DMat4 {
-        crate::camera::model_matrix(self.translate, self.rotate, self.scale)
+        transform::model_matrix(self.translate, self.rotate, self.scale)
     }
 }
 

@@ -533,7 +533,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
     };
     let display = match root.get("display") {
         Some(f) => display::decode_display(&f.table()?)?,
-        None => crate::display::DisplaySettings::default(),
+        None => crate::scene::display_settings::DisplaySettings::default(),
     };
     let ambient = match root.get("ambient") {
         Some(f) => decode_ambient(&f.table()?)?,
@@ -545,7 +545,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
     };
     let overlay = match root.get("overlay") {
         Some(f) => overlay::decode_overlay(&f.table()?)?,
-        None => crate::overlay::OverlaySettings::default(),
+        None => crate::scene::overlay_settings::OverlaySettings::default(),
     };
     let mut materials = decode_materials(&root)?;
     let lights = decode_lights(&root)?;

@@ -24,11 +24,11 @@
 use toml::de::DeValue;
 
 use super::{Field, Table};
-use crate::display::{
+use crate::error::Result;
+use crate::scene::display_settings::{
     check_bayer, check_bit_depth, check_levels, check_min_intensity, check_positive,
     DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER,
 };
-use crate::error::Result;
 
 /// The keys of `[display]`.
 pub(super) const KEYS: &[&str] = &[
@@ -165,7 +165,7 @@ fn decode_exposure(f: &Field<'_, '_>) -> Result<Exposure> {
 mod tests {
     use std::path::Path;
 
-    use crate::display::{DisplaySettings, Dither, Exposure, Gamma};
+    use crate::scene::display_settings::{DisplaySettings, Dither, Exposure, Gamma};
     use crate::scene::Scene;
 
     /// A minimal valid scene; `[display]` follows on line 15.

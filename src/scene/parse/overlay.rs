@@ -22,7 +22,7 @@
 
 use super::{positive_check, Table};
 use crate::error::Result;
-use crate::overlay::{Edges, HiddenLines, OverlaySettings};
+use crate::scene::overlay_settings::{Edges, HiddenLines, OverlaySettings};
 
 /// The keys of `[overlay]`.
 pub(super) const KEYS: &[&str] = &[

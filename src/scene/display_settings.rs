@@ -10,7 +10,18 @@
 
 use crate::error::{Error, Location, Result};
 
-use super::dither::BAYER_SIZES;
+/// 2^bits − 1 for 8 or 16 bits: the largest stored value.
+#[must_use]
+pub(crate) fn max_code(bit_depth: u32) -> u32 {
+    if bit_depth == 16 {
+        u32::from(u16::MAX)
+    } else {
+        u32::from(u8::MAX)
+    }
+}
+
+/// The sizes of Bayer matrix ordered dithering offers (`bayer = n`).
+pub const BAYER_SIZES: [u32; 3] = [2, 4, 8];
 
 /// `[display]`: how the linear image is shown and stored.
 ///
@@ -69,8 +80,7 @@ impl DisplaySettings {
     /// value.
     #[must_use]
     pub fn level_count(&self) -> u32 {
-        self.levels
-            .unwrap_or_else(|| super::lut::max_code(self.bit_depth) + 1)
+        self.levels.unwrap_or_else(|| max_code(self.bit_depth) + 1)
     }
 
     /// Checks every field; errors name the field as `display.KEY`.
@@ -202,7 +212,7 @@ pub(crate) fn check_bit_depth(v: i64) -> Option<String> {
 
 /// The message for a bad level count at `bit_depth` bits.
 pub(crate) fn check_levels(v: i64, bit_depth: u32) -> Option<String> {
-    let max = i64::from(super::lut::max_code(bit_depth)) + 1;
+    let max = i64::from(max_code(bit_depth)) + 1;
     if v < 2 {
         Some(format!("must be at least 2, got {v}"))
     } else if v > max {
