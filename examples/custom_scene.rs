@@ -8,11 +8,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use glam::DVec3;
-use scanline::{
-    Camera, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings,
-    Scene, Shading, Shape,
-};
+use scanline::glam::DVec3;
+use scanline::{Camera, ImageSettings, Light, Material, Mesh, Object, Scene, Shading, Shape};
 
 /// A square pyramid standing on y = 0: base 1.6 × 1.6, apex at height 1.3.
 /// Each face has its own three vertices, so that `compute_normals` gives
@@ -51,91 +48,57 @@ fn pyramid() -> Mesh {
     mesh
 }
 
-fn material(name: &str, kd: DVec3, ks: f64, shininess: f64) -> Material {
-    Material {
-        ka: DVec3::splat(0.35),
-        kd,
-        ks: DVec3::splat(ks),
-        shininess,
-        ..Material::new(name)
-    }
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args_os()
         .nth(1)
         .map_or_else(|| PathBuf::from("custom_scene.png"), PathBuf::from);
 
-    let materials = vec![
-        material("floor", DVec3::new(0.5, 0.5, 0.55), 0.05, 4.0),
-        material("jade", DVec3::new(0.2, 0.65, 0.4), 0.5, 32.0),
-        material("copper", DVec3::new(0.8, 0.45, 0.25), 0.7, 48.0),
-    ];
-    let (floor, jade, copper) = (0, 1, 2);
-
-    let mut pyramid = Object::new(Shape::Mesh(Arc::new(pyramid())), jade);
-    pyramid.translate = DVec3::new(-0.9, 0.0, 0.0);
-    pyramid.rotate = DVec3::new(0.0, 20.0, 0.0);
-
-    let mut ball = Object::new(
-        Shape::Sphere {
-            radius: 0.6,
-            segments: 48,
-            rings: 24,
-        },
-        copper,
-    );
-    ball.translate = DVec3::new(0.9, 0.6, 0.3);
-
-    let scene = Scene {
+    let shiny = |name: &str, kd: DVec3, ks: f64, s: f64| {
+        Material::new(name)
+            .with_ambient(DVec3::splat(0.35))
+            .with_diffuse(kd)
+            .with_specular(DVec3::splat(ks), s)
+    };
+    let mut scene = Scene {
         image: ImageSettings {
             width: 480,
             height: 320,
             background: DVec3::new(0.05, 0.06, 0.09),
         },
-        camera: Camera {
-            eye: DVec3::new(0.0, 1.8, 4.5),
-            target: DVec3::new(0.0, 0.5, 0.0),
-            up: DVec3::Y,
-            fov_y: 40.0,
-            near: 0.1,
-            far: 100.0,
-        },
-        render: RenderSettings {
-            shading: Shading::Phong,
-            interpolation: Interpolation::Perspective,
-            threads: 0,
-            medium_ior: 1.0,
-        },
+        camera: Camera::looking_at(DVec3::new(0.0, 1.8, 4.5), DVec3::new(0.0, 0.5, 0.0), 40.0),
         ambient: DVec3::splat(0.2),
+        materials: vec![
+            shiny("floor", DVec3::new(0.5, 0.5, 0.55), 0.05, 4.0),
+            shiny("jade", DVec3::new(0.2, 0.65, 0.4), 0.5, 32.0),
+            shiny("copper", DVec3::new(0.8, 0.45, 0.25), 0.7, 48.0),
+        ],
         lights: vec![
-            Light {
-                kind: LightKind::Point {
-                    position: DVec3::new(2.5, 3.5, 3.0),
-                },
-                intensity: DVec3::new(1.0, 0.95, 0.85),
-                attenuation: [1.0, 0.0, 0.02],
-                shadow: Default::default(),
-            },
-            Light {
-                kind: LightKind::Directional {
-                    direction: DVec3::new(1.0, -0.5, -0.6),
-                },
-                intensity: DVec3::new(0.2, 0.25, 0.4),
-                attenuation: [1.0, 0.0, 0.0],
-                shadow: Default::default(),
-            },
+            Light::point(DVec3::new(2.5, 3.5, 3.0))
+                .with_intensity(DVec3::new(1.0, 0.95, 0.85))
+                .with_attenuation([1.0, 0.0, 0.02]),
+            Light::directional(DVec3::new(1.0, -0.5, -0.6))
+                .with_intensity(DVec3::new(0.2, 0.25, 0.4)),
         ],
-        materials,
-        objects: vec![
-            Object::new(Shape::Plane { size: [8.0, 8.0] }, floor),
-            pyramid,
-            ball,
-        ],
-        check: Default::default(),
-        display: Default::default(),
-        overlay: Default::default(),
+        ..Scene::default()
     };
+    scene.render.shading = Shading::Phong;
+    let (floor, jade, copper) = (0, 1, 2);
+    let mut pyramid =
+        Object::new(Shape::Mesh(Arc::new(pyramid())), jade).at(DVec3::new(-0.9, 0.0, 0.0));
+    pyramid.rotate = DVec3::new(0.0, 20.0, 0.0);
+    scene.objects = vec![
+        Object::new(Shape::plane(8.0, 8.0), floor),
+        pyramid,
+        Object::new(
+            Shape::Sphere {
+                radius: 0.6,
+                segments: 48,
+                rings: 24,
+            },
+            copper,
+        )
+        .at(DVec3::new(0.9, 0.6, 0.3)),
+    ];
     // The same checks a scene file gets; `render` runs them too.
     scene.validate()?;
     let frame = scanline::render(&scene)?;

@@ -27,8 +27,6 @@ use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Transform};
 pub const CELL_WIDTH: u32 = 6;
 /// Height of a character cell (a line) in font pixels.
 pub const CELL_HEIGHT: u32 = 10;
-/// Rows from the top of a cell to the baseline.
-pub const BASELINE: u32 = 8;
 /// Rows of a capital letter above the baseline.
 pub const CAP_HEIGHT: u32 = 7;
 
@@ -50,8 +48,9 @@ pub fn glyph(c: char) -> [u8; 10] {
 }
 
 /// Whether the font has a glyph for `c` (others draw as a box).
+#[cfg(test)]
 #[must_use]
-pub fn has_glyph(c: char) -> bool {
+fn has_glyph(c: char) -> bool {
     let code = c as u32;
     (0x20..0x7F).contains(&code) || EXTRA.binary_search_by_key(&c, |&(ch, _)| ch).is_ok()
 }

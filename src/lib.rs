@@ -1,26 +1,78 @@
 //! scanline: a deterministic, CPU-only software scanline rasterizer.
-#![doc = "See README.md."]
+//!
+//! Meshes (OBJ files and built-in primitives) are projected in perspective,
+//! clipped in homogeneous space, snapped to a 1/256-pixel grid and
+//! scanline-filled (edge table, active edge list, top-left rule) into a 1/w
+//! depth buffer, then shaded flat, Gouraud or Phong with the classic
+//! illumination model: ambient, Lambert diffuse, halfway-vector specular,
+//! inverse-quadratic attenuation, RGB coefficients and colour vectors; point,
+//! directional, spot and area lights; shadows from a hidden-surface pass per
+//! light; transparency with Snell refraction; logarithmic intensity levels
+//! and a gamma-correcting video lookup table on the way to the file.
+//!
+//! The same scene gives the same bytes on every run, thread count and
+//! platform.
+//!
+//! ```
+//! use scanline::glam::DVec3;
+//! use scanline::{Camera, Light, Material, Object, Scene, Shape};
+//!
+//! let mut scene = Scene::default();
+//! scene.image.width = 160;
+//! scene.image.height = 120;
+//! scene.camera = Camera::looking_at(DVec3::new(0.0, 1.0, 4.0), DVec3::ZERO, 40.0);
+//! scene.ambient = DVec3::splat(0.1);
+//! scene.lights.push(Light::point(DVec3::new(2.0, 3.0, 3.0)));
+//! scene.materials.push(Material::new("red").with_diffuse(DVec3::new(0.8, 0.1, 0.1)));
+//! scene.objects.push(Object::new(Shape::sphere(1.0), 0));
+//!
+//! let frame = scanline::render(&scene)?; // linear f32 colour + 1/w depth
+//! assert_eq!(frame.color.len(), 160 * 120);
+//! let centre = frame.color[60 * 160 + 80];
+//! assert!(centre[0] > centre[1]); // a red sphere
+//! # Ok::<(), scanline::Error>(())
+//! ```
+//!
+//! A scene comes from a TOML file ([`Scene::from_file`]; the format is in
+//! the README) or is built in code as above. [`render`] renders it once;
+//! [`Renderer::new`] prepares it (tessellation, matrices, lights) for
+//! repeated [`Renderer::render_into`] calls. A [`Frame`] holds linear colour
+//! and depth; [`Frame::save_png`] stores it through the scene's display
+//! stage ([`display`]).
+//!
+//! Beyond rendering: [`diff`] and [`golden`] compare images (a
+//! pixelmatch-compatible count, RMSE, PSNR, SSIM) and run golden-image
+//! suites; [`overlay`], [`compare`] and [`explain`] are for teaching
+//! (wireframes and gizmos over a frame, contact sheets of a varied key, the
+//! scanline fill and a light's shadow pass step by step).
+//!
+//! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
+//!
+//! Cargo features: `obj` (OBJ/MTL loading through tobj) and `cli` (the
+//! `scanline` command), both on by default.
 
-pub mod camera;
-pub mod clip;
+pub use glam;
+
+mod camera;
+mod clip;
 pub mod compare;
 pub mod diff;
 pub mod display;
 mod error;
 pub mod explain;
-pub mod font;
+mod font;
 pub mod golden;
-pub mod light;
+mod light;
 mod output;
 pub mod overlay;
 mod parallel;
 mod ramp;
-pub mod raster;
+mod raster;
 mod render;
 pub mod scene;
-pub mod shade;
-pub mod shadow;
-pub mod transparency;
+mod shade;
+mod shadow;
+mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
@@ -32,3 +84,18 @@ pub use scene::{
     Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object,
     RenderSettings, Scene, Shading, Shadow, Shape,
 };
+pub use shadow::LightView;
+
+/// The renderer's internal pieces, for the crate's own integration tests,
+/// benchmarks and fuzz targets. Not a stable API: it changes with the code.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::light::{
+        attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
+    };
+    pub use crate::raster::{
+        fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
+        TraceEdge, TraceLine,
+    };
+    pub use crate::transparency::{blend, refract, tint, Refraction, MAX_LAYERS};
+}

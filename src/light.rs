@@ -169,7 +169,7 @@ fn point_incidence(
 /// at d = 0 with a0 = 0) gives 1.
 ///
 /// ```
-/// use scanline::light::attenuate;
+/// use scanline::internals::attenuate;
 /// assert!((attenuate([1.0, 0.0, 1.0], 3.0) - 0.1).abs() < 1e-15);
 /// assert_eq!(attenuate([0.0, 0.0, 1.0], 0.5), 1.0);
 /// ```
@@ -305,7 +305,7 @@ fn reflect(c: &Coefficients, l: DVec3, il: DVec3, n: DVec3, v: DVec3) -> DVec3 {
 ///
 /// ```
 /// use glam::DVec3;
-/// use scanline::light::{illuminate, Coefficients, ShadingLight, Emitter};
+/// use scanline::internals::{illuminate, Coefficients, ShadingLight, Emitter};
 /// use scanline::Material;
 /// let mut m = Material::new("m");
 /// m.kd = DVec3::splat(0.8);

@@ -158,7 +158,7 @@ pub enum Refraction {
 ///
 /// ```
 /// use glam::DVec3;
-/// use scanline::transparency::{refract, Refraction};
+/// use scanline::internals::{refract, Refraction};
 /// // Air into glass at 45°.
 /// let v = DVec3::new(-1.0, 1.0, 0.0).normalize();
 /// let Refraction::Transmitted { dir, .. } = refract(DVec3::Y, v, 1.0 / 1.5) else { panic!() };
@@ -210,7 +210,7 @@ pub fn refract(n: DVec3, v: DVec3, eta: f64) -> Refraction {
 /// returns `trans`, bit for bit.
 ///
 /// ```
-/// use scanline::transparency::blend;
+/// use scanline::internals::blend;
 /// let (r, t) = ([0.2, 0.4, 0.6], [1.0, 0.5, 0.0]);
 /// assert_eq!(blend(r, 0.0, t), r);
 /// assert_eq!(blend(r, 1.0, t), t);
@@ -229,7 +229,7 @@ pub fn blend(reflect: [f32; 3], kt: f64, trans: [f32; 3]) -> [f32; 3] {
 ///
 /// ```
 /// use glam::DVec3;
-/// use scanline::transparency::tint;
+/// use scanline::internals::tint;
 /// assert_eq!(tint(DVec3::new(0.8, 0.4, 0.2)), DVec3::new(1.0, 0.5, 0.25));
 /// assert_eq!(tint(DVec3::splat(0.3)), DVec3::ONE);
 /// assert_eq!(tint(DVec3::ZERO), DVec3::ONE);

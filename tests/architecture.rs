@@ -192,7 +192,9 @@ fn read_graph() -> Graph {
                 t.extend_from_slice(&p[ups..]);
                 t
             };
-            let Some(first) = target.first() else { continue };
+            let Some(first) = target.first() else {
+                continue;
+            };
             let module = if tops.contains(first) {
                 first.clone()
             } else if let Some(m) = reexp.get(first) {
@@ -242,7 +244,12 @@ fn long_functions(file: &Path, code: &str, out: &mut Vec<String>) {
             j += 1;
         }
         if started && j - i + 1 > MAX_FN_LINES {
-            out.push(format!("{}:{} ({} lines)", file.display(), i + 1, j - i + 1));
+            out.push(format!(
+                "{}:{} ({} lines)",
+                file.display(),
+                i + 1,
+                j - i + 1
+            ));
         }
         i = if started { j + 1 } else { i + 1 };
     }
@@ -355,7 +362,11 @@ fn the_checker_sees_a_cycle() {
     ]));
     // The scene module's real edges exist (the reader is not blind).
     let g = read_graph();
-    assert!(g.edges["render"].contains_key("scene"), "{:?}", g.edges["render"]);
+    assert!(
+        g.edges["render"].contains_key("scene"),
+        "{:?}",
+        g.edges["render"]
+    );
 }
 
 #[test]

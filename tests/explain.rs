@@ -9,7 +9,7 @@ use std::sync::Arc;
 use glam::DVec3;
 use scanline::explain::{encode_gif, explain_triangle, story, ClipOutcome};
 use scanline::golden::{assert_matches, Tolerance};
-use scanline::raster::FillPath;
+use scanline::internals::FillPath;
 use scanline::{
     Camera, ImageSettings, Light, Material, Mesh, Object, RenderSettings, Scene, Shading, Shape,
 };

@@ -216,7 +216,7 @@ fn the_projector_snaps_like_the_renderer() {
         .map(|p| proj.snapped(Projector::clip_of(&mvp, *p)))
         .collect();
     let mut covered = vec![false; frame.depth.len()];
-    scanline::raster::fill_polygon(&pts, (0, 128), 128, |y, a, b| {
+    scanline::internals::fill_polygon(&pts, (0, 128), 128, |y, a, b| {
         for x in a..b {
             covered[(y * 128 + x) as usize] = true;
         }

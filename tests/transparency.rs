@@ -12,7 +12,7 @@
 //! within a pixel of an analytic boundary (an edge, a crossing).
 
 use glam::{DMat4, DVec3};
-use scanline::transparency::{blend, MAX_LAYERS};
+use scanline::internals::{blend, MAX_LAYERS};
 use scanline::{
     Camera, Frame, ImageSettings, Interpolation, Light, Material, Object, RenderSettings, Renderer,
     Scene, Shading, Shape,

@@ -327,6 +327,23 @@ impl DisplayImage {
     }
 }
 
+impl From<&DisplayImage> for crate::diff::Image {
+    /// An opaque 8- or 16-bit RGB image.
+    fn from(img: &DisplayImage) -> crate::diff::Image {
+        match img {
+            DisplayImage::Rgb8(i) => crate::diff::Image::from(i),
+            DisplayImage::Rgb16(i) => {
+                let px = i
+                    .as_raw()
+                    .chunks_exact(3)
+                    .map(|p| [p[0], p[1], p[2], u16::MAX])
+                    .collect();
+                crate::diff::Image::from_pixels16(i.width(), i.height(), px)
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -395,22 +412,5 @@ mod tests {
         let img = Display::default().apply(2, 2, &[[1.0; 3]]).to_rgb8();
         assert_eq!(img.get_pixel(0, 0).0, [255; 3]);
         assert_eq!(img.get_pixel(1, 1).0, [0; 3]);
-    }
-}
-
-impl From<&DisplayImage> for crate::diff::Image {
-    /// An opaque 8- or 16-bit RGB image.
-    fn from(img: &DisplayImage) -> crate::diff::Image {
-        match img {
-            DisplayImage::Rgb8(i) => crate::diff::Image::from(i),
-            DisplayImage::Rgb16(i) => {
-                let px = i
-                    .as_raw()
-                    .chunks_exact(3)
-                    .map(|p| [p[0], p[1], p[2], u16::MAX])
-                    .collect();
-                crate::diff::Image::from_pixels16(i.width(), i.height(), px)
-            }
-        }
     }
 }

@@ -286,7 +286,7 @@ impl Canvas {
     }
 
     /// Text in the bitmap font with its top-left corner at (x, y): the
-    /// pixels [`font::draw_text`] fills, written directly (they are whole
+    /// pixels `font::draw_text` fills, written directly (they are whole
     /// pixels of one opaque colour, so this is the same image, faster).
     pub fn text(&mut self, x: i32, y: i32, scale: u32, text: &str, color: [u8; 3]) {
         for [rx, ry, rw, rh] in font::text_rects(x, y, scale, text) {

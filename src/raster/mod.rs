@@ -232,7 +232,7 @@ struct TableEdge {
 /// pixels `x0..x1` in top-to-bottom, left-to-right order.
 ///
 /// ```
-/// use scanline::raster::{fill_polygon, Point};
+/// use scanline::internals::{fill_polygon, Point};
 /// // A 4×2 pixel rectangle from (1, 1) to (5, 3) in pixels.
 /// let p = |x: i32, y: i32| Point { x: x * 256, y: y * 256 };
 /// let mut spans = vec![];
@@ -257,7 +257,7 @@ pub fn fill_polygon(pts: &[Point], rows: (i32, i32), width: i32, emit: impl FnMu
 /// (`scanline explain`) and tests; the renderer never traces.
 ///
 /// ```
-/// use scanline::raster::{trace_polygon, FillPath, Point};
+/// use scanline::internals::{trace_polygon, FillPath, Point};
 /// let p = |x: i32, y: i32| Point { x: x * 256, y: y * 256 };
 /// let t = trace_polygon(&[p(1, 1), p(25, 1), p(1, 9)], (0, 16), 32);
 /// assert_eq!(t.path, FillPath::Walk);

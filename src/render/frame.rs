@@ -37,7 +37,7 @@ pub struct Frame {
     /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
     pub display: crate::display::Display,
     /// The shading split into its terms, when asked for
-    /// ([`Renderer::with_layers`]); `None` otherwise.
+    /// ([`Renderer::with_layers`](super::Renderer::with_layers)); `None` otherwise.
     pub layers: Option<ShadingLayers>,
 }
 
@@ -69,7 +69,7 @@ pub struct LightLayer {
 }
 
 /// One light's shadow mask (a pattern array over the image) and, when
-/// asked for ([`Renderer::keep_light_depth`]), the depth maps of its passes.
+/// asked for ([`Renderer::keep_light_depth`](super::Renderer::keep_light_depth)), the depth maps of its passes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LightMask {
     /// The light's index in the scene's `[[lights]]`.

@@ -163,7 +163,7 @@ pub enum Exposure {
     /// renderer applies it where the intensities are made, by multiplying
     /// every light source, the ambient light and the background by the
     /// factor (the illumination model is linear in them, see
-    /// [`expose`](super::expose)), so that intensities above 1 are scaled
+    /// [`expose`](crate::display::expose)), so that intensities above 1 are scaled
     /// before the renderer clamps them (at the vertices for Gouraud
     /// shading): an exposure below 1 recovers highlights that clipping
     /// would flatten.

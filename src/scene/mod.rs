@@ -11,13 +11,14 @@
 //! Colours and coefficients are linear RGB triples (`DVec3`), one value per
 //! channel.
 
+mod build;
 pub(crate) mod display_settings;
 mod mesh;
 #[cfg(feature = "obj")]
 mod obj;
 pub(crate) mod overlay_settings;
 mod parse;
-mod primitives;
+pub mod primitives;
 mod transform;
 
 pub use display_settings::{DisplaySettings, Dither, Exposure, Gamma, BAYER_SIZES, DEFAULT_BAYER};
