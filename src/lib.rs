@@ -71,7 +71,7 @@ mod raster;
 mod render;
 pub mod scene;
 mod shade;
-mod shadow;
+mod shadow_map;
 mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};
@@ -84,7 +84,7 @@ pub use scene::{
     Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object,
     RenderSettings, Scene, Shading, Shadow, Shape,
 };
-pub use shadow::LightView;
+pub use shadow_map::LightView;
 
 /// The renderer's internal pieces, for the crate's own integration tests,
 /// benchmarks and fuzz targets. Not a stable API: it changes with the code.

@@ -124,7 +124,7 @@ use glam::DVec3;
 
 use crate::camera::Rays;
 use crate::parallel;
-use crate::shadow::LightView;
+use crate::shadow_map::LightView;
 
 /// The most transparent layers kept per pixel (and per shadow-map texel).
 pub const MAX_LAYERS: usize = 16;

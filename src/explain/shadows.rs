@@ -15,9 +15,9 @@
 //! [`crate::Renderer::keep_light_depth`] (the maps as stored) and
 //! [`crate::Renderer::with_layers`] (the normals the masks used), the
 //! visible point comes from the camera's pixel rays as in the shadow
-//! pass, the texel and bias from [`crate::shadow::LightView::locate`], and
+//! pass, the texel and bias from [`crate::shadow_map::LightView::locate`], and
 //! the kernel's comparisons are checked against
-//! [`crate::shadow::LightView::visibility`] and the frame's mask.
+//! [`crate::shadow_map::LightView::visibility`] and the frame's mask.
 
 use glam::DVec3;
 
@@ -28,7 +28,7 @@ use crate::error::{Error, Location, Result};
 use crate::overlay::{scene_bounds, Canvas};
 use crate::render::{DepthMap, Frame, Renderer, BAND_ROWS};
 use crate::scene::{LightKind, Scene};
-use crate::shadow::{self, EmitterPlan, LightView};
+use crate::shadow_map::{self, EmitterPlan, LightView};
 
 /// What to look up.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -52,7 +52,7 @@ struct Lookup {
     l: DVec3,
     ndotl: f64,
     view: usize,
-    at: Option<shadow::Located>,
+    at: Option<shadow_map::Located>,
     kernel: Vec<Texel>,
     visibility: f32,
 }
@@ -93,7 +93,7 @@ fn look(
     ndotl: f64,
     pcf: u32,
     bias: [f64; 2],
-) -> (Option<shadow::Located>, Vec<Texel>) {
+) -> (Option<shadow_map::Located>, Vec<Texel>) {
     let Some(at) = view.locate(p, ndotl, pcf, bias) else {
         return (None, Vec::new());
     };
@@ -171,7 +171,7 @@ pub fn explain_shadows(scene: &Scene, probe: &ShadowProbe, name: &str) -> Result
     };
     let i = (py * w + px) as usize;
     let bounds = scene_bounds(scene).unwrap_or((DVec3::ZERO, DVec3::ZERO));
-    let plan = shadow::plan(light, index, &scene.camera, (w, h), bounds).ok_or_else(|| {
+    let plan = shadow_map::plan(light, index, &scene.camera, (w, h), bounds).ok_or_else(|| {
         Error::input(
             Location::default().field("--light"),
             format!("light {index} shadows nothing the camera sees"),

@@ -30,8 +30,8 @@
 //! linear buffers (the output is the display's 8-bit image).
 
 pub mod canvas;
+mod composite;
 mod gizmo;
-mod layers;
 pub mod project;
 pub mod wire;
 
@@ -40,8 +40,8 @@ use tiny_skia::{BlendMode, IntSize, Pixmap};
 
 pub use crate::scene::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use canvas::{Canvas, Rgba};
+pub use composite::{composite_layers, layer_pixmap, normal_image};
 pub use gizmo::{normal_length, scene_bounds, short, FACE_NORMAL, VERTEX_NORMAL};
-pub use layers::{composite_layers, layer_pixmap, normal_image};
 pub use project::{Projected, Projector};
 pub use wire::{wire_segments, DepthTest, Segment};
 

@@ -13,7 +13,7 @@ use crate::diff::Image;
 use crate::display::DisplayImage;
 use crate::error::Result;
 use crate::output::to_byte;
-use crate::shadow::LightView;
+use crate::shadow_map::LightView;
 
 /// A rendered image: linear colour and depth, row-major from the top left.
 #[derive(Debug, Clone, PartialEq)]

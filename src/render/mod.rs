@@ -21,14 +21,14 @@
 //!  (only for a scene with shadow-casting lights:) the shading is split
 //!   into a base and per-light terms; each light's depth passes run
 //!   through the same raster stage, the masks are looked up per pixel and
-//!   the terms resolved                                     [shadows]
+//!   the terms resolved                                 [shadow_pass]
 //!  (only for a scene with transparent materials, module `transparency`:)
 //!   opaque objects in the raster stage as above; then the transparent
 //!   ones through the same stage in mode `Fragments`, which appends the
 //!   fragments in front of the opaque depth to per-band lists instead of
 //!   writing colour; the lists are sorted, and composited per pixel after
 //!   the shadow masks
-//!  (only when asked for:) the shading layers              [layers]
+//!  (only when asked for:) the shading layers      [shading_layers]
 //! ```
 //!
 //! Determinism: every pixel's value depends only on the triangles that
@@ -52,15 +52,15 @@ use crate::error::{Error, Location, Result};
 use crate::light::ShadingLight;
 use crate::scene::{Interpolation, Scene, Shading};
 use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
-use crate::shadow::{self, LightPlan};
+use crate::shadow_map::{self, LightPlan};
 use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics};
 
 mod bin;
 mod fill;
 mod frame;
-mod layers;
 mod prepare;
-mod shadows;
+mod shading_layers;
+mod shadow_pass;
 mod span;
 mod vertex;
 
@@ -68,7 +68,7 @@ use bin::Bins;
 use fill::{raster_stage, Mode, Sinks, Targets, Which};
 pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
 use prepare::{prepare, Prepared};
-use shadows::{resolve_fragments, world_bounds, ShadowScratch};
+use shadow_pass::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
 
 /// Rows per band of the raster stage's fixed partition.
@@ -214,7 +214,7 @@ impl Renderer {
             casting
                 .iter()
                 .map(|&i| {
-                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
+                    shadow_map::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
                         LightPlan {
                             light: i,
                             pcf: 0,

@@ -195,7 +195,7 @@ impl Light {
     }
 }
 
-/// How a light casts shadows (module `shadow`).
+/// How a light casts shadows (module `shadow_map`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shadow {
     /// Whether the light casts shadows (`shadows`). Default false: no

@@ -4,7 +4,7 @@
 //! transparent occluders' transmission, and the resolve of the split
 //! shading with the masks.
 //!
-//! What it does not do: plan the light views (module `shadow`).
+//! What it does not do: plan the light views (module `shadow_map`).
 
 use glam::DVec3;
 
@@ -12,15 +12,37 @@ use crate::clip::ClipVolume;
 use crate::parallel;
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, ShadeContext};
-use crate::shadow::LightView;
+use crate::shadow_map::LightView;
 use crate::transparency::{BandLayers, Fragment, Layers, ShadowFragment};
-use crate::{shadow, transparency};
+use crate::{shadow_map, transparency};
 
 use super::bin::Bins;
 use super::fill::{raster_stage, Mode, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
 use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
+
+/// Who receives light: the visible opaque point and normal of every
+/// pixel, and the transparent fragments with their own points and
+/// normals; and, per emitter, N·L at each and which view it is looked up
+/// in (reused between emitters and frames).
+struct Receivers<'a> {
+    points: &'a [Option<DVec3>],
+    normal: &'a [[f32; 3]],
+    frags: Vec<(DVec3, DVec3)>,
+    lit: &'a mut Vec<(f64, u8)>,
+    frag_lit: Vec<(f64, u8)>,
+}
+
+/// One light's mask over the pixels and the fragments as it is summed
+/// over its emitters and views.
+struct MaskSums {
+    mask: Vec<f32>,
+    light: Light,
+    frag_mask: Vec<f32>,
+    frag_light: Light,
+    depth_maps: Vec<DepthMap>,
+}
 
 impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
@@ -42,9 +64,74 @@ impl Renderer {
             bins,
             spare_masks,
         } = scratch;
-        // The visible point of every covered pixel, once, in parallel rows.
-        points.resize(w * h, None);
-        let depth = &frame.depth;
+        self.visible_points(&frame.depth, points);
+        let frags = self.fragment_receivers(layers);
+        lit.resize(w * h, (0.0, 0));
+        let mut rx = Receivers {
+            points,
+            normal,
+            frag_lit: vec![(0.0, 0); frags.len()],
+            frags,
+            lit,
+        };
+        let mut fragment_masks = Vec::new();
+        for plan in &self.shadows {
+            let mut mask = spare_masks.pop().unwrap_or_default();
+            mask.clear();
+            mask.resize(w * h, 0.0);
+            let nf = rx.frags.len();
+            let mut sums = MaskSums {
+                mask,
+                // Tinted scenes: Σ weight·(light through) and Σ
+                // weight·(RGB through), per pixel and per fragment; the
+                // tint is the ratio.
+                light: Light::new(if self.tinted { w * h } else { 0 }),
+                frag_mask: vec![0.0f32; nf],
+                frag_light: Light::new(if self.tinted { nf } else { 0 }),
+                depth_maps: Vec::new(),
+            };
+            let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            for emitter in &plan.emitters {
+                self.incidence(emitter, &mut rx);
+                for (vi, view) in emitter.views.iter().enumerate() {
+                    let deep = depth_pass(
+                        &self.objects,
+                        view,
+                        self.threads,
+                        self.transparent,
+                        (map, verts, bins),
+                    );
+                    let deep = deep.filter(|d| !d.is_empty());
+                    let at = ViewLookup {
+                        plan,
+                        view,
+                        index: vi,
+                        map,
+                        deep: deep.as_ref(),
+                        weight,
+                    };
+                    self.look_up_view(&at, &rx, &mut sums);
+                }
+            }
+            frame.masks.push(LightMask {
+                light: plan.light,
+                mask: sums.mask,
+                depth_maps: sums.depth_maps,
+                tint: sums.light.tint(),
+            });
+            fragment_masks.push(FragmentMask {
+                mask: sums.frag_mask,
+                tint: sums.frag_light.tint(),
+            });
+        }
+        fragment_masks
+    }
+
+    /// The visible point of every covered pixel (from its 1/w), once, in
+    /// parallel rows; `None` on the background.
+    fn visible_points(&self, depth: &[f32], points: &mut Vec<Option<DVec3>>) {
+        let w = self.width as usize;
+        points.resize(w * self.height as usize, None);
         parallel::rows(points, w, self.threads, |y0, out| {
             for (k, p) in out.iter_mut().enumerate() {
                 let i = y0 * w + k;
@@ -52,9 +139,13 @@ impl Renderer {
                 *p = (q > 0.0).then(|| self.rays.point(i % w, i / w, q));
             }
         });
-        let points = &*points;
-        // The transparent fragments are receivers too.
-        let frag_points: Vec<(DVec3, DVec3)> = layers.map_or_else(Vec::new, |l| {
+    }
+
+    /// The transparent fragments' points and normals: they are receivers
+    /// too.
+    fn fragment_receivers(&self, layers: Option<&Layers<Fragment>>) -> Vec<(DVec3, DVec3)> {
+        let w = self.width as usize;
+        layers.map_or_else(Vec::new, |l| {
             l.fragments()
                 .iter()
                 .map(|f| {
@@ -65,143 +156,102 @@ impl Renderer {
                     )
                 })
                 .collect()
-        });
-        let nf = frag_points.len();
-        lit.resize(w * h, (0.0, 0));
-        let mut frag_lit = vec![(0.0f64, 0u8); nf];
-        let mut fragment_masks = Vec::new();
-        for plan in &self.shadows {
-            let mut mask = spare_masks.pop().unwrap_or_default();
-            mask.clear();
-            mask.resize(w * h, 0.0);
-            let mut depth_maps = Vec::new();
-            // Tinted scenes: Σ weight·(light through) and Σ weight·(RGB
-            // through), per pixel and per fragment; the tint is the ratio.
-            let mut light = Light::new(if self.tinted { w * h } else { 0 });
-            let mut frag_mask = vec![0.0f32; nf];
-            let mut frag_light = Light::new(if self.tinted { nf } else { 0 });
-            let weight = 1.0 / plan.emitters.len().max(1) as f32;
-            for emitter in &plan.emitters {
-                // N·L at each receiver (0 where the emitter cannot light
-                // the point) and which view it is looked up in.
-                let lit_at = |p: DVec3, n: DVec3| {
-                    emitter
-                        .toward(p)
-                        .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
-                };
-                parallel::rows(lit, w, self.threads, |y0, out| {
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let i = y0 * w + k;
-                        *o = points[i].map_or((0.0, 0), |p| {
-                            lit_at(p, DVec3::from(normal[i].map(f64::from)))
-                        });
-                    }
+        })
+    }
+
+    /// N·L at each receiver (0 where the emitter cannot light the point)
+    /// and which of the emitter's views it is looked up in.
+    fn incidence(&self, emitter: &shadow_map::EmitterPlan, rx: &mut Receivers<'_>) {
+        let w = self.width as usize;
+        let lit_at = |p: DVec3, n: DVec3| {
+            emitter
+                .toward(p)
+                .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
+        };
+        let (points, normal) = (rx.points, rx.normal);
+        parallel::rows(rx.lit, w, self.threads, |y0, out| {
+            for (k, o) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                *o = points[i].map_or((0.0, 0), |p| {
+                    lit_at(p, DVec3::from(normal[i].map(f64::from)))
                 });
-                let lit = &*lit;
-                for (o, &(p, n)) in frag_lit.iter_mut().zip(&frag_points) {
-                    *o = lit_at(p, n);
+            }
+        });
+        for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(&rx.frags) {
+            *o = lit_at(p, n);
+        }
+    }
+
+    /// One view's look-ups, added with the emitter's weight to the light's
+    /// sums: every pixel and fragment whose point this view covers.
+    fn look_up_view(&self, at: &ViewLookup<'_>, rx: &Receivers<'_>, sums: &mut MaskSums) {
+        let w = self.width as usize;
+        let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
+        // Light through at p: the scalar and the RGB fraction.
+        let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+            match at.deep {
+                Some(deep) => {
+                    view.transmission(map, p, ndotl, plan.pcf, plan.bias, |texel, d, b| {
+                        transparency::transmittance(deep, &self.optics, view, texel, d, b)
+                    })
                 }
-                for (vi, view) in emitter.views.iter().enumerate() {
-                    let deep = depth_pass(
-                        &self.objects,
-                        view,
-                        self.threads,
-                        self.transparent,
-                        (map, verts, bins),
-                    );
-                    let map = &*map;
-                    let deep = deep.filter(|d| !d.is_empty());
-                    // Light through at p: the scalar and the RGB fraction.
-                    let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
-                        match &deep {
-                            Some(deep) => view.transmission(
-                                map,
-                                p,
-                                ndotl,
-                                plan.pcf,
-                                plan.bias,
-                                |texel, d, b| {
-                                    transparency::transmittance(
-                                        deep,
-                                        &self.optics,
-                                        view,
-                                        texel,
-                                        d,
-                                        b,
-                                    )
-                                },
-                            ),
-                            None => {
-                                let v =
-                                    f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
-                                (v, DVec3::splat(v))
-                            }
-                        }
-                    };
-                    if deep.is_none() && !self.tinted {
-                        // Nothing transparent in this view: the plain masks.
-                        let rows = |y0: usize, out: &mut [f32]| {
-                            for (k, m) in out.iter_mut().enumerate() {
-                                let i = y0 * w + k;
-                                let (ndotl, face) = lit[i];
-                                let (Some(p), true) = (points[i], ndotl > 0.0) else {
-                                    continue;
-                                };
-                                if usize::from(face) == vi {
-                                    *m += weight
-                                        * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
-                                }
-                            }
-                        };
-                        parallel::rows(&mut mask, w, self.threads, rows);
-                    } else {
-                        let mut got = vec![(0.0f64, DVec3::ZERO); w * h];
-                        let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
-                            for (k, g) in out.iter_mut().enumerate() {
-                                let i = y0 * w + k;
-                                let (ndotl, face) = lit[i];
-                                let (Some(p), true) = (points[i], ndotl > 0.0) else {
-                                    continue;
-                                };
-                                if usize::from(face) == vi {
-                                    *g = look(p, ndotl);
-                                }
-                            }
-                        };
-                        parallel::rows(&mut got, w, self.threads, rows);
-                        light.add(&mut mask, &got, weight);
-                    }
-                    if nf > 0 {
-                        let mut got = vec![(0.0f64, DVec3::ZERO); nf];
-                        let each = |start: usize, out: &mut [(f64, DVec3)]| {
-                            for (k, g) in out.iter_mut().enumerate() {
-                                let i = start + k;
-                                let (ndotl, face) = frag_lit[i];
-                                if ndotl > 0.0 && usize::from(face) == vi {
-                                    *g = look(frag_points[i].0, ndotl);
-                                }
-                            }
-                        };
-                        parallel::rows(&mut got, 1, self.threads, each);
-                        frag_light.add(&mut frag_mask, &got, weight);
-                    }
-                    if self.keep_depth {
-                        depth_maps.push(display_depth(view, map));
-                    }
+                None => {
+                    let v = f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
+                    (v, DVec3::splat(v))
                 }
             }
-            frame.masks.push(LightMask {
-                light: plan.light,
-                mask,
-                depth_maps,
-                tint: light.tint(),
-            });
-            fragment_masks.push(FragmentMask {
-                mask: frag_mask,
-                tint: frag_light.tint(),
-            });
+        };
+        let (points, lit) = (rx.points, &**rx.lit);
+        if at.deep.is_none() && !self.tinted {
+            // Nothing transparent in this view: the plain masks.
+            let weight = at.weight;
+            let rows = |y0: usize, out: &mut [f32]| {
+                for (k, m) in out.iter_mut().enumerate() {
+                    let i = y0 * w + k;
+                    let (ndotl, face) = lit[i];
+                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
+                        continue;
+                    };
+                    if usize::from(face) == vi {
+                        *m += weight * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
+                    }
+                }
+            };
+            parallel::rows(&mut sums.mask, w, self.threads, rows);
+        } else {
+            let mut got = vec![(0.0f64, DVec3::ZERO); lit.len()];
+            let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
+                for (k, g) in out.iter_mut().enumerate() {
+                    let i = y0 * w + k;
+                    let (ndotl, face) = lit[i];
+                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
+                        continue;
+                    };
+                    if usize::from(face) == vi {
+                        *g = look(p, ndotl);
+                    }
+                }
+            };
+            parallel::rows(&mut got, w, self.threads, rows);
+            sums.light.add(&mut sums.mask, &got, at.weight);
         }
-        fragment_masks
+        if !rx.frags.is_empty() {
+            let mut got = vec![(0.0f64, DVec3::ZERO); rx.frags.len()];
+            let each = |start: usize, out: &mut [(f64, DVec3)]| {
+                for (k, g) in out.iter_mut().enumerate() {
+                    let i = start + k;
+                    let (ndotl, face) = rx.frag_lit[i];
+                    if ndotl > 0.0 && usize::from(face) == vi {
+                        *g = look(rx.frags[i].0, ndotl);
+                    }
+                }
+            };
+            parallel::rows(&mut got, 1, self.threads, each);
+            sums.frag_light.add(&mut sums.frag_mask, &got, at.weight);
+        }
+        if self.keep_depth {
+            sums.depth_maps.push(display_depth(view, map));
+        }
     }
 
     /// colour = clamp(base + Σ mask · tint · term) per pixel.
@@ -221,6 +271,18 @@ impl Renderer {
             *c = clamp_rgb(sum);
         }
     }
+}
+
+/// What one view's look-ups need: the light's plan, the view, its index
+/// among the emitter's views, its depth map and transparent occluders'
+/// lists, and the emitter's weight.
+struct ViewLookup<'a> {
+    plan: &'a shadow_map::LightPlan,
+    view: &'a LightView,
+    index: usize,
+    map: &'a [f32],
+    deep: Option<&'a Layers<ShadowFragment>>,
+    weight: f32,
 }
 
 /// One shadow-casting light's mask and tint over the transparent
@@ -426,7 +488,7 @@ pub(super) struct ShadowScratch {
 }
 
 /// The world-space bounds of every object's vertices.
-pub(super) fn world_bounds(objects: &[Prepared]) -> shadow::Bounds {
+pub(super) fn world_bounds(objects: &[Prepared]) -> shadow_map::Bounds {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for o in objects {
