@@ -1,0 +1,91 @@
+//! The small flat tables: `[image]`, `[render]`, `[ambient]` and
+//! `[check]`.
+//!
+//! Each key is read with its type and range at its line and column.
+//! What it does not do: the camera (module `camera`), or anything the
+//! renderer or `scanline check` does with the values.
+
+use glam::DVec3;
+
+use super::located::{positive_check, Table};
+use crate::error::Result;
+use crate::scene::{
+    CheckSettings, ImageSettings, Interpolation, RenderSettings, Shading, MAX_IMAGE_SIZE,
+};
+
+/// The keys of `[image]`.
+pub(super) const IMAGE_KEYS: &[&str] = &["width", "height", "background"];
+
+/// The keys of `[render]`.
+pub(super) const RENDER_KEYS: &[&str] = &["shading", "interpolation", "threads", "medium_ior"];
+
+/// `[image]`.
+pub(super) fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
+    t.allow(IMAGE_KEYS)?;
+    let size = |key: &str| -> Result<u32> {
+        let v = t.require(key)?.int_in(1, MAX_IMAGE_SIZE.into())?;
+        Ok(u32::try_from(v).unwrap_or(MAX_IMAGE_SIZE))
+    };
+    Ok(ImageSettings {
+        width: size("width")?,
+        height: size("height")?,
+        background: t.triple_or("background", DVec3::ZERO)?,
+    })
+}
+
+/// The `[render]` defaults.
+pub(super) fn default_render() -> RenderSettings {
+    RenderSettings::default()
+}
+
+/// `[render]`.
+pub(super) fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
+    t.allow(RENDER_KEYS)?;
+    let mut render = default_render();
+    if let Some(f) = t.get("shading") {
+        let options = [
+            ("flat", Shading::Flat),
+            ("gouraud", Shading::Gouraud),
+            ("phong", Shading::Phong),
+        ];
+        render.shading = f.choice(&options, "shading")?;
+    }
+    if let Some(f) = t.get("interpolation") {
+        let options = [
+            ("perspective", Interpolation::Perspective),
+            ("screen", Interpolation::Screen),
+        ];
+        render.interpolation = f.choice(&options, "interpolation")?;
+    }
+    if let Some(f) = t.get("threads") {
+        render.threads = usize::try_from(f.count(0)?).unwrap_or(usize::MAX);
+    }
+    if let Some(f) = t.get("medium_ior") {
+        let v = f.number()?;
+        render.medium_ior = positive_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
+    }
+    Ok(render)
+}
+
+/// `[ambient]`.
+pub(super) fn decode_ambient(t: &Table<'_, '_>) -> Result<DVec3> {
+    t.allow(&["intensity"])?;
+    t.triple_or("intensity", DVec3::ZERO)
+}
+
+/// `[check]`: the tolerances of `scanline check` for this scene.
+pub(super) fn decode_check(t: &Table<'_, '_>) -> Result<CheckSettings> {
+    t.allow(&["max_delta", "fail_over"])?;
+    let max_delta = match t.get("max_delta") {
+        Some(f) => Some(u16::try_from(f.int_in(0, u16::MAX.into())?).unwrap_or(u16::MAX)),
+        None => None,
+    };
+    let fail_over = match t.get("fail_over") {
+        Some(f) => Some(f.count(0)?),
+        None => None,
+    };
+    Ok(CheckSettings {
+        max_delta,
+        fail_over,
+    })
+}
