@@ -77,13 +77,25 @@ impl Mesh {
     /// The message names the first offending element, e.g.
     /// `triangle 3 refers to vertex 17 (12 vertices)`.
     pub fn validate(&self) -> Result<(), String> {
+        self.check(true)
+    }
+
+    /// [`Mesh::validate`] as a scene's mesh is held to it: `normals` may
+    /// also be empty, for the renderer computes them then.
+    pub(crate) fn validate_in_scene(&self) -> Result<(), String> {
+        self.check(false)
+    }
+
+    /// The checks of [`Mesh::validate`]; empty `normals` pass unless
+    /// `normals_required`.
+    fn check(&self, normals_required: bool) -> Result<(), String> {
         let n = self.positions.len();
         if n > u32::MAX as usize + 1 {
             return Err(format!(
                 "{n} vertices are more than a u32 index can address"
             ));
         }
-        if self.normals.len() != n {
+        if (normals_required || !self.normals.is_empty()) && self.normals.len() != n {
             return Err(format!("{} normals for {n} vertices", self.normals.len()));
         }
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
@@ -229,6 +241,23 @@ mod tests {
         m.positions[1].x = f64::INFINITY;
         assert_eq!(m.validate().unwrap_err(), "vertex 1 position is not finite");
         assert_eq!(Mesh::default().validate(), Ok(()));
+        // In a scene, a mesh without normals passes; with some, it must
+        // have one per position.
+        m.positions[1].x = 1.0;
+        m.normals.clear();
+        assert_eq!(m.validate().unwrap_err(), "0 normals for 3 vertices");
+        assert_eq!(m.validate_in_scene(), Ok(()));
+        m.normals.push(DVec3::Z);
+        assert_eq!(
+            m.validate_in_scene().unwrap_err(),
+            "1 normals for 3 vertices"
+        );
+        m.normals.clear();
+        m.triangles.push([0, 1, 3]);
+        assert_eq!(
+            m.validate_in_scene().unwrap_err(),
+            "triangle 1 refers to vertex 3 (3 vertices)"
+        );
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! never refers to a file; primitives stay symbolic until the renderer
 //! tessellates them (module `primitives`). All fields are public and
 //! documented with their default; [`Scene::validate`] checks a scene made in
-//! code against the same rules the file format enforces.
+//! code against the same rules the file format enforces (module `rules`,
+//! where each rule is written once for both).
 //!
 //! Colours and coefficients are linear RGB triples (`DVec3`), one value per
 //! channel.
@@ -16,6 +17,7 @@ mod mesh;
 mod obj;
 mod parse;
 mod primitives;
+mod rules;
 
 pub use mesh::Mesh;
 #[cfg(feature = "obj")]
@@ -25,8 +27,6 @@ pub use primitives::tessellate;
 pub(crate) use parse::TABLE_KEYS;
 
 use glam::DVec3;
-
-use crate::error::{Error, Location, Result};
 
 /// A complete scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -461,230 +461,8 @@ impl Object {
     }
 }
 
-impl Scene {
-    /// Checks a scene against the rules the file format enforces (sizes,
-    /// camera, materials, lights). [`Scene::from_file`] returns only scenes
-    /// that pass; call this on a scene built in code. The renderer calls it.
-    pub fn validate(&self) -> Result<()> {
-        let bad =
-            |field: &str, msg: String| Err(Error::input(Location::default().field(field), msg));
-        self.display.validate()?;
-        for (name, v) in [
-            ("image.width", self.image.width),
-            ("image.height", self.image.height),
-        ] {
-            if !(1..=MAX_IMAGE_SIZE).contains(&v) {
-                return bad(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}"));
-            }
-        }
-        let c = &self.camera;
-        for (name, v) in [
-            ("camera.eye", c.eye),
-            ("camera.target", c.target),
-            ("camera.up", c.up),
-        ] {
-            if !finite3(v) {
-                return bad(name, "must be finite".into());
-            }
-        }
-        if c.eye == c.target {
-            return bad("camera.target", "must differ from camera.eye".into());
-        }
-        let view = (c.target - c.eye).normalize();
-        if c.up.length_squared() == 0.0 || c.up.normalize().cross(view).length_squared() < 1e-18 {
-            return bad(
-                "camera.up",
-                "must be non-zero and not parallel to the view direction".into(),
-            );
-        }
-        if !(c.fov_y > 0.0 && c.fov_y < 180.0) {
-            return bad(
-                "camera.fov_y",
-                format!("must be in (0, 180) degrees, got {}", c.fov_y),
-            );
-        }
-        if !(c.near > 0.0 && c.near.is_finite()) {
-            return bad("camera.near", format!("must be > 0, got {}", c.near));
-        }
-        if !(c.far > c.near && c.far.is_finite()) {
-            return bad(
-                "camera.far",
-                format!("must be > near ({}), got {}", c.near, c.far),
-            );
-        }
-        for (i, l) in self.lights.iter().enumerate() {
-            let a = l.attenuation;
-            if a.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || a == [0.0; 3] {
-                return bad(
-                    &format!("lights[{i}].attenuation"),
-                    "must be ≥ 0 and not all 0".into(),
-                );
-            }
-            if !finite3(l.intensity) {
-                return bad(&format!("lights[{i}].intensity"), "must be finite".into());
-            }
-            if let Err((field, msg)) = check_light_kind(&l.kind) {
-                return bad(&format!("lights[{i}].{field}"), msg.into());
-            }
-            if l.shadow.bias.iter().any(|b| !(b.is_finite() && *b >= 0.0)) {
-                return bad(&format!("lights[{i}].shadow_bias"), "must be ≥ 0".into());
-            }
-            if let Some(m) = l.shadow.map_size {
-                if !(16..=8192).contains(&m) {
-                    return bad(
-                        &format!("lights[{i}].shadow_map"),
-                        format!("must be in 16..=8192, got {m}"),
-                    );
-                }
-            }
-            if l.shadow.pcf > 16 {
-                return bad(
-                    &format!("lights[{i}].pcf"),
-                    format!("must be in 0..=16, got {}", l.shadow.pcf),
-                );
-            }
-        }
-        let r = &self.render;
-        if !(r.medium_ior > 0.0 && r.medium_ior.is_finite()) {
-            return bad(
-                "render.medium_ior",
-                format!("must be > 0, got {}", r.medium_ior),
-            );
-        }
-        for m in &self.materials {
-            if !(m.shininess >= 0.0 && m.shininess.is_finite()) {
-                return bad(
-                    &format!("materials.{}.shininess", m.name),
-                    "must be ≥ 0".into(),
-                );
-            }
-            if !(0.0..=1.0).contains(&m.kt) {
-                return bad(
-                    &format!("materials.{}.kt", m.name),
-                    format!("must be in [0, 1], got {}", m.kt),
-                );
-            }
-            if !(m.ior > 0.0 && m.ior.is_finite()) {
-                return bad(
-                    &format!("materials.{}.ior", m.name),
-                    format!("must be > 0, got {}", m.ior),
-                );
-            }
-            if let Some(t) = m.thickness {
-                if !(t >= 0.0 && t.is_finite()) {
-                    return bad(
-                        &format!("materials.{}.thickness", m.name),
-                        format!("must be ≥ 0, got {t}"),
-                    );
-                }
-            }
-        }
-        if self.objects.is_empty() {
-            return bad("objects", "the scene needs at least one object".into());
-        }
-        for (i, o) in self.objects.iter().enumerate() {
-            if o.material >= self.materials.len() {
-                return bad(
-                    &format!("objects[{i}].material"),
-                    format!("no material with index {}", o.material),
-                );
-            }
-            if !finite3(o.translate) || !finite3(o.rotate) || !finite3(o.scale) {
-                return bad(&format!("objects[{i}]"), "transform must be finite".into());
-            }
-            if o.scale.x == 0.0 || o.scale.y == 0.0 || o.scale.z == 0.0 {
-                return bad(&format!("objects[{i}].scale"), "must be non-zero".into());
-            }
-            if let Shape::Mesh(m) = &o.shape {
-                if let Err(msg) = check_mesh(m) {
-                    return bad(&format!("objects[{i}].mesh"), msg);
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The largest accepted image width or height.
 pub const MAX_IMAGE_SIZE: u32 = 16384;
-
-/// Checks a light's geometry: finite, non-zero directions, cone and
-/// falloff in range.
-fn check_light_kind(kind: &LightKind) -> std::result::Result<(), (&'static str, &'static str)> {
-    let nonzero = |v: DVec3| finite3(v) && v.length_squared() > 0.0;
-    match kind {
-        LightKind::Point { position } if !finite3(*position) => Err(("position", "must be finite")),
-        LightKind::Directional { direction } if !nonzero(*direction) => {
-            Err(("direction", "must be finite and non-zero"))
-        }
-        LightKind::Spot {
-            position,
-            direction,
-            cone,
-            falloff,
-        } => {
-            if !finite3(*position) {
-                Err(("position", "must be finite"))
-            } else if !nonzero(*direction) {
-                Err(("direction", "must be finite and non-zero"))
-            } else if !(*cone > 0.0 && *cone <= 90.0) {
-                Err(("cone", "must be in (0, 90] degrees"))
-            } else if !(falloff.is_finite() && *falloff >= 0.0) {
-                Err(("falloff", "must be ≥ 0"))
-            } else {
-                Ok(())
-            }
-        }
-        LightKind::Area {
-            position,
-            u,
-            v,
-            samples,
-        } => {
-            if !finite3(*position) {
-                Err(("position", "must be finite"))
-            } else if !nonzero(*u) {
-                Err(("u", "must be finite and non-zero"))
-            } else if v.is_some_and(|v| !nonzero(v) || u.cross(v).length_squared() == 0.0) {
-                Err(("v", "must be finite, non-zero and not parallel to u"))
-            } else if samples[0] == 0 || samples[1] == 0 || samples[0] > 64 || samples[1] > 64 {
-                Err(("samples", "each must be in 1..=64"))
-            } else if v.is_none() && samples[1] != 1 {
-                Err(("samples", "a segment light has one row: samples = [n, 1]"))
-            } else {
-                Ok(())
-            }
-        }
-        _ => Ok(()),
-    }
-}
-
-/// What the renderer relies on in a mesh: indices in range, finite
-/// positions, normals either absent (computed) or one per position.
-fn check_mesh(m: &Mesh) -> std::result::Result<(), String> {
-    let n = m.positions.len();
-    if let Some(k) = m.positions.iter().position(|p| !p.is_finite()) {
-        return Err(format!("vertex {k} is not finite"));
-    }
-    if !m.normals.is_empty() && m.normals.len() != n {
-        return Err(format!("{} normals for {n} vertices", m.normals.len()));
-    }
-    if let Some(k) = m.normals.iter().position(|p| !p.is_finite()) {
-        return Err(format!("normal {k} is not finite"));
-    }
-    for (t, tri) in m.triangles.iter().enumerate() {
-        if let Some(&i) = tri.iter().find(|&&i| i as usize >= n) {
-            return Err(format!(
-                "triangle {t} refers to vertex {i}, but the mesh has {n} vertices"
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn finite3(v: DVec3) -> bool {
-    v.is_finite()
-}
 
 /// The text of the built-in default scene (`examples/scenes/default.toml`).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../examples/scenes/default.toml");

@@ -48,10 +48,7 @@ pub(super) fn decode_display(t: &Table<'_, '_>) -> Result<DisplaySettings> {
     let mut s = DisplaySettings::default();
     // First: the level count's upper bound depends on it.
     if let Some(f) = t.get("bit_depth") {
-        let v = f.integer()?;
-        if let Some(m) = check_bit_depth(v) {
-            return Err(f.err(m));
-        }
+        let v = f.integer_where(check_bit_depth)?;
         s.bit_depth = if v == 16 { 16 } else { 8 };
     }
     let linear_field = decode_levels(t, &mut s)?;
@@ -99,10 +96,7 @@ pub(super) fn decode_display(t: &Table<'_, '_>) -> Result<DisplaySettings> {
         if !matches!(s.dither, Dither::Ordered { .. }) {
             return Err(f.err("only used with dither = \"ordered\""));
         }
-        let v = f.integer()?;
-        if let Some(m) = check_bayer(v) {
-            return Err(f.err(m));
-        }
+        let v = f.integer_where(check_bayer)?;
         s.dither = Dither::Ordered {
             size: u32::try_from(v).unwrap_or(DEFAULT_BAYER),
         };
@@ -131,9 +125,7 @@ fn decode_levels<'a, 'i>(
         }
         DeValue::Integer(_) => {
             let v = f.integer()?;
-            if let Some(m) = check_levels(v, s.bit_depth) {
-                return Err(f.err(m));
-            }
+            f.check(check_levels(v, s.bit_depth))?;
             s.levels = u32::try_from(v).ok();
             Ok(None)
         }
@@ -151,11 +143,7 @@ fn decode_exposure(f: &Field<'_, '_>) -> Result<Exposure> {
             ))),
         },
         DeValue::Integer(_) | DeValue::Float(_) => {
-            let v = f.number()?;
-            match check_positive(v) {
-                Some(m) => Err(f.err(m)),
-                None => Ok(Exposure::Scale(v)),
-            }
+            f.number_where(check_positive).map(Exposure::Scale)
         }
         _ => Err(f.wrong_type("a number or \"clip\"")),
     }

@@ -3,14 +3,15 @@
 //!
 //! `type` (default `"point"`) decides which geometry keys a light takes; a
 //! key of another type is reported as "not used by … lights" rather than
-//! as unknown. What it does not do: resolve lights for shading (module
+//! as unknown. Each value is held to its rule (module `scene::rules`) as it
+//! is read. What it does not do: resolve lights for shading (module
 //! `light`) or plan shadow maps (module `shadow`).
 
 use glam::DVec3;
 
-use super::located::{non_negative_check, positive_check, table_array, Table};
+use super::located::{table_array, Table};
 use crate::error::Result;
-use crate::scene::{Light, LightKind, Shadow};
+use crate::scene::{rules, Light, LightKind, Shadow};
 
 /// `[[lights]]`, in file order.
 pub(super) fn decode_lights(root: &Table<'_, '_>) -> Result<Vec<Light>> {
@@ -103,21 +104,9 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
 
 /// A spot light: position, direction, cone half-angle, falloff exponent.
 fn decode_spot(t: &Table<'_, '_>) -> Result<LightKind> {
-    let cone_field = t.require("cone")?;
-    let cone = cone_field.number()?;
-    if !(cone > 0.0 && cone <= 90.0) {
-        return Err(cone_field.err(format!(
-            "must be in (0, 90] degrees (the cone's half-angle), got {cone}"
-        )));
-    }
+    let cone = t.require("cone")?.number_where(rules::cone)?;
     let falloff = match t.get("falloff") {
-        Some(f) => {
-            let v = f.number()?;
-            if let Some(message) = non_negative_check(v) {
-                return Err(f.err(message));
-            }
-            v
-        }
+        Some(f) => f.number_where(rules::non_negative)?,
         None => 1.0,
     };
     Ok(LightKind::Spot {
@@ -133,30 +122,20 @@ fn decode_area(t: &Table<'_, '_>) -> Result<LightKind> {
     let position = t.require("position")?.triple()?;
     let u_field = t.require("u")?;
     let u = u_field.triple()?;
-    if u.length_squared() == 0.0 {
-        return Err(u_field.err("must be non-zero"));
-    }
+    u_field.check(rules::direction(u))?;
     let v = match t.get("v") {
         Some(f) => {
             let v = f.triple()?;
-            if u.cross(v).length_squared() == 0.0 {
-                return Err(f.err("must be non-zero and not parallel to u"));
-            }
+            f.check(rules::area_v(u, v))?;
             Some(v)
         }
         None => None,
     };
     let samples = match t.get("samples") {
         Some(f) => {
-            let [a, b] = f.numbers::<2>(positive_check)?;
-            let ok = |x: f64| x.fract() == 0.0 && (1.0..=64.0).contains(&x);
-            if !ok(a) || !ok(b) {
-                return Err(f.err("must be two integers in 1..=64"));
-            }
-            if v.is_none() && b != 1.0 {
-                return Err(f.err("a segment light (no `v`) has one row: samples = [n, 1]"));
-            }
-            [a as u32, b as u32]
+            let n = f.numbers::<2>(rules::positive)?;
+            f.check(rules::samples(n, v.is_none()))?;
+            n.map(|x| x as u32)
         }
         None if v.is_some() => [4, 4],
         None => [8, 1],
@@ -176,13 +155,13 @@ fn decode_shadow(t: &Table<'_, '_>) -> Result<Shadow> {
         shadow.enabled = f.boolean()?;
     }
     if let Some(f) = t.get("shadow_map") {
-        shadow.map_size = Some(f.int_in(16, 8192)? as u32);
+        shadow.map_size = Some(f.integer_where(rules::shadow_map)? as u32);
     }
     if let Some(f) = t.get("pcf") {
-        shadow.pcf = f.int_in(0, 16)? as u32;
+        shadow.pcf = f.integer_where(rules::pcf)? as u32;
     }
     if let Some(f) = t.get("shadow_bias") {
-        shadow.bias = f.numbers::<2>(non_negative_check)?;
+        shadow.bias = f.numbers::<2>(rules::non_negative)?;
     }
     Ok(shadow)
 }
@@ -191,9 +170,7 @@ fn decode_shadow(t: &Table<'_, '_>) -> Result<Shadow> {
 fn decode_direction(t: &Table<'_, '_>) -> Result<DVec3> {
     let field = t.require("direction")?;
     let direction = field.triple()?;
-    if direction.normalize_or_zero() == DVec3::ZERO {
-        return Err(field.err("must be non-zero"));
-    }
+    field.check(rules::direction(direction))?;
     Ok(direction)
 }
 
@@ -202,9 +179,7 @@ fn decode_attenuation(t: &Table<'_, '_>) -> Result<[f64; 3]> {
     let Some(field) = t.get("attenuation") else {
         return Ok([1.0, 0.0, 0.0]);
     };
-    let a = field.numbers::<3>(non_negative_check)?;
-    if a == [0.0; 3] {
-        return Err(field.err("must not be all 0"));
-    }
+    let a = field.numbers::<3>(rules::non_negative)?;
+    field.check(rules::attenuation(a))?;
     Ok(a)
 }

@@ -23,6 +23,7 @@ use toml::de::{DeFloat, DeInteger, DeTable, DeValue};
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
+use crate::scene::rules;
 
 /// A spanned TOML value.
 pub(super) type Value<'i> = Spanned<DeValue<'i>>;
@@ -249,12 +250,7 @@ impl<'a, 'i> Table<'a, 'i> {
 
     /// A required number > 0.
     pub(super) fn positive(&self, key: &str) -> Result<f64> {
-        let field = self.require(key)?;
-        let v = field.number()?;
-        match positive_check(v) {
-            Some(message) => Err(field.err(message)),
-            None => Ok(v),
-        }
+        self.require(key)?.number_where(rules::positive)
     }
 }
 
@@ -340,17 +336,14 @@ impl<'a, 'i> Field<'a, 'i> {
     /// An integer in `min..=max`.
     pub(super) fn int_in(&self, min: i64, max: i64) -> Result<i64> {
         let v = self.integer()?;
-        if (min..=max).contains(&v) {
-            return Ok(v);
-        }
-        let message = if max < i64::from(u32::MAX) {
-            format!("must be in {min}..={max}, got {v}")
+        if max < i64::from(u32::MAX) {
+            self.check(rules::in_range(v, min, max))?;
         } else if v < min {
-            format!("must be >= {min}, got {v}")
-        } else {
-            format!("must be at most {max}, got {v}")
-        };
-        Err(self.err(message))
+            return Err(self.err(format!("must be >= {min}, got {v}")));
+        } else if v > max {
+            return Err(self.err(format!("must be at most {max}, got {v}")));
+        }
+        Ok(v)
     }
 
     /// An integer ≥ `min` that fits in a `u32`.
@@ -384,6 +377,29 @@ impl<'a, 'i> Field<'a, 'i> {
         }
     }
 
+    /// A number that `rule` accepts; else the rule's message at this value.
+    pub(super) fn number_where(&self, rule: fn(f64) -> Option<String>) -> Result<f64> {
+        let v = self.number()?;
+        self.check(rule(v))?;
+        Ok(v)
+    }
+
+    /// An integer that `rule` accepts; else the rule's message at this
+    /// value.
+    pub(super) fn integer_where(&self, rule: fn(i64) -> Option<String>) -> Result<i64> {
+        let v = self.integer()?;
+        self.check(rule(v))?;
+        Ok(v)
+    }
+
+    /// Fails with a rule's `message` at this value, if there is one.
+    pub(super) fn check<M: Into<String>>(&self, message: Option<M>) -> Result<()> {
+        match message {
+            Some(m) => Err(self.err(m)),
+            None => Ok(()),
+        }
+    }
+
     /// A number, or an array of exactly `N` numbers; a number `v` means
     /// `[v; N]`. `check` returns a message for a bad component, reported at
     /// that component.
@@ -391,10 +407,7 @@ impl<'a, 'i> Field<'a, 'i> {
         &self,
         check: fn(f64) -> Option<String>,
     ) -> Result<[f64; N]> {
-        let checked = |field: &Field<'_, '_>| -> Result<f64> {
-            let v = field.number()?;
-            check(v).map_or(Ok(v), |message| Err(field.err(message)))
-        };
+        let checked = |field: &Field<'_, '_>| field.number_where(check);
         if self.is_number() {
             return Ok([checked(self)?; N]);
         }
@@ -429,21 +442,6 @@ impl<'a, 'i> Field<'a, 'i> {
             }
         }
     }
-}
-
-/// The message for a value that must be > 0.
-pub(super) fn positive_check(v: f64) -> Option<String> {
-    (v <= 0.0).then(|| format!("must be > 0, got {v}"))
-}
-
-/// The message for a value that must be ≥ 0.
-pub(super) fn non_negative_check(v: f64) -> Option<String> {
-    (v < 0.0).then(|| format!("must be >= 0, got {v}"))
-}
-
-/// The message for a value that must not be 0.
-pub(super) fn non_zero_check(v: f64) -> Option<String> {
-    (v == 0.0).then(|| "must be non-zero".to_owned())
 }
 
 /// A top-level table that must be present.

@@ -9,9 +9,9 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use super::located::{non_negative_check, positive_check, Field, Table};
+use super::located::{Field, Table};
 use crate::error::Result;
-use crate::scene::Material;
+use crate::scene::{rules, Material};
 
 /// The scene's materials while objects are decoded.
 pub(super) struct Materials {
@@ -117,25 +117,18 @@ fn decode_material(name: &str, t: &Table<'_, '_>) -> Result<Material> {
     m.kd = t.triple_or("kd", DVec3::ZERO)?;
     m.ks = t.triple_or("ks", DVec3::ZERO)?;
     if let Some(f) = t.get("shininess") {
-        let v = f.number()?;
-        m.shininess = non_negative_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
+        m.shininess = f.number_where(rules::non_negative)?;
     }
     m.diffuse_color = t.triple_or("diffuse_color", DVec3::ONE)?;
     m.specular_color = t.triple_or("specular_color", DVec3::ONE)?;
     if let Some(f) = t.get("kt") {
-        let v = f.number()?;
-        if !(0.0..=1.0).contains(&v) {
-            return Err(f.err(format!("must be in [0, 1], got {v}")));
-        }
-        m.kt = v;
+        m.kt = f.number_where(rules::kt)?;
     }
     if let Some(f) = t.get("ior") {
-        let v = f.number()?;
-        m.ior = positive_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
+        m.ior = f.number_where(rules::positive)?;
     }
     if let Some(f) = t.get("thickness") {
-        let v = f.number()?;
-        m.thickness = Some(non_negative_check(v).map_or(Ok(v), |message| Err(f.err(message)))?);
+        m.thickness = Some(f.number_where(rules::non_negative)?);
     }
     Ok(m)
 }

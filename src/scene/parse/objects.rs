@@ -9,7 +9,7 @@
 
 use glam::DVec3;
 
-use super::located::{non_zero_check, positive_check, table_array, Ctx, Field, Table};
+use super::located::{table_array, Ctx, Field, Table};
 use super::materials::Materials;
 #[cfg(feature = "obj")]
 use std::path::Path;
@@ -17,7 +17,7 @@ use std::path::Path;
 use crate::error::Result;
 #[cfg(feature = "obj")]
 use crate::error::{Error, Location};
-use crate::scene::{Object, Shape};
+use crate::scene::{rules, Object, Shape};
 
 /// The shape keys: an object has exactly one.
 const SHAPES: &[&str] = &["mesh", "sphere", "plane", "cube", "cylinder", "torus"];
@@ -142,7 +142,7 @@ fn decode_placement(t: &Table<'_, '_>) -> Result<Placement> {
         translate: t.triple_or("translate", DVec3::ZERO)?,
         rotate: t.triple_or("rotate", DVec3::ZERO)?,
         scale: match t.get("scale") {
-            Some(f) => DVec3::from_array(f.numbers::<3>(non_zero_check)?),
+            Some(f) => DVec3::from_array(f.numbers::<3>(rules::non_zero)?),
             None => DVec3::ONE,
         },
         two_sided: t.get("two_sided").map_or(Ok(false), |f| f.boolean())?,
@@ -163,14 +163,14 @@ fn decode_primitive(name: &str, t: &Table<'_, '_>) -> Result<Shape> {
         "plane" => {
             t.allow(&["size"])?;
             Ok(Shape::Plane {
-                size: t.require("size")?.numbers::<2>(positive_check)?,
+                size: t.require("size")?.numbers::<2>(rules::positive)?,
             })
         }
         "cube" => {
             t.allow(&["size"])?;
             let size = t
                 .get("size")
-                .map_or(Ok([1.0; 3]), |f| f.numbers::<3>(positive_check))?;
+                .map_or(Ok([1.0; 3]), |f| f.numbers::<3>(rules::positive))?;
             Ok(Shape::Cube {
                 size: DVec3::from_array(size),
             })

@@ -20,9 +20,10 @@
 //! Every bad value is reported at its line and column. What it does not
 //! do: draw (module `overlay`).
 
-use super::located::{positive_check, Table};
+use super::located::Table;
 use crate::error::Result;
 use crate::overlay::{Edges, HiddenLines, OverlaySettings};
+use crate::scene::rules;
 
 /// The keys of `[overlay]`.
 pub(super) const KEYS: &[&str] = &[
@@ -72,8 +73,7 @@ pub(super) fn decode_overlay(t: &Table<'_, '_>) -> Result<OverlaySettings> {
         s.edges = f.choice(&[("all", Edges::All), ("creases", Edges::Creases)], "edges")?;
     }
     if let Some(f) = t.get("normal_length") {
-        let v = f.number()?;
-        s.normal_length = Some(positive_check(v).map_or(Ok(v), |m| Err(f.err(m)))?);
+        s.normal_length = Some(f.number_where(rules::positive)?);
     }
     if let Some(f) = t.get("line_width") {
         let v = f.number()?;

@@ -7,11 +7,9 @@
 
 use glam::DVec3;
 
-use super::located::{positive_check, Table};
+use super::located::Table;
 use crate::error::Result;
-use crate::scene::{
-    CheckSettings, ImageSettings, Interpolation, RenderSettings, Shading, MAX_IMAGE_SIZE,
-};
+use crate::scene::{rules, CheckSettings, ImageSettings, Interpolation, RenderSettings, Shading};
 
 /// The keys of `[image]`.
 pub(super) const IMAGE_KEYS: &[&str] = &["width", "height", "background"];
@@ -23,8 +21,8 @@ pub(super) const RENDER_KEYS: &[&str] = &["shading", "interpolation", "threads",
 pub(super) fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
     t.allow(IMAGE_KEYS)?;
     let size = |key: &str| -> Result<u32> {
-        let v = t.require(key)?.int_in(1, MAX_IMAGE_SIZE.into())?;
-        Ok(u32::try_from(v).unwrap_or(MAX_IMAGE_SIZE))
+        let v = t.require(key)?.integer_where(rules::image_size)?;
+        Ok(u32::try_from(v).unwrap_or(u32::MAX))
     };
     Ok(ImageSettings {
         width: size("width")?,
@@ -61,8 +59,7 @@ pub(super) fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
         render.threads = usize::try_from(f.count(0)?).unwrap_or(usize::MAX);
     }
     if let Some(f) = t.get("medium_ior") {
-        let v = f.number()?;
-        render.medium_ior = positive_check(v).map_or(Ok(v), |message| Err(f.err(message)))?;
+        render.medium_ior = f.number_where(rules::positive)?;
     }
     Ok(render)
 }

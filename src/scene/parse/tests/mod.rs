@@ -28,6 +28,8 @@ mod objects;
 mod overlay;
 /// The located-TOML reader: keys, types, ranges, syntax, locations, files.
 mod reader;
+/// Each rule written once: `Scene::validate` and the parser agree.
+mod rules;
 /// Whole scenes and their defaults.
 mod scene;
 /// `[render]` and `[check]`.
