@@ -156,23 +156,27 @@ fn bad(field: &str, message: impl Into<String>) -> Error {
 }
 
 /// Fails with `message` at `field` if there is one.
-fn check<M: Into<String>>(field: impl FnOnce() -> String, message: Option<M>) -> Result<()> {
+fn check<M: Into<String>>(field: &str, message: Option<M>) -> Result<()> {
     match message {
-        Some(m) => Err(bad(&field(), m)),
+        Some(m) => Err(bad(field, m)),
         None => Ok(()),
     }
 }
 
 /// Fails at `field[k]` for the first component `rule` rejects.
 fn each<const N: usize>(
-    field: impl Fn() -> String,
+    field: &str,
     values: [f64; N],
     rule: fn(f64) -> Option<String>,
 ) -> Result<()> {
-    for (k, &v) in values.iter().enumerate() {
-        check(|| format!("{}[{k}]", field()), rule(v))?;
+    match values
+        .iter()
+        .enumerate()
+        .find_map(|(k, &v)| Some((k, rule(v)?)))
+    {
+        Some((k, m)) => Err(bad(&format!("{field}[{k}]"), m)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 impl Scene {
@@ -181,17 +185,14 @@ impl Scene {
     /// that pass; call this on a scene built in code. The renderer calls it.
     pub fn validate(&self) -> Result<()> {
         self.display.validate()?;
-        check(|| "image.width".into(), image_size(self.image.width.into()))?;
-        check(
-            || "image.height".into(),
-            image_size(self.image.height.into()),
-        )?;
+        check("image.width", image_size(self.image.width.into()))?;
+        check("image.height", image_size(self.image.height.into()))?;
         check_camera(&self.camera)?;
         for (i, light) in self.lights.iter().enumerate() {
             check_light(i, light)?;
         }
         let medium_ior = self.render.medium_ior;
-        check(|| "render.medium_ior".into(), positive(medium_ior))?;
+        check("render.medium_ior", positive(medium_ior))?;
         for m in &self.materials {
             check_material(m)?;
         }
@@ -207,45 +208,45 @@ impl Scene {
 
 /// `[camera]`.
 fn check_camera(c: &Camera) -> Result<()> {
-    check(|| "camera.eye".into(), finite(c.eye))?;
-    check(|| "camera.target".into(), finite(c.target))?;
-    check(|| "camera.up".into(), finite(c.up))?;
+    check("camera.eye", finite(c.eye))?;
+    check("camera.target", finite(c.target))?;
+    check("camera.up", finite(c.up))?;
     let view = view_direction(c.eye, c.target).map_err(|m| bad("camera.target", m))?;
-    check(|| "camera.up".into(), camera_up(c.up, view))?;
-    check(|| "camera.fov_y".into(), fov_y(c.fov_y))?;
-    check(|| "camera.near".into(), positive(c.near))?;
-    check(|| "camera.far".into(), far(c.near, c.far))
+    check("camera.up", camera_up(c.up, view))?;
+    check("camera.fov_y", fov_y(c.fov_y))?;
+    check("camera.near", positive(c.near))?;
+    check("camera.far", far(c.near, c.far))
 }
 
 /// Light `i`, in the order the parser reads its keys.
 fn check_light(i: usize, l: &Light) -> Result<()> {
     let key = |key: &str| format!("lights[{i}].{key}");
-    check_light_kind(&key, &l.kind)?;
-    check(|| key("intensity"), finite(l.intensity))?;
-    each(|| key("attenuation"), l.attenuation, non_negative)?;
-    check(|| key("attenuation"), attenuation(l.attenuation))?;
+    check_light_kind(key, &l.kind)?;
+    check(&key("intensity"), finite(l.intensity))?;
+    each(&key("attenuation"), l.attenuation, non_negative)?;
+    check(&key("attenuation"), attenuation(l.attenuation))?;
     if let Some(m) = l.shadow.map_size {
-        check(|| key("shadow_map"), shadow_map(m.into()))?;
+        check(&key("shadow_map"), shadow_map(m.into()))?;
     }
-    check(|| key("pcf"), pcf(l.shadow.pcf.into()))?;
-    each(|| key("shadow_bias"), l.shadow.bias, non_negative)
+    check(&key("pcf"), pcf(l.shadow.pcf.into()))?;
+    each(&key("shadow_bias"), l.shadow.bias, non_negative)
 }
 
 /// A light's geometry; `key` makes a key's field path.
-fn check_light_kind(key: &dyn Fn(&str) -> String, kind: &LightKind) -> Result<()> {
+fn check_light_kind(key: impl Fn(&str) -> String, kind: &LightKind) -> Result<()> {
     match *kind {
-        LightKind::Point { position } => check(|| key("position"), finite(position)),
-        LightKind::Directional { direction: d } => check(|| key("direction"), direction(d)),
+        LightKind::Point { position } => check(&key("position"), finite(position)),
+        LightKind::Directional { direction: d } => check(&key("direction"), direction(d)),
         LightKind::Spot {
             position,
             direction: d,
             cone: c,
             falloff,
         } => {
-            check(|| key("position"), finite(position))?;
-            check(|| key("direction"), direction(d))?;
-            check(|| key("cone"), cone(c))?;
-            check(|| key("falloff"), non_negative(falloff))
+            check(&key("position"), finite(position))?;
+            check(&key("direction"), direction(d))?;
+            check(&key("cone"), cone(c))?;
+            check(&key("falloff"), non_negative(falloff))
         }
         LightKind::Area {
             position,
@@ -253,14 +254,14 @@ fn check_light_kind(key: &dyn Fn(&str) -> String, kind: &LightKind) -> Result<()
             v,
             samples: n,
         } => {
-            check(|| key("position"), finite(position))?;
-            check(|| key("u"), direction(u))?;
+            check(&key("position"), finite(position))?;
+            check(&key("u"), direction(u))?;
             if let Some(v) = v {
-                check(|| key("v"), area_v(u, v))?;
+                check(&key("v"), area_v(u, v))?;
             }
             let n = n.map(f64::from);
-            each(|| key("samples"), n, positive)?;
-            check(|| key("samples"), samples(n, v.is_none()))
+            each(&key("samples"), n, positive)?;
+            check(&key("samples"), samples(n, v.is_none()))
         }
     }
 }
@@ -268,11 +269,11 @@ fn check_light_kind(key: &dyn Fn(&str) -> String, kind: &LightKind) -> Result<()
 /// One material, named by its name.
 fn check_material(m: &Material) -> Result<()> {
     let key = |key: &str| format!("materials.{}.{key}", m.name);
-    check(|| key("shininess"), non_negative(m.shininess))?;
-    check(|| key("kt"), kt(m.kt))?;
-    check(|| key("ior"), positive(m.ior))?;
+    check(&key("shininess"), non_negative(m.shininess))?;
+    check(&key("kt"), kt(m.kt))?;
+    check(&key("ior"), positive(m.ior))?;
     match m.thickness {
-        Some(t) => check(|| key("thickness"), non_negative(t)),
+        Some(t) => check(&key("thickness"), non_negative(t)),
         None => Ok(()),
     }
 }
@@ -288,13 +289,9 @@ fn check_object(i: usize, o: &Object, materials: usize) -> Result<()> {
     if !(o.translate.is_finite() && o.rotate.is_finite() && o.scale.is_finite()) {
         return Err(bad(&format!("objects[{i}]"), "transform must be finite"));
     }
-    each(
-        || format!("objects[{i}].scale"),
-        o.scale.to_array(),
-        non_zero,
-    )?;
+    each(&format!("objects[{i}].scale"), o.scale.to_array(), non_zero)?;
     if let Shape::Mesh(m) = &o.shape {
-        check(|| format!("objects[{i}].mesh"), m.validate_in_scene().err())?;
+        check(&format!("objects[{i}].mesh"), m.validate_in_scene().err())?;
     }
     Ok(())
 }

@@ -7,13 +7,13 @@
 //! unless the entry names one. What it does not do: tessellate (module
 //! `primitives`).
 
+#[cfg(feature = "obj")]
+use std::path::Path;
+
 use glam::DVec3;
 
 use super::located::{table_array, Ctx, Field, Table};
 use super::materials::Materials;
-#[cfg(feature = "obj")]
-use std::path::Path;
-
 use crate::error::Result;
 #[cfg(feature = "obj")]
 use crate::error::{Error, Location};
