@@ -167,24 +167,34 @@ impl OverlaySettings {
             .try_for_each(|name| self.enable(name))
     }
 
-    /// Checks the numbers (`normal_length`, `line_width`).
+    /// Checks the numbers (`normal_length`, `line_width`) by the rules the
+    /// scene parser applies at their lines ([`normal_length_rule`],
+    /// [`line_width_rule`]).
     pub fn validate(&self) -> Result<()> {
-        if let Some(len) = self.normal_length {
-            if !(len > 0.0 && len.is_finite()) {
-                return Err(Error::input(
-                    Location::default().field("overlay.normal_length"),
-                    format!("must be > 0, got {len}"),
-                ));
-            }
+        let fail = |field: &str, message: String| {
+            Err(Error::input(
+                Location::default().field(format!("overlay.{field}")),
+                message,
+            ))
+        };
+        if let Some(message) = self.normal_length.and_then(normal_length_rule) {
+            return fail("normal_length", message);
         }
-        if !(self.line_width > 0.0 && self.line_width <= 16.0) {
-            return Err(Error::input(
-                Location::default().field("overlay.line_width"),
-                format!("must be in (0, 16], got {}", self.line_width),
-            ));
+        if let Some(message) = line_width_rule(self.line_width) {
+            return fail("line_width", message);
         }
         Ok(())
     }
+}
+
+/// `normal_length`: finite and > 0.
+pub(crate) fn normal_length_rule(len: f64) -> Option<String> {
+    super::display_settings::check_positive(len)
+}
+
+/// `line_width`: in (0, 16] pixels.
+pub(crate) fn line_width_rule(v: f64) -> Option<String> {
+    (!(v > 0.0 && v <= 16.0)).then(|| format!("must be in (0, 16], got {v}"))
 }
 
 #[cfg(test)]

@@ -22,8 +22,9 @@
 
 use super::located::Table;
 use crate::error::Result;
-use crate::scene::overlay_settings::{Edges, HiddenLines, OverlaySettings};
-use crate::scene::rules;
+use crate::scene::overlay_settings::{
+    line_width_rule, normal_length_rule, Edges, HiddenLines, OverlaySettings,
+};
 
 /// The keys of `[overlay]`.
 pub(super) const KEYS: &[&str] = &[
@@ -73,14 +74,10 @@ pub(super) fn decode_overlay(t: &Table<'_, '_>) -> Result<OverlaySettings> {
         s.edges = f.choice(&[("all", Edges::All), ("creases", Edges::Creases)], "edges")?;
     }
     if let Some(f) = t.get("normal_length") {
-        s.normal_length = Some(f.number_where(rules::positive)?);
+        s.normal_length = Some(f.number_where(normal_length_rule)?);
     }
     if let Some(f) = t.get("line_width") {
-        let v = f.number()?;
-        if !(v > 0.0 && v <= 16.0) {
-            return Err(f.err(format!("must be in (0, 16], got {v}")));
-        }
-        s.line_width = v;
+        s.line_width = f.number_where(line_width_rule)?;
     }
     Ok(s)
 }

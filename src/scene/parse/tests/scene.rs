@@ -3,9 +3,8 @@
 
 use super::*;
 
-#[test]
-fn full_scene() {
-    let text = r#"
+/// Every table and key of the format, each given a non-default value.
+const FULL_SCENE: &str = r#"
 [image]
 width = 800
 height = 600
@@ -62,7 +61,10 @@ material = "red"
 torus = { major_radius = 1.0, minor_radius = 0.25, segments = 10, rings = 5 }
 material = "red"
 "#;
-    let s = parse(text).unwrap();
+
+#[test]
+fn full_scene_settings_and_lights() {
+    let s = parse(FULL_SCENE).unwrap();
     assert_eq!(
         s.image,
         ImageSettings {
@@ -120,6 +122,11 @@ material = "red"
             },
         ]
     );
+}
+
+#[test]
+fn full_scene_materials_and_objects() {
+    let s = parse(FULL_SCENE).unwrap();
     // File order, not key order.
     let red = Material {
         ka: DVec3::splat(0.2),
