@@ -97,5 +97,5 @@ pub mod internals {
         fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
         TraceEdge, TraceLine,
     };
-    pub use crate::transparency::{blend, refract, tint, Refraction, MAX_LAYERS};
+    pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

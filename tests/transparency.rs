@@ -12,7 +12,7 @@
 //! within a pixel of an analytic boundary (an edge, a crossing).
 
 use glam::{DMat4, DVec3};
-use scanline::internals::{blend, MAX_LAYERS};
+use scanline::internals::{blend, MAX_FRAGMENTS};
 use scanline::{
     Camera, Frame, ImageSettings, Interpolation, Light, Material, Object, RenderSettings, Renderer,
     Scene, Shading, Shape,
@@ -751,13 +751,13 @@ fn tinted_shadow_colour_is_base_plus_tinted_term() {
     assert!(checked > 500, "{checked}");
 }
 
-/// More layers than MAX_LAYERS over a pixel: the nearest MAX_LAYERS are
-/// kept, so the image is that of the nearest MAX_LAYERS panes alone, and
+/// More layers than MAX_FRAGMENTS over a pixel: the nearest MAX_FRAGMENTS are
+/// kept, so the image is that of the nearest MAX_FRAGMENTS panes alone, and
 /// the lists never hold more.
 #[test]
 fn layers_beyond_the_cap_are_dropped_deterministically() {
     let cam = camera(DVec3::new(0.0, 0.0, 6.0), DVec3::ZERO, 30.0);
-    let n = MAX_LAYERS + 8;
+    let n = MAX_FRAGMENTS + 8;
     let materials: Vec<Material> = (0..n)
         .map(|k| {
             let c = DVec3::new(k as f64 / n as f64, 1.0 - k as f64 / n as f64, 0.5);
@@ -784,13 +784,17 @@ fn layers_beyond_the_cap_are_dropped_deterministically() {
     let nearest = scene(
         cam.clone(),
         materials,
-        panes[..MAX_LAYERS].iter().cloned().chain([wall]).collect(),
+        panes[..MAX_FRAGMENTS]
+            .iter()
+            .cloned()
+            .chain([wall])
+            .collect(),
     );
     let a = render(&all);
     let b = render(&nearest);
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a.stats.transparent_fragments, b.stats.transparent_fragments);
-    assert!(a.stats.transparent_fragments <= (MAX_LAYERS as u64) * u64::from(W * H));
+    assert!(a.stats.transparent_fragments <= (MAX_FRAGMENTS as u64) * u64::from(W * H));
     // Any order in the file.
     let mut reversed = all.clone();
     reversed.objects.reverse();

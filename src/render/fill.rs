@@ -16,7 +16,7 @@ use crate::raster::interp::{Basis, Plane};
 use crate::raster::{fill_polygon, Point, MAX_VERTICES};
 use crate::scene::Shading;
 use crate::shade::{face_normal, ShadeContext, MAX_SHADOWED};
-use crate::transparency::{BandLayers, Fragment, ShadowFragment};
+use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
 use super::prepare::Prepared;
@@ -125,8 +125,8 @@ impl Which {
 /// Where the fragment modes append: one list per band.
 pub(super) enum Sinks<'s> {
     None,
-    Camera(&'s mut [BandLayers<Fragment>]),
-    Light(&'s mut [BandLayers<ShadowFragment>]),
+    Camera(&'s mut [BandLists<Fragment>]),
+    Light(&'s mut [BandLists<ShadowFragment>]),
 }
 
 impl<'s> Sinks<'s> {
@@ -143,8 +143,8 @@ impl<'s> Sinks<'s> {
 /// A band's fragment list, if the pass makes fragments.
 pub(super) enum Sink<'a> {
     None,
-    Camera(&'a mut BandLayers<Fragment>),
-    Light(&'a mut BandLayers<ShadowFragment>),
+    Camera(&'a mut BandLists<Fragment>),
+    Light(&'a mut BandLists<ShadowFragment>),
 }
 
 /// The buffers a raster pass writes, each `width × height` (or empty when

@@ -53,7 +53,7 @@ use crate::light::ShadingLight;
 use crate::scene::{Interpolation, Scene, Shading};
 use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
 use crate::shadow_map::{self, LightPlan};
-use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics};
+use crate::transparency::{self, BandLists, Composite, Fragment, FragmentLists, Optics};
 
 mod bin;
 mod fill;
@@ -360,7 +360,7 @@ impl Renderer {
             self.background,
         );
         let t3 = Instant::now();
-        let mut layers = self
+        let mut lists = self
             .transparent
             .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
         let t4 = Instant::now();
@@ -368,16 +368,16 @@ impl Renderer {
         scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
         if split {
             let fragment_masks =
-                self.shadow_pass(frame, &scratch.normal, layers.as_ref(), &mut scratch.shadow);
+                self.shadow_pass(frame, &scratch.normal, lists.as_ref(), &mut scratch.shadow);
             self.resolve(frame, &scratch.terms);
-            if let Some(layers) = &mut layers {
-                resolve_fragments(layers, &fragment_masks);
+            if let Some(lists) = &mut lists {
+                resolve_fragments(lists, &fragment_masks);
             }
         }
         let t5 = Instant::now();
-        if let Some(layers) = &layers {
+        if let Some(lists) = &lists {
             let composite = Composite {
-                layers,
+                lists,
                 optics: &self.optics,
                 rays: &self.rays,
                 far: self.far,
@@ -405,7 +405,7 @@ impl Renderer {
             vertex_ms: ms(t1, t2),
             raster_ms: ms(t2, t3),
             shadow_ms: if split { ms(t4, t5) } else { 0.0 },
-            transparent_fragments: layers.as_ref().map_or(0, |l| l.len() as u64),
+            transparent_fragments: lists.as_ref().map_or(0, |l| l.len() as u64),
             transparency_ms: if self.transparent {
                 ms(t3, t4) + ms(t5, t6)
             } else {
@@ -422,12 +422,12 @@ impl Renderer {
         depth: &mut [f32],
         verts: &[Verts],
         bins: &mut Vec<Bins>,
-    ) -> Layers<Fragment> {
+    ) -> FragmentLists<Fragment> {
         let (w, h) = (self.width, self.height);
         let band_px = BAND_ROWS as usize * w as usize;
         let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
-        let mut bands: Vec<BandLayers<Fragment>> = (0..nbands)
-            .map(|_| BandLayers::new(band_px, self.ctx.shadowed))
+        let mut bands: Vec<BandLists<Fragment>> = (0..nbands)
+            .map(|_| BandLists::new(band_px, self.ctx.shadowed))
             .collect();
         raster_stage(
             &self.objects,
@@ -448,7 +448,7 @@ impl Renderer {
             bins,
             self.background,
         );
-        Layers::finish(bands, (w as usize, h as usize), self.threads)
+        FragmentLists::finish(bands, (w as usize, h as usize), self.threads)
     }
 }
 

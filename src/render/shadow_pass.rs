@@ -13,7 +13,7 @@ use crate::parallel;
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, ShadeContext};
 use crate::shadow_map::LightView;
-use crate::transparency::{BandLayers, Fragment, Layers, ShadowFragment};
+use crate::transparency::{BandLists, Fragment, FragmentLists, ShadowFragment};
 use crate::{shadow_map, transparency};
 
 use super::bin::Bins;
@@ -47,12 +47,12 @@ struct MaskSums {
 impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
     /// then a look-up per visible pixel, and per transparent fragment of
-    /// `layers` (returned, in the same order as `frame.masks`).
+    /// `lists` (returned, in the same order as `frame.masks`).
     pub(super) fn shadow_pass(
         &self,
         frame: &mut Frame,
         normal: &[[f32; 3]],
-        layers: Option<&Layers<Fragment>>,
+        lists: Option<&FragmentLists<Fragment>>,
         scratch: &mut ShadowScratch,
     ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
@@ -65,7 +65,7 @@ impl Renderer {
             spare_masks,
         } = scratch;
         self.visible_points(&frame.depth, points);
-        let frags = self.fragment_receivers(layers);
+        let frags = self.fragment_receivers(lists);
         lit.resize(w * h, (0.0, 0));
         let mut rx = Receivers {
             points,
@@ -143,9 +143,9 @@ impl Renderer {
 
     /// The transparent fragments' points and normals: they are receivers
     /// too.
-    fn fragment_receivers(&self, layers: Option<&Layers<Fragment>>) -> Vec<(DVec3, DVec3)> {
+    fn fragment_receivers(&self, lists: Option<&FragmentLists<Fragment>>) -> Vec<(DVec3, DVec3)> {
         let w = self.width as usize;
-        layers.map_or_else(Vec::new, |l| {
+        lists.map_or_else(Vec::new, |l| {
             l.fragments()
                 .iter()
                 .map(|f| {
@@ -281,7 +281,7 @@ struct ViewLookup<'a> {
     view: &'a LightView,
     index: usize,
     map: &'a [f32],
-    deep: Option<&'a Layers<ShadowFragment>>,
+    deep: Option<&'a FragmentLists<ShadowFragment>>,
     weight: f32,
 }
 
@@ -343,17 +343,17 @@ impl Light {
 
 /// The shadow mode's I_reflect of every transparent fragment:
 /// clamp(base + Σ mask · tint · term), replacing the stored base.
-pub(super) fn resolve_fragments(layers: &mut Layers<Fragment>, masks: &[FragmentMask]) {
-    for i in 0..layers.len() {
-        let mut sum = DVec3::from(layers.fragments()[i].color.map(f64::from));
-        for (m, t) in masks.iter().zip(layers.extra(i)) {
+pub(super) fn resolve_fragments(lists: &mut FragmentLists<Fragment>, masks: &[FragmentMask]) {
+    for i in 0..lists.len() {
+        let mut sum = DVec3::from(lists.fragments()[i].color.map(f64::from));
+        for (m, t) in masks.iter().zip(lists.extra(i)) {
             let term = DVec3::from(t.map(f64::from)) * f64::from(m.mask[i]);
             sum += match m.tint.get(i) {
                 Some(tint) => term * DVec3::from(tint.map(f64::from)),
                 None => term,
             };
         }
-        layers.fragments_mut()[i].color = clamp_rgb(sum);
+        lists.fragments_mut()[i].color = clamp_rgb(sum);
     }
 }
 
@@ -391,7 +391,7 @@ pub(super) fn depth_pass(
     threads: usize,
     transparent: bool,
     (map, verts, bins): (&mut Vec<f32>, &mut Vec<Verts>, &mut Vec<Bins>),
-) -> Option<Layers<ShadowFragment>> {
+) -> Option<FragmentLists<ShadowFragment>> {
     let size = view.size;
     let mut vol = ClipVolume::new(view.near, view.far, size, size);
     vol.ortho = view.ortho_far.is_some();
@@ -442,9 +442,9 @@ pub(super) fn depth_pass(
         return None;
     }
     let band_px = BAND_ROWS as usize * size as usize;
-    let mut bands: Vec<BandLayers<ShadowFragment>> = (0..(size as usize)
+    let mut bands: Vec<BandLists<ShadowFragment>> = (0..(size as usize)
         .div_ceil(BAND_ROWS as usize))
-        .map(|_| BandLayers::new(band_px, 0))
+        .map(|_| BandLists::new(band_px, 0))
         .collect();
     raster_stage(
         objects,
@@ -465,7 +465,7 @@ pub(super) fn depth_pass(
         bins,
         [0.0; 3],
     );
-    Some(Layers::finish(
+    Some(FragmentLists::finish(
         bands,
         (size as usize, size as usize),
         threads,

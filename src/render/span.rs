@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, MAX_SHADOWED};
-use crate::transparency::{BandLayers, Fragment, ShadowFragment};
+use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::fill::{Setup, Stage, Target, MAX_PLANES};
 use super::prepare::Prepared;
@@ -131,7 +131,7 @@ impl Stage<'_> {
         &self,
         y0: i32,
         depth: &[f32],
-        list: &mut BandLayers<Fragment>,
+        list: &mut BandLists<Fragment>,
         o: &Prepared,
         s: &Setup,
         row: i32,
@@ -288,7 +288,7 @@ pub(super) fn span_depth(
 pub(super) fn span_depth_fragments(
     y0: i32,
     depth: &[f32],
-    list: &mut BandLayers<ShadowFragment>,
+    list: &mut BandLists<ShadowFragment>,
     o: &Prepared,
     s: &Setup,
     width: i32,

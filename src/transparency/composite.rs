@@ -1,0 +1,332 @@
+//! The screen-space composite: per transparent fragment, which surface its
+//! transmitted ray sees (a fragment behind it, an opaque pixel, the
+//! object's own back face and then beyond, or nothing at total internal
+//! reflection), found by marching the projected ray across the image; then
+//! I = (1 − k_t)·I_reflect + k_t·I_trans per fragment, back to front, and
+//! each pixel shows its nearest fragment.
+//!
+//! What it does not do: build the lists (module `lists`) or evaluate the
+//! reflected part (the renderer's shading does).
+
+use std::cmp::Ordering;
+
+use glam::DVec3;
+
+use super::lists::{Fragment, FragmentLists, Listed};
+use super::optics::{blend, refract, Optics, Refraction};
+use crate::camera::Rays;
+use crate::parallel;
+
+/// What a transmitted ray sees: a fragment, an opaque pixel, or nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Seen {
+    /// Nothing: total internal reflection (the reflected part takes the
+    /// weight).
+    Reflect,
+    /// The opaque colour (or background) of a pixel.
+    Opaque(usize),
+    /// A fragment's composite (global index), strictly after the one
+    /// looking.
+    Fragment(usize),
+}
+
+/// What a fragment's I_trans is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Source {
+    /// What its transmitted ray sees.
+    Seen(Seen),
+    /// Its ray leaves the object through the object's own back face
+    /// fragment `.0` (global index), refracted there, and then sees `.1`:
+    /// I_trans = (1 − k_t)·I_reflect(.0) + k_t·I(.1).
+    Exit(usize, Seen),
+}
+
+/// The camera side: everything the composite reads.
+pub(crate) struct Composite<'a> {
+    /// The camera's fragments, finished.
+    pub lists: &'a FragmentLists<Fragment>,
+    /// Per object.
+    pub optics: &'a [Optics],
+    /// The camera's rays.
+    pub rays: &'a Rays,
+    /// The camera's far plane: the depth of "behind" over the background.
+    pub far: f64,
+    /// η of the surrounding medium.
+    pub medium_ior: f64,
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+}
+
+impl Composite<'_> {
+    /// Blends every pixel that has transparent fragments, replacing its
+    /// opaque `color` by the composite. `depth` is the opaque z-buffer.
+    pub fn run(&self, color: &mut [[f32; 3]], depth: &[f32], threads: usize) {
+        let n = self.lists.len();
+        if n == 0 {
+            return;
+        }
+        // Sources: pure per fragment, so in parallel over fixed runs.
+        let mut sources = vec![Source::Seen(Seen::Reflect); n];
+        let per = n.div_ceil(threads.max(1)).max(1);
+        let mut runs: Vec<(usize, &mut [Source])> = sources
+            .chunks_mut(per)
+            .enumerate()
+            .map(|(k, s)| (k * per, s))
+            .collect();
+        parallel::for_each(&mut runs, threads, |(start, out)| {
+            for (k, s) in out.iter_mut().enumerate() {
+                *s = self.source(*start + k, depth);
+            }
+        });
+        drop(runs);
+        // Each fragment after the one it sees (strictly later in the
+        // order, so there is no cycle): a depth-first walk.
+        let frags = self.lists.fragments();
+        let kt = |f: &Fragment| self.optics[f.object()].kt;
+        let mut out = vec![[0.0f32; 3]; n];
+        let mut done = vec![false; n];
+        let mut stack = Vec::new();
+        for i in 0..n {
+            if done[i] {
+                continue;
+            }
+            stack.push(i);
+            while let Some(&t) = stack.last() {
+                let seen = match sources[t] {
+                    Source::Seen(s) | Source::Exit(_, s) => s,
+                };
+                if let Seen::Fragment(g) = seen {
+                    if !done[g] {
+                        stack.push(g);
+                        continue;
+                    }
+                }
+                let value = |own: [f32; 3], s: Seen| match s {
+                    Seen::Reflect => own,
+                    Seen::Opaque(p) => color[p],
+                    Seen::Fragment(g) => out[g],
+                };
+                let f = &frags[t];
+                let trans = match sources[t] {
+                    Source::Seen(s) => value(f.color, s),
+                    Source::Exit(e, s) => {
+                        let exit = &frags[e];
+                        blend(exit.color, kt(exit), value(exit.color, s))
+                    }
+                };
+                out[t] = blend(f.color, kt(f), trans);
+                done[t] = true;
+                stack.pop();
+            }
+        }
+        // A pixel shows its nearest fragment's composite.
+        for (i, f) in frags.iter().enumerate() {
+            if i == 0 || frags[i - 1].pixel != f.pixel {
+                color[f.pixel as usize] = out[i];
+            }
+        }
+    }
+
+    /// The nearest fragment of `pixel` that sorts after `f` and is not of
+    /// `f`'s surface, or the pixel's opaque surface.
+    fn behind(&self, f: &Fragment, pixel: usize) -> Seen {
+        let (first, run) = self.lists.at(pixel);
+        run.iter()
+            .position(|g| g.surface != f.surface && g.order(f) == Ordering::Greater)
+            .map_or(Seen::Opaque(pixel), |j| Seen::Fragment(first + j))
+    }
+
+    /// The view depth of what `seen` is (the far plane for the background).
+    fn depth_of(&self, seen: Seen, depth: &[f32]) -> f64 {
+        let q = match seen {
+            Seen::Fragment(g) => self.lists.fragments()[g].q,
+            Seen::Opaque(p) => depth[p],
+            Seen::Reflect => 0.0,
+        };
+        if q > 0.0 {
+            1.0 / f64::from(q)
+        } else {
+            self.far
+        }
+    }
+
+    /// What fragment `i`'s transmitted ray sees (see the module docs).
+    fn source(&self, i: usize, depth: &[f32]) -> Source {
+        let frags = self.lists.fragments();
+        let f = &frags[i];
+        let pixel = f.pixel as usize;
+        // Straight behind: the next fragment of another surface, else the
+        // opaque surface (or background).
+        let straight = self.behind(f, pixel);
+        let optics = &self.optics[f.object()];
+        if optics.ior == self.medium_ior {
+            return Source::Seen(straight);
+        }
+        let rays = self.rays;
+        let p = rays.point(pixel % self.width, pixel / self.width, f.q);
+        let (Some(v), Some(n)) = (
+            (rays.eye - p).try_normalize(),
+            DVec3::from(f.normal.map(f64::from)).try_normalize(),
+        ) else {
+            return Source::Seen(straight);
+        };
+        let eta = if optics.thickness.is_none() && f.back() {
+            optics.ior / self.medium_ior
+        } else {
+            self.medium_ior / optics.ior
+        };
+        let Refraction::Transmitted { dir, cos_t } = refract(n, v, eta) else {
+            return Source::Seen(Seen::Reflect);
+        };
+        // Entering a solid drawn two-sided (its own back face is straight
+        // behind): the ray is followed to where it leaves through that back
+        // surface and refracted there again, as through a lens.
+        let solid = matches!(straight, Seen::Fragment(g) if frags[g].object() == f.object() && frags[g].back());
+        if solid && !f.back() && optics.thickness.is_none() {
+            let back = |px: usize| {
+                self.back_of(f, px)
+                    .map(|g| (g, 1.0 / f64::from(frags[g].q)))
+            };
+            if let Ok((g, at)) = self.march(p, dir, back) {
+                return Source::Exit(g, self.exit(g, at, dir, depth));
+            }
+        }
+        // A thin shell: across it, then on parallel to the view ray; unless
+        // the surface behind is nearer than the shell's far side (a pane
+        // standing on a floor), where the refracted ray meets it inside.
+        let (from, dir) = match optics.thickness {
+            Some(h) => {
+                let exit = p + dir * (h / cos_t.max(1e-9));
+                if self.past_surface(f, exit, depth) {
+                    (p, dir)
+                } else {
+                    (exit, -v)
+                }
+            }
+            None => (p, dir),
+        };
+        Source::Seen(self.seen_along(f, from, dir, depth).unwrap_or(straight))
+    }
+
+    /// What the ray `from + t·dir` behind fragment `f` sees: the fragment
+    /// behind `f` (of another surface) where the ray reaches it, marched in
+    /// screen space; the background where it leaves the image over it.
+    /// `None` (look straight behind) where it leaves the image over
+    /// something else, or passes under an opaque surface in front of `f`.
+    fn seen_along(&self, f: &Fragment, from: DVec3, dir: DVec3, depth: &[f32]) -> Option<Seen> {
+        let surface = |px: usize| {
+            (depth[px] < f.q).then(|| {
+                let seen = self.behind(f, px);
+                (seen, self.depth_of(seen, depth))
+            })
+        };
+        match self.march(from, dir, surface) {
+            Ok((seen, _)) => Some(seen),
+            Err(Some(Seen::Opaque(px))) if depth[px] <= 0.0 => Some(Seen::Opaque(px)),
+            Err(_) => None,
+        }
+    }
+
+    /// Whether the point `at` behind fragment `f` is at or beyond the
+    /// surface seen behind `f` at the pixel `at` projects to (false where
+    /// it projects outside the image or onto an opaque surface in front of
+    /// `f`): then a ray from `f` to `at` met that surface on its way.
+    fn past_surface(&self, f: &Fragment, at: DVec3, depth: &[f32]) -> bool {
+        let Some((x, y)) = self.rays.pixel_of(at) else {
+            return false;
+        };
+        let px = y * self.width + x;
+        depth[px] < f.q && self.rays.depth_of(at) >= self.depth_of(self.behind(f, px), depth)
+    }
+
+    /// The first back face of `f`'s object at `pixel` behind `f`.
+    fn back_of(&self, f: &Fragment, pixel: usize) -> Option<usize> {
+        let (first, run) = self.lists.at(pixel);
+        run.iter()
+            .position(|g| g.object() == f.object() && g.back() && g.q < f.q)
+            .map(|j| first + j)
+    }
+
+    /// Where the ray `from + t·dir` (t > 0) first reaches the depth surface
+    /// `surface(pixel) = (what, view depth)`, found in screen space: from
+    /// each probe the ray jumps to the depth of the surface seen there (at
+    /// least a pixel, at most 16), until it is at or beyond it; then the
+    /// last step is bisected. The surface's `what` there and the point;
+    /// `Err` with the last `what` seen if the ray leaves the image or
+    /// `surface` gives `None` first.
+    fn march<T: Copy>(
+        &self,
+        from: DVec3,
+        dir: DVec3,
+        surface: impl Fn(usize) -> Option<(T, f64)>,
+    ) -> Result<(T, DVec3), Option<T>> {
+        let rays = self.rays;
+        let probe = |t: f64| -> Option<(T, f64, f64)> {
+            let r = from + dir * t;
+            let (x, y) = rays.pixel_of(r)?;
+            let (what, w) = surface(y * self.width + x)?;
+            Some((what, w, rays.depth_of(r)))
+        };
+        let along = dir.dot(rays.forward);
+        // A ray crossing the whole image takes about width + height steps.
+        let max_steps = 4 * (self.width + self.height);
+        let (mut lo, mut t) = (0.0, 0.0);
+        let mut last = None;
+        let mut hit = None;
+        for _ in 0..max_steps {
+            let Some((what, w_surface, w_ray)) = probe(t) else {
+                return Err(last);
+            };
+            last = Some(what);
+            if w_ray >= w_surface && t > 0.0 {
+                hit = Some((t, what));
+                break;
+            }
+            lo = t;
+            let px = rays.pixel_size(w_ray.max(0.0)).max(1e-12);
+            let to_surface = if along > 0.0 {
+                (w_surface - w_ray) / along
+            } else {
+                f64::INFINITY
+            };
+            t += to_surface.clamp(px, 16.0 * px);
+        }
+        let (mut t_hi, mut what) = hit.ok_or(last)?;
+        // Halve the last step (at most 16 pixels) to a quarter pixel: the
+        // look-up is at the nearest pixel.
+        let quarter = 0.25 * rays.pixel_size(rays.depth_of(from + dir * lo).max(0.0));
+        for _ in 0..8 {
+            if t_hi - lo <= quarter {
+                break;
+            }
+            let mid = 0.5 * (lo + t_hi);
+            match probe(mid) {
+                Some((at, w_surface, w_ray)) if w_ray >= w_surface => (t_hi, what) = (mid, at),
+                Some(_) => lo = mid,
+                None => t_hi = mid,
+            }
+        }
+        Ok((what, from + dir * t_hi))
+    }
+
+    /// What the ray travelling along `dir` inside the object sees after
+    /// leaving it at `at` through back-face fragment `g`.
+    fn exit(&self, g: usize, at: DVec3, dir: DVec3, depth: &[f32]) -> Seen {
+        let e = &self.lists.fragments()[g];
+        let straight = self.behind(e, e.pixel as usize);
+        let optics = &self.optics[e.object()];
+        let Some(n) = DVec3::from(e.normal.map(f64::from)).try_normalize() else {
+            return straight;
+        };
+        // The normal on the side the ray comes from.
+        let back = -dir;
+        let n = if n.dot(back) < 0.0 { -n } else { n };
+        let Refraction::Transmitted { dir, .. } = refract(n, back, optics.ior / self.medium_ior)
+        else {
+            return Seen::Reflect;
+        };
+        self.seen_along(e, at, dir, depth).unwrap_or(straight)
+    }
+}

@@ -1,0 +1,344 @@
+//! Per-pixel fragment lists: the camera's transparent [`Fragment`]s and a
+//! light view's [`ShadowFragment`]s, appended per band while the band is
+//! rasterized ([`BandLists`]), compacted to [`MAX_FRAGMENTS`] per pixel,
+//! then sorted by (pixel, depth, content) and joined in band order
+//! ([`FragmentLists`]); and the light a light view's list lets through to a
+//! receiver ([`transmittance`]).
+//!
+//! What it does not do: refract or blend (modules `optics`, `composite`).
+
+use std::cmp::Ordering;
+
+use glam::DVec3;
+
+use super::{Optics, BACK_FACE, MAX_FRAGMENTS};
+use crate::parallel;
+use crate::shadow_map::LightView;
+
+/// A fragment kept in a per-pixel list: [`Fragment`] or [`ShadowFragment`].
+pub(crate) trait Listed: Copy + Send + Sync {
+    /// Its pixel (texel), row-major over the whole image (map).
+    fn pixel(&self) -> u32;
+    /// The order of two fragments of one pixel: nearest first, then by
+    /// content; `Equal` only for fragments identical in every field.
+    fn order(&self, other: &Self) -> Ordering;
+}
+
+/// A transparent fragment seen by the camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Fragment {
+    /// Pixel index in the image.
+    pub pixel: u32,
+    /// 1/w (larger nearer), as the z-buffer stores it.
+    pub q: f32,
+    /// Object index, with [`BACK_FACE`] set for a back face: fragments of
+    /// one surface are never seen through each other.
+    pub surface: u32,
+    /// [`Optics::rank`] of the object.
+    pub rank: u32,
+    /// I_reflect: the final colour, or in the shadow mode first the
+    /// unclamped base and then, once the masks are known, the resolved one.
+    pub color: [f32; 3],
+    /// Unit shading normal, facing the viewer.
+    pub normal: [f32; 3],
+}
+
+impl Fragment {
+    /// A fragment of object `object` (`back` for a back face).
+    #[inline]
+    pub fn new(
+        pixel: usize,
+        q: f32,
+        object: usize,
+        back: bool,
+        rank: u32,
+        color: [f32; 3],
+        normal: [f32; 3],
+    ) -> Self {
+        Fragment {
+            pixel: pixel as u32,
+            q,
+            surface: object as u32 | if back { BACK_FACE } else { 0 },
+            rank,
+            color,
+            normal,
+        }
+    }
+
+    /// The object it belongs to.
+    #[inline]
+    pub fn object(&self) -> usize {
+        (self.surface & !BACK_FACE) as usize
+    }
+
+    /// Whether it is a back face (seen from inside a two-sided object).
+    #[inline]
+    pub fn back(&self) -> bool {
+        self.surface & BACK_FACE != 0
+    }
+}
+
+fn bits3(v: &[f32; 3]) -> [u32; 3] {
+    v.map(f32::to_bits)
+}
+
+impl Listed for Fragment {
+    #[inline]
+    fn pixel(&self) -> u32 {
+        self.pixel
+    }
+
+    #[inline]
+    fn order(&self, other: &Self) -> Ordering {
+        other
+            .q
+            .total_cmp(&self.q)
+            .then(self.rank.cmp(&other.rank))
+            .then(self.back().cmp(&other.back()))
+            .then_with(|| bits3(&self.color).cmp(&bits3(&other.color)))
+            .then_with(|| bits3(&self.normal).cmp(&bits3(&other.normal)))
+            .then(self.surface.cmp(&other.surface))
+    }
+}
+
+/// A transparent fragment in a light's depth pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ShadowFragment {
+    /// Texel index in the map.
+    pub texel: u32,
+    /// The depth as the map stores it (larger nearer).
+    pub q: f32,
+    /// [`Optics::rank`] of the object.
+    pub rank: u32,
+    /// Object index.
+    pub object: u32,
+}
+
+impl Listed for ShadowFragment {
+    #[inline]
+    fn pixel(&self) -> u32 {
+        self.texel
+    }
+
+    #[inline]
+    fn order(&self, other: &Self) -> Ordering {
+        other
+            .q
+            .total_cmp(&self.q)
+            .then(self.rank.cmp(&other.rank))
+            .then(self.object.cmp(&other.object))
+    }
+}
+
+#[inline]
+fn full_order<F: Listed>(a: &F, b: &F) -> Ordering {
+    a.pixel().cmp(&b.pixel()).then_with(|| a.order(b))
+}
+
+/// One band's fragments while the band is rasterized: appended in raster
+/// order, each with `stride` RGB values of payload (the shadow mode's
+/// per-light terms).
+#[derive(Debug)]
+pub(crate) struct BandLists<F> {
+    pub(super) frags: Vec<F>,
+    extra: Vec<[f32; 3]>,
+    stride: usize,
+    /// At this many fragments the band is compacted.
+    limit: usize,
+}
+
+impl<F: Listed> BandLists<F> {
+    /// An empty list for a band of `pixels` pixels.
+    pub fn new(pixels: usize, stride: usize) -> Self {
+        BandLists {
+            frags: Vec::new(),
+            extra: Vec::new(),
+            stride,
+            limit: 2 * MAX_FRAGMENTS * pixels.max(1),
+        }
+    }
+
+    /// Appends a fragment with its payload (`stride` values of `extra`).
+    #[inline]
+    pub fn push(&mut self, f: F, extra: &[[f32; 3]]) {
+        if self.frags.len() == self.frags.capacity() {
+            self.grow();
+        }
+        self.frags.push(f);
+        self.extra.extend_from_slice(&extra[..self.stride]);
+    }
+
+    /// Makes room for one more fragment without letting the capacity
+    /// exceed the limit: compacts when the limit is reached.
+    #[cold]
+    fn grow(&mut self) {
+        if self.frags.len() >= self.limit {
+            self.compact();
+            if self.frags.len() < self.frags.capacity() {
+                return;
+            }
+        }
+        let len = self.frags.len();
+        let want = (2 * len).max(64).min(self.limit).max(len + 1);
+        self.frags.reserve_exact(want - len);
+        self.extra.reserve_exact((want - len) * self.stride);
+    }
+
+    /// Sorts by (pixel, order) and keeps the [`MAX_FRAGMENTS`] nearest
+    /// fragments of each pixel.
+    fn compact(&mut self) {
+        let keep = |frags: &[F], i: usize, run: &mut (u32, usize)| {
+            let p = frags[i].pixel();
+            if p != run.0 {
+                *run = (p, 0);
+            }
+            run.1 += 1;
+            run.1 <= MAX_FRAGMENTS
+        };
+        let mut run = (u32::MAX, 0);
+        if self.stride == 0 {
+            self.frags.sort_unstable_by(full_order);
+            let sorted = std::mem::take(&mut self.frags);
+            let mut out = Vec::with_capacity(sorted.len());
+            for i in 0..sorted.len() {
+                if keep(&sorted, i, &mut run) {
+                    out.push(sorted[i]);
+                }
+            }
+            self.frags = out;
+            return;
+        }
+        let mut idx: Vec<u32> = (0..self.frags.len() as u32).collect();
+        idx.sort_unstable_by(|&a, &b| full_order(&self.frags[a as usize], &self.frags[b as usize]));
+        let sorted: Vec<F> = idx.iter().map(|&i| self.frags[i as usize]).collect();
+        let mut frags = Vec::with_capacity(sorted.len());
+        let mut extra = Vec::with_capacity(sorted.len() * self.stride);
+        for (k, &i) in idx.iter().enumerate() {
+            if keep(&sorted, k, &mut run) {
+                frags.push(sorted[k]);
+                let at = i as usize * self.stride;
+                extra.extend_from_slice(&self.extra[at..at + self.stride]);
+            }
+        }
+        self.frags = frags;
+        self.extra = extra;
+    }
+
+    /// How many fragments the band holds.
+    pub fn len(&self) -> usize {
+        self.frags.len()
+    }
+}
+
+/// Every band's fragments, sorted and concatenated: per-pixel lists,
+/// nearest first, found by a binary search within their row (a start
+/// index per row, none per pixel).
+#[derive(Debug)]
+pub(crate) struct FragmentLists<F> {
+    frags: Vec<F>,
+    extra: Vec<[f32; 3]>,
+    stride: usize,
+    width: usize,
+    /// Index of the first fragment of each row, and the total at the end.
+    rows: Vec<usize>,
+}
+
+impl<F: Listed> FragmentLists<F> {
+    /// Finishes the bands (sorted, at most [`MAX_FRAGMENTS`] per pixel; in
+    /// parallel, each band on its own) and joins them in band order. The
+    /// bands hold consecutive rows of an image `width` × `height`, so the
+    /// result is sorted.
+    pub fn finish(
+        mut bands: Vec<BandLists<F>>,
+        (width, height): (usize, usize),
+        threads: usize,
+    ) -> Self {
+        parallel::for_each(&mut bands, threads, |b| {
+            if b.len() > 0 {
+                b.compact();
+            }
+        });
+        let stride = bands.first().map_or(0, |b| b.stride);
+        let total = bands.iter().map(BandLists::len).sum();
+        let mut frags = Vec::with_capacity(total);
+        let mut extra = Vec::with_capacity(total * stride);
+        for b in bands {
+            frags.extend_from_slice(&b.frags);
+            extra.extend_from_slice(&b.extra);
+        }
+        let width = width.max(1);
+        let rows = (0..=height)
+            .map(|y| frags.partition_point(|f: &F| (f.pixel() as usize) < y * width))
+            .collect();
+        FragmentLists {
+            frags,
+            extra,
+            stride,
+            width,
+            rows,
+        }
+    }
+
+    /// Number of fragments.
+    pub fn len(&self) -> usize {
+        self.frags.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.frags.is_empty()
+    }
+
+    /// All fragments, sorted by pixel then nearest first.
+    pub fn fragments(&self) -> &[F] {
+        &self.frags
+    }
+
+    /// Mutable access to the fragments (their order must not change).
+    pub fn fragments_mut(&mut self) -> &mut [F] {
+        &mut self.frags
+    }
+
+    /// The payload of fragment `i`.
+    pub fn extra(&self, i: usize) -> &[[f32; 3]] {
+        &self.extra[i * self.stride..(i + 1) * self.stride]
+    }
+
+    /// The fragments of `pixel`, nearest first, and the index of the first.
+    #[inline]
+    pub fn at(&self, pixel: usize) -> (usize, &[F]) {
+        let y = pixel / self.width;
+        let (Some(&start), Some(&end)) = (self.rows.get(y), self.rows.get(y + 1)) else {
+            return (self.frags.len(), &[]);
+        };
+        let row = &self.frags[start..end];
+        let p = pixel as u32;
+        let lo = row.partition_point(|f| f.pixel() < p);
+        let n = row[lo..].partition_point(|f| f.pixel() == p);
+        (start + lo, &row[lo..lo + n])
+    }
+}
+
+/// The light a light view's transparent fragments at `texel` let through to
+/// a receiver at distance `d` with bias `b`: the products of k_t and of
+/// k_t·tint over the fragments nearer than d − b.
+pub(crate) fn transmittance(
+    lists: &FragmentLists<ShadowFragment>,
+    optics: &[Optics],
+    view: &LightView,
+    texel: usize,
+    d: f64,
+    b: f64,
+) -> (f64, DVec3) {
+    let (_, run) = lists.at(texel);
+    let (mut t, mut rgb) = (1.0, DVec3::ONE);
+    for f in run {
+        if d <= view.distance(f.q) + b {
+            break; // nearest first: the rest are not in front either
+        }
+        let o = &optics[f.object as usize];
+        t *= o.kt;
+        rgb *= o.tint * o.kt;
+    }
+    (t, rgb)
+}

@@ -1,0 +1,230 @@
+//! Unit tests of the transparency stage: Snell, blending, tint, list order
+//! and bounds, the composite.
+
+use std::cmp::Ordering;
+
+use glam::DVec3;
+
+use super::lists::*;
+use super::optics::*;
+use super::*;
+
+fn deg(a: f64) -> f64 {
+    a.to_radians()
+}
+
+/// V at `theta` degrees from the normal +Y, in the XY plane.
+fn view_at(theta: f64) -> DVec3 {
+    DVec3::new(-libm::sin(deg(theta)), libm::cos(deg(theta)), 0.0)
+}
+
+#[test]
+fn snell_angles() {
+    for (theta, eta) in [
+        (0.0, 1.0 / 1.5),
+        (30.0, 1.0 / 1.5),
+        (60.0, 1.0 / 1.33),
+        (89.9, 0.5),
+        (20.0, 1.5),
+        (41.0, 1.5),
+    ] {
+        let Refraction::Transmitted { dir, cos_t } = refract(DVec3::Y, view_at(theta), eta) else {
+            panic!("{theta}° at η {eta}: unexpected TIR");
+        };
+        let sin_t = eta * libm::sin(deg(theta));
+        assert!((dir.length() - 1.0).abs() < 1e-12);
+        assert!((dir.x - sin_t).abs() < 1e-12, "{theta}: {dir}");
+        assert!(dir.y < 0.0 && (-dir.y - cos_t).abs() < 1e-12);
+        assert!((cos_t - (1.0 - sin_t * sin_t).sqrt()).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn total_internal_reflection_beyond_the_critical_angle() {
+    // Glass to air: critical angle asin(1/1.5) = 41.81°.
+    let critical = libm::asin(1.0 / 1.5).to_degrees();
+    assert!(matches!(
+        refract(DVec3::Y, view_at(critical - 0.01), 1.5),
+        Refraction::Transmitted { .. }
+    ));
+    assert_eq!(
+        refract(DVec3::Y, view_at(critical + 0.01), 1.5),
+        Refraction::Total
+    );
+    assert_eq!(refract(DVec3::Y, view_at(80.0), 1.5), Refraction::Total);
+    // Entering a denser medium never reflects totally.
+    assert!(matches!(
+        refract(DVec3::Y, view_at(89.999), 1.0 / 1.5),
+        Refraction::Transmitted { .. }
+    ));
+}
+
+#[test]
+fn equal_indices_keep_the_view_ray() {
+    for theta in [0.0, 10.0, 75.0, 90.0] {
+        let v = view_at(theta);
+        assert_eq!(
+            refract(DVec3::Y, v, 1.0),
+            Refraction::Transmitted {
+                dir: -v,
+                cos_t: DVec3::Y.dot(v).clamp(0.0, 1.0)
+            }
+        );
+    }
+}
+
+#[test]
+fn no_nan_at_the_edges() {
+    let grazing = [
+        view_at(90.0),
+        DVec3::X,
+        view_at(89.9999999),
+        DVec3::new(1.0, 1e-300, 0.0).normalize(),
+    ];
+    let etas = [
+        1e-300,
+        1e-12,
+        0.5,
+        1.0 - 1e-16,
+        1.0,
+        1.0 + 1e-16,
+        1.5,
+        1e12,
+        1e300,
+        f64::MAX,
+        f64::INFINITY,
+        0.0,
+        f64::NAN,
+    ];
+    for v in grazing
+        .iter()
+        .copied()
+        .chain([DVec3::Y, view_at(30.0), -DVec3::Y])
+    {
+        for eta in etas {
+            match refract(DVec3::Y, v, eta) {
+                Refraction::Total => {}
+                Refraction::Transmitted { dir, cos_t } => {
+                    assert!(
+                        dir.is_finite() && cos_t.is_finite(),
+                        "v {v} η {eta}: {dir} {cos_t}"
+                    );
+                    assert!((dir.length() - 1.0).abs() < 1e-9, "v {v} η {eta}: {dir}");
+                    assert!((0.0..=1.0).contains(&cos_t));
+                }
+            }
+        }
+    }
+    // η_r → 0 (η huge): only normal incidence passes, along −N.
+    assert_eq!(
+        refract(DVec3::Y, DVec3::Y, 1e300),
+        Refraction::Transmitted {
+            dir: -DVec3::Y,
+            cos_t: 1.0
+        }
+    );
+    assert_eq!(refract(DVec3::Y, view_at(1.0), 1e300), Refraction::Total);
+}
+
+#[test]
+fn blend_identities_hold_bit_for_bit() {
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    for _ in 0..10_000 {
+        let mut c = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let r = [c(), c(), c()];
+        let t = [c(), c(), c()];
+        assert_eq!(blend(r, 0.0, t).map(f32::to_bits), r.map(f32::to_bits));
+        assert_eq!(blend(r, 1.0, t).map(f32::to_bits), t.map(f32::to_bits));
+    }
+    assert_eq!(blend([1.0; 3], 0.25, [0.0; 3]), [0.75; 3]);
+}
+
+#[test]
+fn ranks_follow_values_not_order() {
+    let o = |kt: f64| Optics {
+        kt,
+        ior: 1.5,
+        thickness: None,
+        tint: DVec3::ONE,
+        rank: 0,
+    };
+    let a = Optics::ranked(vec![o(0.5), o(0.2), o(0.5), o(0.9)]);
+    let b = Optics::ranked(vec![o(0.9), o(0.5), o(0.2), o(0.5)]);
+    assert_eq!(a.iter().map(|o| o.rank).collect::<Vec<_>>(), [1, 0, 1, 2]);
+    assert_eq!(b.iter().map(|o| o.rank).collect::<Vec<_>>(), [2, 1, 0, 1]);
+}
+
+fn frag(pixel: usize, q: f32, object: usize, c: f32) -> Fragment {
+    Fragment::new(pixel, q, object, false, 0, [c; 3], [0.0, 0.0, 1.0])
+}
+
+#[test]
+fn band_lists_sort_and_keep_the_nearest() {
+    let mut band = BandLists::new(4, 0);
+    // Pixel 2 gets MAX_FRAGMENTS + 5 fragments in a scrambled order.
+    for k in 0..MAX_FRAGMENTS + 5 {
+        let q = ((k * 5) % (MAX_FRAGMENTS + 5)) as f32 + 1.0;
+        band.push(frag(2, q, k, 0.5), &[]);
+    }
+    band.push(frag(0, 0.5, 99, 0.1), &[]);
+    let lists = FragmentLists::finish(vec![band], (2, 2), 1);
+    assert_eq!(lists.len(), MAX_FRAGMENTS + 1);
+    let (first, run) = lists.at(2);
+    assert_eq!((first, run.len()), (1, MAX_FRAGMENTS));
+    // Nearest (largest q) first; the farthest five were dropped.
+    let qs: Vec<f32> = run.iter().map(|f| f.q).collect();
+    let want: Vec<f32> = (0..MAX_FRAGMENTS)
+        .map(|k| (MAX_FRAGMENTS + 5 - k) as f32)
+        .collect();
+    assert_eq!(qs, want);
+    assert_eq!(lists.at(1).1.len(), 0);
+    assert_eq!(lists.at(0).1[0].object(), 99);
+}
+
+#[test]
+fn compaction_bounds_memory_and_keeps_the_same_fragments() {
+    // One pixel, many more fragments than the band's limit (2·16·1):
+    // the band compacts while filling; the result is the nearest 16
+    // whatever the order of arrival.
+    let make = |order: &mut dyn Iterator<Item = usize>| {
+        let mut band = BandLists::new(1, 1);
+        let mut most = 0;
+        for k in order {
+            band.push(frag(0, k as f32, k, k as f32), &[[k as f32; 3]]);
+            most = most.max(band.frags.capacity());
+        }
+        assert!(most <= 2 * MAX_FRAGMENTS, "capacity {most}");
+        FragmentLists::finish(vec![band], (1, 1), 1)
+    };
+    let a = make(&mut (0..1000));
+    let b = make(&mut (0..1000).rev());
+    let c = make(&mut (0..1000).map(|k| (k * 389) % 1000));
+    assert_eq!(a.fragments(), b.fragments());
+    assert_eq!(a.fragments(), c.fragments());
+    assert_eq!(a.len(), MAX_FRAGMENTS);
+    assert_eq!(a.fragments()[0].q, 999.0);
+    for i in 0..a.len() {
+        assert_eq!(
+            a.extra(i),
+            &[[a.fragments()[i].q; 3]],
+            "payload follows its fragment"
+        );
+    }
+}
+
+#[test]
+fn ties_are_broken_by_content() {
+    // Equal depth: the order is by colour whatever the object index.
+    let (x, y) = (frag(0, 1.0, 5, 0.2), frag(0, 1.0, 1, 0.7));
+    assert_eq!(x.order(&y), Ordering::Less);
+    assert_eq!(y.order(&x), Ordering::Greater);
+    // Only identical content falls back to the object index.
+    let (x, y) = (frag(0, 1.0, 5, 0.2), frag(0, 1.0, 1, 0.2));
+    assert_eq!(x.order(&y), Ordering::Greater);
+    assert_eq!(x.order(&x), Ordering::Equal);
+}
