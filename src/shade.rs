@@ -57,6 +57,79 @@ pub fn clamp_rgb(c: DVec3) -> [f32; 3] {
     [c.x as f32, c.y as f32, c.z as f32]
 }
 
+/// Where the shading attributes sit: in a vertex's attribute array (f64
+/// components, as [`ShadeContext::vertex_attrs`] writes them) and in the
+/// interpolation planes a polygon's spans read (one side already chosen
+/// by the setup). The one place these offsets are written.
+///
+/// ```text
+///  vertex   Gouraud        [RGB front | RGB back (two-sided)]
+///           Phong          [position | normal]
+///           shadow mode,   [normal | front: base, term 0 … term n−1 |
+///            Gouraud                  back: base, term 0 … (two-sided)]
+///  planes   Gouraud        [RGB]  (+ [normal] for unshadowed fragments,
+///                                  which carry it after all colours)
+///           Phong          [position | normal]
+///           shadow mode,   [normal | base | term 0 … term n−1]
+///            Gouraud
+/// ```
+pub(crate) struct Attrs;
+
+impl Attrs {
+    /// Gouraud: the front face's colour (vertex), the chosen side's (plane).
+    pub const RGB: usize = 0;
+    /// Gouraud, two-sided: the back face's colour in the vertex array.
+    pub const BACK_RGB: usize = 3;
+    /// Phong: the world position.
+    pub const POSITION: usize = 0;
+    /// Phong: the normal (not unit once interpolated).
+    pub const NORMAL: usize = 3;
+    /// Gouraud fragments without shadows: the normal, after the colour.
+    pub const FRAGMENT_NORMAL: usize = 3;
+    /// Shadow-mode Gouraud: the normal.
+    pub const SPLIT_NORMAL: usize = 0;
+    /// Shadow-mode Gouraud: the first side's block (vertex) or the chosen
+    /// side's (plane): the base colour, then each light's term.
+    pub const SPLIT_BASE: usize = 3;
+    /// The most components a plane set holds: normal, base and
+    /// [`MAX_SHADOWED`] terms.
+    pub const MAX_PLANES: usize = Attrs::SPLIT_BASE + Attrs::split_block(MAX_SHADOWED);
+
+    /// How many plane components a colour or fragment span reads:
+    /// `shadowed` lights in the shadow mode (0 for none), `normal` when an
+    /// unshadowed Gouraud fragment carries its normal.
+    #[must_use]
+    pub const fn planes(shading: Shading, shadowed: usize, normal: bool) -> usize {
+        match shading {
+            Shading::Flat => 0,
+            Shading::Gouraud if shadowed > 0 => Attrs::SPLIT_BASE + Attrs::split_block(shadowed),
+            Shading::Gouraud if normal => Attrs::FRAGMENT_NORMAL + 3,
+            Shading::Gouraud => 3,
+            Shading::Phong => 6,
+        }
+    }
+
+    /// Shadow-mode Gouraud: one side's block, base plus `shadowed` terms.
+    #[must_use]
+    pub const fn split_block(shadowed: usize) -> usize {
+        3 * (shadowed + 1)
+    }
+
+    /// Shadow-mode Gouraud: where side 0 (front) or 1 (back) starts in the
+    /// vertex array.
+    #[must_use]
+    pub const fn split_side(side: usize, shadowed: usize) -> usize {
+        Attrs::SPLIT_BASE + side * Attrs::split_block(shadowed)
+    }
+
+    /// Shadow-mode Gouraud: light `k`'s term within a side's block, as an
+    /// offset from the block's start.
+    #[must_use]
+    pub const fn split_term(k: usize) -> usize {
+        3 + 3 * k
+    }
+}
+
 impl ShadeContext {
     /// How many attributes each vertex carries for this shading method.
     ///
@@ -67,7 +140,7 @@ impl ShadeContext {
     #[must_use]
     pub fn vertex_attr_count(&self, two_sided: bool) -> usize {
         if self.shadowed > 0 && self.shading == Shading::Gouraud {
-            return 3 + self.block() * if two_sided { 2 } else { 1 };
+            return Attrs::split_side(if two_sided { 2 } else { 1 }, self.shadowed);
         }
         match self.shading {
             Shading::Flat => 0,
@@ -78,10 +151,10 @@ impl ShadeContext {
     }
 
     /// The shadow mode's per-side Gouraud block: base colour plus one RGB
-    /// term per shadow-casting light.
+    /// term per shadow-casting light ([`Attrs::split_block`]).
     #[must_use]
     pub fn block(&self) -> usize {
-        3 * (self.shadowed + 1)
+        Attrs::split_block(self.shadowed)
     }
 
     /// The model split for the shadow mode: returns the base (ambient plus
@@ -132,15 +205,15 @@ impl ShadeContext {
             Shading::Gouraud => {
                 let v = to_eye(self.eye, p, n);
                 let f = illuminate(&self.lights, c, p, n, v).clamp(DVec3::ZERO, DVec3::ONE);
-                out[..3].copy_from_slice(&f.to_array());
+                put(out, Attrs::RGB, f);
                 if two_sided {
                     let b = illuminate(&self.lights, c, p, -n, v).clamp(DVec3::ZERO, DVec3::ONE);
-                    out[3..6].copy_from_slice(&b.to_array());
+                    put(out, Attrs::BACK_RGB, b);
                 }
             }
             Shading::Phong => {
-                out[..3].copy_from_slice(&p.to_array());
-                out[3..6].copy_from_slice(&n.to_array());
+                put(out, Attrs::POSITION, p);
+                put(out, Attrs::NORMAL, n);
             }
         }
     }
@@ -156,16 +229,16 @@ impl ShadeContext {
         two_sided: bool,
         out: &mut [f64],
     ) {
-        out[..3].copy_from_slice(&n.to_array());
+        put(out, Attrs::SPLIT_NORMAL, n);
         let v = to_eye(self.eye, p, n);
         let mut terms = [DVec3::ZERO; MAX_SHADOWED];
         let sides: &[f64] = if two_sided { &[1.0, -1.0] } else { &[1.0] };
         for (k, side) in sides.iter().enumerate() {
-            let at = 3 + k * self.block();
+            let at = Attrs::split_side(k, self.shadowed);
             let base = self.split_illuminate(c, p, n * *side, v, &mut terms[..self.shadowed]);
-            out[at..at + 3].copy_from_slice(&base.to_array());
+            put(out, at, base);
             for (j, t) in terms[..self.shadowed].iter().enumerate() {
-                out[at + 3 + 3 * j..at + 6 + 3 * j].copy_from_slice(&t.to_array());
+                put(out, at + Attrs::split_term(j), *t);
             }
         }
     }
@@ -194,6 +267,12 @@ impl ShadeContext {
         let v = to_eye(self.eye, p, n);
         clamp_rgb(illuminate(&self.lights, c, p, n, v))
     }
+}
+
+/// Writes `v` at components `at..at + 3`.
+#[inline(always)]
+fn put(out: &mut [f64], at: usize, v: DVec3) {
+    out[at..at + 3].copy_from_slice(&v.to_array());
 }
 
 /// The unit geometric normal of a world-space triangle (counter-clockwise

@@ -15,7 +15,7 @@ use crate::parallel;
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{fill_polygon, Point, MAX_VERTICES};
 use crate::scene::Shading;
-use crate::shade::{face_normal, ShadeContext, MAX_SHADOWED};
+use crate::shade::{face_normal, Attrs, ShadeContext, MAX_SHADOWED};
 use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
@@ -26,7 +26,7 @@ use super::BAND_ROWS;
 
 /// Planes a setup holds: Phong's 6, or in the shadow mode the normal plus
 /// the base colour and one term per shadow-casting light.
-pub(super) const MAX_PLANES: usize = 3 + 3 * (MAX_SHADOWED + 1);
+pub(super) const MAX_PLANES: usize = Attrs::MAX_PLANES;
 
 /// Per-polygon interpolation and shading state, made on its first span.
 /// One per band, reused: nothing here is cleared per polygon.
@@ -181,25 +181,49 @@ pub(super) struct Stage<'g> {
     pub(super) mode: Mode,
 }
 
+/// One run of the raster stage: what is drawn, from where, how.
+pub(super) struct Pass<'a> {
+    /// The prepared objects, in scene order.
+    pub objects: &'a [Prepared],
+    /// Their vertex stage output for this view.
+    pub verts: &'a [Verts],
+    /// The shading the spans evaluate.
+    pub ctx: &'a ShadeContext,
+    /// The view's clip volume and viewport.
+    pub geo: &'a Geometry,
+    /// Worker threads.
+    pub threads: usize,
+    /// The target's width and height in pixels (texels).
+    pub size: (u32, u32),
+    /// What the spans write.
+    pub mode: Mode,
+    /// Which objects take part.
+    pub which: Which,
+    /// The colour of pixels nothing covers.
+    pub background: [f32; 3],
+}
+
 /// Rasterizes the objects `which` selects into `targets` (or, in the
 /// fragment modes, into `sinks`, reading the targets' depth): bins in
 /// parallel, then fills the bands. Returns the number of fragments that
 /// passed the depth test.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn raster_stage(
-    objects: &[Prepared],
-    verts: &[Verts],
-    ctx: &ShadeContext,
-    geo: &Geometry,
-    threads: usize,
-    (w, h): (u32, u32),
-    mode: Mode,
-    which: Which,
+    pass: &Pass<'_>,
     targets: Targets<'_>,
     sinks: Sinks<'_>,
     bins: &mut Vec<Bins>,
-    background: [f32; 3],
 ) -> u64 {
+    let &Pass {
+        objects,
+        verts,
+        ctx,
+        geo,
+        threads,
+        size: (w, h),
+        mode,
+        which,
+        background,
+    } = pass;
     let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
     let stage = Stage {
         objects,
@@ -362,17 +386,18 @@ pub(super) fn setup_runs(
     back: bool,
 ) -> [(usize, usize); 2] {
     let flip = back && o.two_sided;
+    let rgb = if flip { Attrs::BACK_RGB } else { Attrs::RGB };
     match (mode, ctx.shading) {
         (Mode::Depth | Mode::DepthFragments, _) | (_, Shading::Flat) => [(0, 0), (0, 0)],
-        (_, Shading::Phong) => [(0, 6), (0, 0)],
-        (Mode::Color, Shading::Gouraud) => [(if flip { 3 } else { 0 }, 3), (0, 0)],
+        (_, Shading::Phong) => [(Attrs::POSITION, 6), (0, 0)],
+        (Mode::Color, Shading::Gouraud) => [(rgb, 3), (0, 0)],
         // The colour, then the normal after all colours.
         (Mode::Fragments, Shading::Gouraud) if ctx.shadowed == 0 => {
-            [(if flip { 3 } else { 0 }, 3), (o.normal_at.unwrap_or(0), 3)]
+            [(rgb, 3), (o.normal_at.unwrap_or(0), 3)]
         }
         (Mode::Split | Mode::Fragments, Shading::Gouraud) => {
-            let b = ctx.block();
-            [(0, 3), (if flip { 3 + b } else { 3 }, b)]
+            let side = Attrs::split_side(usize::from(flip), ctx.shadowed);
+            [(Attrs::SPLIT_NORMAL, 3), (side, ctx.block())]
         }
     }
 }
@@ -380,7 +405,10 @@ pub(super) fn setup_runs(
 /// Interpolation planes and per-polygon shading for a polygon, made in
 /// place. `false` for a polygon with no area. Inlined into each fill, as
 /// when it had one caller.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "called per polygon on the fill's hot path and inlined into each fill: a struct of borrowed inputs would be built and torn down per polygon"
+)]
 #[inline(always)]
 pub(super) fn make_setup(
     src: &Source<'_>,
@@ -521,7 +549,10 @@ impl Stage<'_> {
     /// span buffer (inlined into the loop over the band's polygons: most
     /// polygons of a fine mesh cover nothing); the interpolation setup and
     /// shading run only if a pixel is covered.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "per polygon on the hot path, inlined; its inputs are the band, the polygon and the stage's buffers, which share no owner a struct could borrow once"
+    )]
     #[inline(always)]
     pub(super) fn fill(
         &self,
@@ -551,7 +582,10 @@ impl Stage<'_> {
 
     /// The second half of [`Stage::fill`]: the setup and the `n` buffered
     /// spans.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "per polygon: the band's buffers and the polygon's setup are borrowed separately (a struct would need them in one borrow)"
+    )]
     #[inline(never)]
     pub(super) fn shade_spans(
         &self,
@@ -605,7 +639,10 @@ impl Stage<'_> {
 
     /// [`Stage::fill`] for the fragment modes: the same coverage and setup,
     /// the fragments appended to the band's list instead of written.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the fragment-mode twin of `fill`, kept apart so the opaque path's instance stays small; the same inputs"
+    )]
     #[inline(never)]
     pub(super) fn fill_fragments(
         &self,

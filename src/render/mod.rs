@@ -65,7 +65,7 @@ mod span;
 mod vertex;
 
 use bin::Bins;
-use fill::{raster_stage, Mode, Sinks, Targets, Which};
+use fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
 use prepare::{prepare, Prepared};
 use shadow_pass::{resolve_fragments, world_bounds, ShadowScratch};
@@ -346,18 +346,20 @@ impl Renderer {
             Which::All
         };
         let fragments = raster_stage(
-            &self.objects,
-            &scratch.verts,
-            &self.ctx,
-            &self.geo,
-            threads,
-            (w, h),
-            mode,
-            which,
+            &Pass {
+                objects: &self.objects,
+                verts: &scratch.verts,
+                ctx: &self.ctx,
+                geo: &self.geo,
+                threads,
+                size: (w, h),
+                mode,
+                which,
+                background: self.background,
+            },
             targets,
             Sinks::None,
             &mut scratch.bins,
-            self.background,
         );
         let t3 = Instant::now();
         let mut lists = self
@@ -430,14 +432,17 @@ impl Renderer {
             .map(|_| BandLists::new(band_px, self.ctx.shadowed))
             .collect();
         raster_stage(
-            &self.objects,
-            verts,
-            &self.ctx,
-            &self.geo,
-            self.threads,
-            (w, h),
-            Mode::Fragments,
-            Which::Transparent,
+            &Pass {
+                objects: &self.objects,
+                verts,
+                ctx: &self.ctx,
+                geo: &self.geo,
+                threads: self.threads,
+                size: (w, h),
+                mode: Mode::Fragments,
+                which: Which::Transparent,
+                background: self.background,
+            },
             Targets {
                 color: &mut [],
                 depth,
@@ -446,7 +451,6 @@ impl Renderer {
             },
             Sinks::Camera(&mut bands),
             bins,
-            self.background,
         );
         FragmentLists::finish(bands, (w as usize, h as usize), self.threads)
     }

@@ -9,7 +9,7 @@ use glam::DVec3;
 use crate::light::ShadingLight;
 use crate::shade::ShadeContext;
 
-use super::fill::{raster_stage, Mode, Sinks, Targets, Which};
+use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Verts};
 use super::{Frame, LightLayer, Renderer, ShadingLayers};
@@ -87,14 +87,17 @@ impl Renderer {
             let mut normal = vec![[0.0f32; 3]; npix];
             let mut term = vec![[0.0f32; 3]; npix];
             raster_stage(
-                &objects,
-                &verts,
-                &ctx,
-                &self.geo,
-                self.threads,
-                (w, h),
-                Mode::Split,
-                which,
+                &Pass {
+                    objects: &objects,
+                    verts: &verts,
+                    ctx: &ctx,
+                    geo: &self.geo,
+                    threads: self.threads,
+                    size: (w, h),
+                    mode: Mode::Split,
+                    which,
+                    background: [0.0; 3],
+                },
                 Targets {
                     color: &mut base,
                     depth: &mut depth,
@@ -103,7 +106,6 @@ impl Renderer {
                 },
                 Sinks::None,
                 &mut bins,
-                [0.0; 3],
             );
             (base, normal, term)
         };

@@ -17,7 +17,7 @@ use crate::transparency::{BandLists, Fragment, FragmentLists, ShadowFragment};
 use crate::{shadow_map, transparency};
 
 use super::bin::Bins;
-use super::fill::{raster_stage, Mode, Sinks, Targets, Which};
+use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
 use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
@@ -416,17 +416,20 @@ pub(super) fn depth_pass(
     // Cleared band by band by the raster stage.
     map.resize(size as usize * size as usize, 0.0);
     raster_stage(
-        objects,
-        verts,
-        &ctx,
-        &geo,
-        threads,
-        (size, size),
-        Mode::Depth,
-        if transparent {
-            Which::Opaque
-        } else {
-            Which::All
+        &Pass {
+            objects,
+            verts,
+            ctx: &ctx,
+            geo: &geo,
+            threads,
+            size: (size, size),
+            mode: Mode::Depth,
+            which: if transparent {
+                Which::Opaque
+            } else {
+                Which::All
+            },
+            background: [0.0; 3],
         },
         Targets {
             color: &mut [],
@@ -436,7 +439,6 @@ pub(super) fn depth_pass(
         },
         Sinks::None,
         bins,
-        [0.0; 3],
     );
     if !transparent {
         return None;
@@ -447,14 +449,17 @@ pub(super) fn depth_pass(
         .map(|_| BandLists::new(band_px, 0))
         .collect();
     raster_stage(
-        objects,
-        verts,
-        &ctx,
-        &geo,
-        threads,
-        (size, size),
-        Mode::DepthFragments,
-        Which::Transparent,
+        &Pass {
+            objects,
+            verts,
+            ctx: &ctx,
+            geo: &geo,
+            threads,
+            size: (size, size),
+            mode: Mode::DepthFragments,
+            which: Which::Transparent,
+            background: [0.0; 3],
+        },
         Targets {
             color: &mut [],
             depth: map,
@@ -463,7 +468,6 @@ pub(super) fn depth_pass(
         },
         Sinks::Light(&mut bands),
         bins,
-        [0.0; 3],
     );
     Some(FragmentLists::finish(
         bands,

@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use crate::scene::Shading;
-use crate::shade::{clamp_rgb, MAX_SHADOWED};
+use crate::shade::{clamp_rgb, Attrs, MAX_SHADOWED};
 use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::fill::{Setup, Stage, Target, MAX_PLANES};
@@ -16,7 +16,6 @@ use super::prepare::Prepared;
 impl Stage<'_> {
     /// Depth-tests and shades the pixels `x0..x1` of scan line `row`.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn span<const SHADING: u8>(
         &self,
         band: &mut Target<'_, '_>,
@@ -30,11 +29,7 @@ impl Stage<'_> {
         let base = ((row - band.y0) * width) as usize;
         let mut q = s.basis.at(&s.q, x0, row);
         let shading = shading_of(SHADING);
-        let na = match shading {
-            Shading::Flat => 0,
-            Shading::Gouraud => 3,
-            Shading::Phong => 6,
-        };
+        let na = Attrs::planes(shading, 0, false);
         // Attribute interpolants at the span start.
         let mut start = [0.0; 6];
         for (st, plane) in start.iter_mut().zip(&s.attrs).take(na) {
@@ -52,12 +47,13 @@ impl Stage<'_> {
                 let fi = i as f64;
                 let inv = if perspective { 1.0 / q } else { 1.0 };
                 let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
                 *c = match shading {
                     Shading::Flat => s.flat,
-                    Shading::Gouraud => clamp_rgb(DVec3::new(at(0), at(1), at(2))),
+                    Shading::Gouraud => clamp_rgb(v3(Attrs::RGB)),
                     Shading::Phong => {
-                        let p = DVec3::new(at(0), at(1), at(2));
-                        let mut nrm = DVec3::new(at(3), at(4), at(5));
+                        let p = v3(Attrs::POSITION);
+                        let mut nrm = v3(Attrs::NORMAL);
                         if s.back {
                             nrm = -nrm;
                         }
@@ -73,7 +69,6 @@ impl Stage<'_> {
     /// The shadow mode's span: depth test, then the base colour (unclamped),
     /// the unit normal facing the viewer and each shadow-casting light's
     /// term, for the masks to be applied later.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn span_split(
         &self,
         t: &mut Target<'_, '_>,
@@ -88,10 +83,11 @@ impl Stage<'_> {
         let ns = ctx.shadowed;
         let base_idx = ((row - t.y0) * width) as usize;
         let mut q = s.basis.at(&s.q, x0, row);
+        // Split mode: Gouraud spans read the normal and the side's block
+        // (even with no shadow-casting light, as in the shading layers).
         let np = match ctx.shading {
-            Shading::Flat => 0,
-            Shading::Gouraud => 3 + ctx.block(),
-            Shading::Phong => 6,
+            Shading::Gouraud => Attrs::SPLIT_BASE + ctx.block(),
+            other => Attrs::planes(other, 0, false),
         };
         let mut start = [0.0; MAX_PLANES];
         for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
@@ -126,7 +122,10 @@ impl Stage<'_> {
     /// depth is shaded (its colour, or in the shadow mode its base and
     /// per-light terms) and appended to the band's fragment list with its
     /// unit normal facing the viewer; the frame is not written.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "per span, the innermost call before the pixel loop: scalars in registers, no struct built per span"
+    )]
     pub(super) fn span_fragments(
         &self,
         y0: i32,
@@ -145,11 +144,7 @@ impl Stage<'_> {
         let base_idx = ((row - y0) * width) as usize;
         let first_pixel = (y0 as usize) * (width as usize);
         let mut q = s.basis.at(&s.q, x0, row);
-        let np = match ctx.shading {
-            Shading::Flat => 0,
-            Shading::Gouraud if split => 3 + ctx.block(),
-            Shading::Gouraud | Shading::Phong => 6,
-        };
+        let np = Attrs::planes(ctx.shading, ns, true);
         let mut start = [0.0; MAX_PLANES];
         for (st, plane) in start.iter_mut().zip(&s.attrs).take(np) {
             *st = s.basis.at(plane, x0, row);
@@ -174,10 +169,14 @@ impl Stage<'_> {
                         (base.as_vec3().to_array(), n)
                     }
                     (Shading::Flat, false) => (s.flat, s.face_normal),
-                    (Shading::Gouraud, false) => (clamp_rgb(v3(0)), facing(v3(3))),
+                    (Shading::Gouraud, false) => (
+                        clamp_rgb(v3(Attrs::RGB)),
+                        facing(v3(Attrs::FRAGMENT_NORMAL)),
+                    ),
                     (Shading::Phong, false) => {
-                        let n = facing(v3(3));
-                        (ctx.phong_color(&o.coeffs, v3(0), n, s.face_normal), n)
+                        let n = facing(v3(Attrs::NORMAL));
+                        let p = v3(Attrs::POSITION);
+                        (ctx.phong_color(&o.coeffs, p, n, s.face_normal), n)
                     }
                 };
                 for (out, term) in terms32[..ns].iter_mut().zip(&terms[..ns]) {
@@ -220,12 +219,13 @@ impl Stage<'_> {
             }
             Shading::Gouraud => {
                 for (k, term) in terms.iter_mut().enumerate() {
-                    *term = v3(6 + 3 * k);
+                    *term = v3(Attrs::SPLIT_BASE + Attrs::split_term(k));
                 }
-                (v3(3), facing(s, v3(0)))
+                let n = facing(s, v3(Attrs::SPLIT_NORMAL));
+                (v3(Attrs::SPLIT_BASE), n)
             }
             Shading::Phong => {
-                let (p, n) = (v3(0), facing(s, v3(3)));
+                let (p, n) = (v3(Attrs::POSITION), facing(s, v3(Attrs::NORMAL)));
                 let view = (self.ctx.eye - p).try_normalize().unwrap_or(n);
                 (self.ctx.split_illuminate(&o.coeffs, p, n, view, terms), n)
             }
@@ -284,7 +284,10 @@ pub(super) fn span_depth(
 
 /// A light's transparency span: texels in front of the depth map are
 /// appended to the band's list.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "per span of a light's depth pass, as `span`"
+)]
 pub(super) fn span_depth_fragments(
     y0: i32,
     depth: &[f32],
