@@ -286,7 +286,7 @@ pub(super) fn span_depth(
 /// appended to the band's list.
 #[expect(
     clippy::too_many_arguments,
-    reason = "per span of a light's depth pass, as `span`"
+    reason = "per span of a light's depth pass, the innermost call before the pixel loop"
 )]
 pub(super) fn span_depth_fragments(
     y0: i32,
