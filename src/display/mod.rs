@@ -85,6 +85,11 @@ struct Inner {
     transfer: [Transfer; 3],
     lut: VideoLut,
     bayer: Option<Bayer>,
+    /// Whether the whole stage is byte = round(255·clamp(I, 0, 1)): 8 bits,
+    /// no dithering, linear levels whose stored value is the level itself
+    /// (γ = 1, a = 1, 256 levels). Decided once from the built table, so
+    /// the fast path gives exactly the stage's own bytes.
+    plain: bool,
 }
 
 impl std::fmt::Debug for Display {
@@ -134,6 +139,12 @@ impl Display {
             Dither::Ordered { size } => Bayer::new(size),
             _ => None,
         };
+        let plain = settings.bit_depth == 8
+            && matches!(settings.dither, Dither::None)
+            && levels
+                .iter()
+                .all(|l| l.spacing() == Spacing::Linear && l.count() == 256)
+            && (0..3).all(|c| (0..256).all(|k| lut.code(c, k) == k as u16));
         Display {
             inner: Arc::new(Inner {
                 settings,
@@ -141,6 +152,7 @@ impl Display {
                 transfer,
                 lut,
                 bayer,
+                plain,
             }),
         }
     }
@@ -188,6 +200,11 @@ impl Display {
         // Whole rows only for the 2-D walks; a ragged tail cannot occur
         // for a well-formed frame.
         match (i.settings.dither, &i.bayer) {
+            _ if i.plain => {
+                for (o, &v) in out.iter_mut().zip(color.as_flattened()) {
+                    *o = u16::from(crate::output::to_byte(v));
+                }
+            }
             (Dither::Ordered { .. }, Some(bayer)) => {
                 dither::ordered(w, color, &i.levels, &i.lut, bayer, &mut out);
             }
@@ -203,6 +220,9 @@ impl Display {
     /// (8 or 16 bits per channel).
     #[must_use]
     pub fn apply(&self, width: u32, height: u32, color: &[[f32; 3]]) -> DisplayImage {
+        if self.inner.plain {
+            return DisplayImage::Rgb8(plain_rgb8(width, height, color));
+        }
         let values = self.stored_values(width, height, color);
         if self.bit_depth() == 16 {
             DisplayImage::Rgb16(
@@ -217,6 +237,20 @@ impl Display {
             )
         }
     }
+}
+
+/// The plain display stage, byte = round(255·clamp(I, 0, 1)) per channel
+/// ([`to_byte`](crate::to_byte)), straight into the image's buffer: no level
+/// search, no table, no intermediate values.
+fn plain_rgb8(width: u32, height: u32, color: &[[f32; 3]]) -> RgbImage {
+    let npix = width as usize * height as usize;
+    let mut bytes = vec![0u8; npix * 3];
+    for (o, px) in bytes.chunks_exact_mut(3).zip(color) {
+        o[0] = crate::output::to_byte(px[0]);
+        o[1] = crate::output::to_byte(px[1]);
+        o[2] = crate::output::to_byte(px[2]);
+    }
+    RgbImage::from_raw(width, height, bytes).unwrap_or_else(|| RgbImage::new(width, height))
 }
 
 /// The scene as its display's exposure makes it: for
@@ -347,6 +381,57 @@ impl From<&DisplayImage> for crate::diff::Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_plain_fast_path_is_the_stage_itself() {
+        // Every boundary of byte rounding, a step either side, and the
+        // values outside [0, 1]: the plain path's bytes equal the general
+        // quantiser's through the same levels and table.
+        let d = Display::default();
+        assert!(d.inner.plain);
+        let mut values = vec![f32::NAN, -1.0, -0.0, 0.0, 1.0, 1.5, f32::INFINITY, 1e-30];
+        for k in 0..=510u32 {
+            let v = k as f32 / 510.0;
+            values.extend([
+                v,
+                f32::from_bits(v.to_bits() + 1),
+                f32::from_bits(v.to_bits().max(1) - 1),
+            ]);
+        }
+        let color: Vec<[f32; 3]> = values
+            .chunks(3)
+            .filter(|c| c.len() == 3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        let i = &*d.inner;
+        let mut general = vec![0u16; color.len() * 3];
+        dither::quantize(&color, &i.levels, &i.lut, &mut general);
+        assert_eq!(d.stored_values(color.len() as u32, 1, &color), general);
+        let img = d.apply(color.len() as u32, 1, &color).to_rgb8();
+        let bytes: Vec<u16> = img.as_raw().iter().map(|&b| u16::from(b)).collect();
+        assert_eq!(bytes, general);
+        // Not plain: any level, gamma, bit depth or dither setting.
+        for s in [
+            DisplaySettings {
+                levels: Some(64),
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                gamma: Gamma::Srgb,
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                bit_depth: 16,
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                dither: Dither::FloydSteinberg,
+                ..DisplaySettings::default()
+            },
+        ] {
+            assert!(!Display::new(&s).unwrap().inner.plain, "{s:?}");
+        }
+    }
 
     fn display(f: impl FnOnce(&mut DisplaySettings)) -> Display {
         let mut s = DisplaySettings::default();
