@@ -14,15 +14,17 @@
 //! projection the vertex stage's arithmetic, the depth test the one the
 //! renderer made against the depth buffer as it stood when the polygon
 //! was drawn (module `story`). Frames are deterministic (no time, no
-//! randomness; tiny-skia through libm; the bitmap font), and are written
-//! as PNGs ([`write_frames`]) or one GIF ([`encode_gif`], the image
-//! crate's encoder, every frame reduced to at most 256 colours by a
+//! randomness; tiny-skia through libm; the bitmap font), each made by
+//! one function and collected in order by module `frames`, and are
+//! written as PNGs ([`write_frames`]) or one GIF ([`encode_gif`], the
+//! image crate's encoder, every frame reduced to at most 256 colours by a
 //! deterministic popularity palette, module `gif`).
 //!
 //! Nothing here runs unless asked for: the renderer knows nothing of it.
 
 mod draw;
 mod fill;
+mod frames;
 mod gif;
 mod shadows;
 mod story;
