@@ -25,7 +25,7 @@ use crate::overlay::Projector;
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{is_front, signed_area2, trace_polygon, Point, Trace};
 use crate::render::{Frame, Renderer};
-use crate::scene::{tessellate, Interpolation, Mesh, Scene, Shading, Shape};
+use crate::scene::{tessellate, Interpolation, Mesh, Object, Scene, Shading, Shape};
 use crate::shade::{clamp_rgb, face_normal, ShadeContext};
 
 /// What the clipping stage did with the triangle.
@@ -143,6 +143,67 @@ fn prepared_mesh(shape: &Shape) -> Arc<Mesh> {
 /// tessellation.
 pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
     scene.validate()?;
+    let (obj, mesh, tri) = find(scene, object, triangle)?;
+    // The depth test sees what was drawn before: the scene cut off here.
+    let mut cut = scene.clone();
+    cut.objects.truncate(object + 1);
+    let mut head = (*mesh).clone();
+    head.triangles.truncate(triangle);
+    cut.objects[object].shape = Shape::Mesh(Arc::new(head));
+    let before = Renderer::new(&cut)?.render();
+    let after = Renderer::new(scene)?.render();
+
+    let v = Vertices::new(scene, obj, &mesh, tri);
+    let mut s = Story {
+        object,
+        triangle,
+        tri,
+        world: v.world,
+        clip: v.clip,
+        codes: v.codes,
+        clipping: ClipOutcome::Inside,
+        poly: Vec::new(),
+        area2: 0,
+        back: false,
+        culled: None,
+        trace: None,
+        fragments: Vec::new(),
+        before,
+        after,
+        shading: scene.render.shading,
+        perspective: scene.render.interpolation == Interpolation::Perspective,
+        mirrored: v.mirrored,
+        two_sided: obj.two_sided,
+    };
+    // The polygon: the triangle, or what clipping leaves of it.
+    let Some(poly_attrs) = v.polygon(&mut s) else {
+        return Ok(s);
+    };
+    let pts: Vec<Point> = s.poly.iter().map(|p| p.0).collect();
+    s.area2 = signed_area2(&pts);
+    let (w, h) = (scene.image.width as i32, scene.image.height as i32);
+    let trace = trace_polygon(&pts, (0, h), w);
+    if s.area2 == 0 {
+        s.culled = Some("its snapped area is zero: a degenerate polygon is dropped");
+        s.trace = Some(trace);
+        return Ok(s);
+    }
+    s.back = is_front(s.area2) == v.mirrored;
+    if s.back && !obj.two_sided {
+        s.culled = Some("a back face of a one-sided object: culled before scan conversion");
+        s.trace = Some(trace);
+        return Ok(s);
+    }
+    if let Some(basis) = Basis::new(&pts) {
+        v.fill(&mut s, &basis, &poly_attrs, &trace);
+    }
+    s.trace = Some(trace);
+    Ok(s)
+}
+
+/// The object, its mesh (normals repaired) and the triangle's vertex
+/// indices; located input errors when either index is out of range.
+fn find(scene: &Scene, object: usize, triangle: usize) -> Result<(&Object, Arc<Mesh>, [u32; 3])> {
     let Some(obj) = scene.objects.get(object) else {
         return Err(Error::input(
             Location::default().field("--object"),
@@ -164,141 +225,146 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
             ),
         ));
     };
-    // The depth test sees what was drawn before: the scene cut off here.
-    let mut cut = scene.clone();
-    cut.objects.truncate(object + 1);
-    let mut head = (*mesh).clone();
-    head.triangles.truncate(triangle);
-    cut.objects[object].shape = Shape::Mesh(Arc::new(head));
-    let before = Renderer::new(&cut)?.render();
-    let after = Renderer::new(scene)?.render();
+    Ok((obj, mesh, tri))
+}
 
-    let exposed = crate::display::expose(scene);
-    let scene_x = &*exposed;
-    let proj = Projector::new(scene);
-    let model = obj.model_matrix();
-    let m3 = DMat3::from_mat4(model);
-    let normal_matrix = m3.inverse().transpose();
-    let mirrored = m3.determinant() < 0.0;
-    let mvp = proj.mvp(obj);
-    let idx = tri.map(|i| i as usize);
-    let world = idx.map(|i| model.transform_point3(mesh.positions[i]));
-    let clip = idx.map(|i| Projector::clip_of(&mvp, mesh.positions[i]));
-    let codes = clip.map(|c| proj.vol.outcode(c));
+/// The vertex stage for the triangle: its vertices in world and clip
+/// space with their outcodes and shading attributes, and what shading
+/// its fragments needs.
+struct Vertices {
+    proj: Projector,
+    world: [DVec3; 3],
+    clip: [DVec3; 3],
+    codes: [u8; 3],
+    attrs: [[f64; MAX_ATTRS]; 3],
+    /// How many of `attrs` are used.
+    na: usize,
+    mirrored: bool,
+    two_sided: bool,
+    /// The image's width in pixels.
+    width: usize,
+    ctx: ShadeContext,
+    coeffs: Coefficients,
+}
 
-    let shading = scene.render.shading;
-    let ctx = ShadeContext {
-        lights: scene_x
-            .lights
-            .iter()
-            .filter_map(ShadingLight::resolve)
-            .collect(),
-        eye: scene.camera.eye,
-        shading,
-        shadow_slot: vec![None; scene_x.lights.len()],
-        shadowed: 0,
-    };
-    let coeffs = Coefficients::new(&scene_x.materials[obj.material], scene_x.ambient);
-    let na = ctx.vertex_attr_count(obj.two_sided);
-    let attrs = idx.map(|i| {
-        let mut a = [0.0; MAX_ATTRS];
-        let n = (normal_matrix * mesh.normals[i]).normalize_or_zero();
-        ctx.vertex_attrs(
-            &coeffs,
-            model.transform_point3(mesh.positions[i]),
-            n,
-            obj.two_sided,
-            &mut a[..na],
-        );
-        a
-    });
+impl Vertices {
+    fn new(scene: &Scene, obj: &Object, mesh: &Mesh, tri: [u32; 3]) -> Vertices {
+        let exposed = crate::display::expose(scene);
+        let scene_x = &*exposed;
+        let proj = Projector::new(scene);
+        let model = obj.model_matrix();
+        let m3 = DMat3::from_mat4(model);
+        let normal_matrix = m3.inverse().transpose();
+        let mirrored = m3.determinant() < 0.0;
+        let mvp = proj.mvp(obj);
+        let idx = tri.map(|i| i as usize);
+        let world = idx.map(|i| model.transform_point3(mesh.positions[i]));
+        let clip = idx.map(|i| Projector::clip_of(&mvp, mesh.positions[i]));
+        let codes = clip.map(|c| proj.vol.outcode(c));
 
-    let mut s = Story {
-        object,
-        triangle,
-        tri,
-        world,
-        clip,
-        codes,
-        clipping: ClipOutcome::Inside,
-        poly: Vec::new(),
-        area2: 0,
-        back: false,
-        culled: None,
-        trace: None,
-        fragments: Vec::new(),
-        before,
-        after,
-        shading,
-        perspective: scene.render.interpolation == Interpolation::Perspective,
-        mirrored,
-        two_sided: obj.two_sided,
-    };
-    // The polygon: the triangle, or what clipping leaves of it.
-    let mut poly_attrs: Vec<[f64; MAX_ATTRS]> = Vec::new();
-    let (and, or) = (
-        codes[0] & codes[1] & codes[2],
-        codes[0] | codes[1] | codes[2],
-    );
-    if and != 0 {
-        s.clipping = ClipOutcome::Rejected { planes: and };
-        return Ok(s);
-    }
-    if or == 0 {
-        for k in 0..3 {
-            let p = proj.to_screen(clip[k]);
-            s.poly.push((proj.snapped(clip[k]), p.q, format!("v{k}")));
-            poly_attrs.push(attrs[k]);
-        }
-    } else {
-        let input: [ClipVertex; 3] = std::array::from_fn(|k| ClipVertex {
-            pos: clip[k],
-            attrs: attrs[k],
-        });
-        let mut out = [input[0]; MAX_POLY];
-        let n = if input.iter().any(|c| !c.pos.is_finite()) {
-            0
-        } else {
-            proj.vol.clip(&input, or, na, &mut out)
+        let shading = scene.render.shading;
+        let ctx = ShadeContext {
+            lights: scene_x
+                .lights
+                .iter()
+                .filter_map(ShadingLight::resolve)
+                .collect(),
+            eye: scene.camera.eye,
+            shading,
+            shadow_slot: vec![None; scene_x.lights.len()],
+            shadowed: 0,
         };
-        s.clipping = ClipOutcome::Clipped { planes: or, n };
-        if n < 3 {
-            return Ok(s);
+        let coeffs = Coefficients::new(&scene_x.materials[obj.material], scene_x.ambient);
+        let na = ctx.vertex_attr_count(obj.two_sided);
+        let attrs = idx.map(|i| {
+            let mut a = [0.0; MAX_ATTRS];
+            let n = (normal_matrix * mesh.normals[i]).normalize_or_zero();
+            ctx.vertex_attrs(
+                &coeffs,
+                model.transform_point3(mesh.positions[i]),
+                n,
+                obj.two_sided,
+                &mut a[..na],
+            );
+            a
+        });
+        Vertices {
+            proj,
+            world,
+            clip,
+            codes,
+            attrs,
+            na,
+            mirrored,
+            two_sided: obj.two_sided,
+            width: scene.image.width as usize,
+            ctx,
+            coeffs,
         }
-        let mut made = 3;
-        for v in &out[..n] {
-            let name = match (0..3).find(|&k| clip[k] == v.pos) {
-                Some(k) => format!("v{k}"),
-                None => {
-                    made += 1;
-                    format!("c{}", made - 1)
-                }
+    }
+
+    /// The polygon that reaches the fill, into `s.poly` (what clipping did
+    /// into `s.clipping`), and its vertices' attributes; `None` when
+    /// clipping rejects the triangle or leaves less than a triangle.
+    fn polygon(&self, s: &mut Story) -> Option<Vec<[f64; MAX_ATTRS]>> {
+        let (proj, clip, codes, attrs) = (&self.proj, self.clip, self.codes, self.attrs);
+        let mut poly_attrs: Vec<[f64; MAX_ATTRS]> = Vec::new();
+        let (and, or) = (
+            codes[0] & codes[1] & codes[2],
+            codes[0] | codes[1] | codes[2],
+        );
+        if and != 0 {
+            s.clipping = ClipOutcome::Rejected { planes: and };
+            return None;
+        }
+        if or == 0 {
+            for k in 0..3 {
+                let p = proj.to_screen(clip[k]);
+                s.poly.push((proj.snapped(clip[k]), p.q, format!("v{k}")));
+                poly_attrs.push(attrs[k]);
+            }
+        } else {
+            let input: [ClipVertex; 3] = std::array::from_fn(|k| ClipVertex {
+                pos: clip[k],
+                attrs: attrs[k],
+            });
+            let mut out = [input[0]; MAX_POLY];
+            let n = if input.iter().any(|c| !c.pos.is_finite()) {
+                0
+            } else {
+                proj.vol.clip(&input, or, self.na, &mut out)
             };
-            let p = proj.to_screen(v.pos);
-            s.poly.push((proj.snapped(v.pos), p.q, name));
-            poly_attrs.push(v.attrs);
+            s.clipping = ClipOutcome::Clipped { planes: or, n };
+            if n < 3 {
+                return None;
+            }
+            let mut made = 3;
+            for v in &out[..n] {
+                let name = match (0..3).find(|&k| clip[k] == v.pos) {
+                    Some(k) => format!("v{k}"),
+                    None => {
+                        made += 1;
+                        format!("c{}", made - 1)
+                    }
+                };
+                let p = proj.to_screen(v.pos);
+                s.poly.push((proj.snapped(v.pos), p.q, name));
+                poly_attrs.push(v.attrs);
+            }
         }
+        Some(poly_attrs)
     }
-    let pts: Vec<Point> = s.poly.iter().map(|p| p.0).collect();
-    s.area2 = signed_area2(&pts);
-    let (w, h) = (scene.image.width as i32, scene.image.height as i32);
-    let trace = trace_polygon(&pts, (0, h), w);
-    if s.area2 == 0 {
-        s.culled = Some("its snapped area is zero: a degenerate polygon is dropped");
-        s.trace = Some(trace);
-        return Ok(s);
-    }
-    s.back = is_front(s.area2) == mirrored;
-    if s.back && !obj.two_sided {
-        s.culled = Some("a back face of a one-sided object: culled before scan conversion");
-        s.trace = Some(trace);
-        return Ok(s);
-    }
-    // Plane setup, as the renderer's (module `render`, make_setup).
-    if let Some(basis) = Basis::new(&pts) {
+
+    /// The fragments of the drawn polygon, into `s.fragments`: plane setup
+    /// as the renderer's (module `render`, make_setup), then along every
+    /// span of `trace` 1/w stepped, the depth test against the buffer
+    /// before, and the colour.
+    fn fill(&self, s: &mut Story, basis: &Basis, poly_attrs: &[[f64; MAX_ATTRS]], trace: &Trace) {
+        let (ctx, coeffs, world) = (&self.ctx, &self.coeffs, self.world);
+        let shading = s.shading;
         let q3 = basis.idx.map(|i| s.poly[i].1);
         let qplane = basis.plane(q3[0], q3[1], q3[2]);
-        let flip = s.back && obj.two_sided;
+        let flip = s.back && self.two_sided;
         let (first, count) = match shading {
             Shading::Flat => (0, 0),
             Shading::Gouraud => (if flip { 3 } else { 0 }, 3),
@@ -312,11 +378,11 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
             })
             .collect();
         let mut fnrm = face_normal(world);
-        if mirrored != s.back {
+        if self.mirrored != s.back {
             fnrm = -fnrm;
         }
-        let flat = ctx.flat_color(&coeffs, fnrm, world);
-        let width = scene.image.width as usize;
+        let flat = ctx.flat_color(coeffs, fnrm, world);
+        let width = self.width;
         for line in &trace.lines {
             for &(x0, x1) in &line.spans {
                 let row = line.row as i32;
@@ -339,7 +405,7 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
                             if s.back {
                                 n = -n;
                             }
-                            (ctx.phong_color(&coeffs, p, n, fnrm), n)
+                            (ctx.phong_color(coeffs, p, n, fnrm), n)
                         }
                     };
                     s.fragments.push(Fragment {
@@ -356,8 +422,6 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
             }
         }
     }
-    s.trace = Some(trace);
-    Ok(s)
 }
 
 /// The names of the planes in an outcode, in bit order.
