@@ -1,6 +1,10 @@
 //! The frame layout shared by every explanation: a title bar, a picture
 //! area (a zoomed pixel grid, or the image), a strip for plots under it,
-//! and a text panel on the right.
+//! and a text panel on the right; the colours, the panel's wrapping, and
+//! the number formats.
+//!
+//! Layout and primitives only: what a frame shows is the explanation's
+//! (modules `fill` and `shadows`), collecting frames is module `frames`'.
 
 use image::RgbImage;
 

@@ -9,6 +9,8 @@
 //! to the representative of its own bin if kept, else to the nearest one
 //! (squared RGB distance, ties to the lower index). No randomness, no
 //! floating point: the same bytes on every platform.
+//!
+//! It encodes the frames it is given, with their delays: it draws none.
 
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, RgbaImage};
