@@ -15,6 +15,7 @@ mod output;
 pub mod overlay;
 mod parallel;
 pub mod raster;
+pub mod reference;
 mod render;
 pub mod scene;
 pub mod shade;

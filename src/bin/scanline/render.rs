@@ -48,6 +48,11 @@ pub struct RenderArgs {
     /// and composite.png (the shading layers added up by tiny-skia).
     #[arg(long, value_name = "DIR")]
     layers: Option<PathBuf>,
+    /// Render the exact reference instead (scanline::reference: an f64 ray
+    /// cast of the exact surfaces with exact shadow rays and refraction;
+    /// slow). Shading, interpolation and shadow-map settings do not apply.
+    #[arg(long, conflicts_with = "layers")]
+    exact: bool,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -122,10 +127,14 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
-    let renderer = scanline::Renderer::new(&scene)?
-        .keep_light_depth(args.masks.is_some())
-        .with_layers(args.layers.is_some());
-    let frame = renderer.render();
+    let frame = if args.exact {
+        scanline::reference::render_exact(&scene, 1)?
+    } else {
+        scanline::Renderer::new(&scene)?
+            .keep_light_depth(args.masks.is_some())
+            .with_layers(args.layers.is_some())
+            .render()
+    };
     crate::overlay::save(&scene, &frame, &args.output)?;
     if let Some(dir) = &args.layers {
         crate::overlay::write_layers(&frame, dir)?;
@@ -133,7 +142,13 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     if let Some(dir) = &args.masks {
         write_masks(&frame, dir)?;
     }
-    if args.stats {
+    if args.stats && args.exact {
+        let s = &frame.stats;
+        eprintln!(
+            "exact reference, {} threads: prepare {:.2} ms, trace {:.2} ms",
+            s.threads, s.prepare_ms, s.raster_ms
+        );
+    } else if args.stats {
         let s = &frame.stats;
         eprintln!(
             "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
