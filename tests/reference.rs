@@ -9,6 +9,8 @@
 //! `../shared/reference/illumination.md` and the scene geometry, never
 //! copied from the reference's own output.
 
+mod common;
+
 use std::path::Path;
 
 use glam::DVec3;
@@ -275,6 +277,7 @@ fn phong_error_falls_with_tessellation_and_is_below_a_level_at_256() {
         assert!(rmse < last, "RMSE must fall: {figures:?}");
         last = rmse;
     }
+    eprintln!("(segments, RMSE, max) against the reference: {figures:?}");
     assert!(last < 1.0, "256 segments: {figures:?}");
     assert!(figures[0].1 > 10.0 * last, "{figures:?}");
 }
@@ -335,6 +338,7 @@ fn shadow_mask_disagreement_falls_with_the_map_size() {
         let raster = scanline::render(&shadowed(map)).unwrap();
         figures.push((map, mask_disagreement(&raster, &exact)));
     }
+    eprintln!("mask disagreement by shadow_map: {figures:?}");
     for w in figures.windows(2) {
         assert!(w[1].1 < w[0].1, "must fall: {figures:?}");
     }
@@ -624,6 +628,7 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
             "{name} ({why}): RMSE {rmse} > {bound}; {report:?}"
         );
     }
+    eprintln!("{}", report.join("\n"));
 }
 
 #[test]
@@ -835,4 +840,63 @@ fn a_mesh_with_missing_and_zero_normals() {
     let want = 0.2 * 0.25 + 0.8 * 0.5 + 0.5 * 0.75f64.powi(5) + (0.8 + 0.5) / 17.0;
     assert_grey(pixel(&frame, 16, 16), want, "mesh centre");
     assert_eq!(frame.depth[16 * 33 + 16], 0.2);
+}
+
+#[test]
+fn cli_render_exact_writes_the_reference_through_the_display_stage() {
+    let dir = common::TempDir::new("reference", "cli");
+    let scene_path = dir.join("scene.toml");
+    std::fs::write(&scene_path, SPOT.replace("201", "41")).unwrap();
+    let out = common::run(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "--exact",
+            "-o",
+            "exact.png",
+            "--masks",
+            "masks",
+        ],
+    );
+    assert_eq!(common::code(&out), 0, "{}", common::stderr(&out));
+    let written = image::open(dir.join("exact.png")).unwrap().to_rgb8();
+    let s = Scene::from_file(&scene_path).unwrap();
+    let frame = render_exact(&s, 1).unwrap();
+    assert_eq!(
+        written,
+        frame.to_rgb8(),
+        "the same pixels as the library's reference"
+    );
+    let mask = image::open(dir.join("masks/light-0.png"))
+        .unwrap()
+        .to_luma8();
+    assert_eq!(mask, frame.masks[0].mask_image(41, 41));
+    // Not the rasterizer's image: the spot's cone edge is polygonal there
+    // (two triangles, Gouraud).
+    let out = common::run(dir.path(), &["render", "scene.toml", "-o", "raster.png"]);
+    assert_eq!(common::code(&out), 0);
+    let raster = image::open(dir.join("raster.png")).unwrap().to_rgb8();
+    assert_ne!(raster, written);
+    // The reference has no shading layers: asking for them is an error.
+    let out = common::run(
+        dir.path(),
+        &[
+            "render",
+            "scene.toml",
+            "--exact",
+            "--layers",
+            "l",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_eq!(common::code(&out), 2);
+    assert_eq!(
+        common::stderr(&out).trim().lines().count(),
+        1,
+        "{}",
+        common::stderr(&out)
+    );
+    assert!(!dir.join("x.png").exists());
 }

@@ -323,7 +323,7 @@ fn slab(ray: &Ray, lo: DVec3, hi: DVec3, tmin: f64, tmax: f64) -> bool {
         }
         t0 = t0.max(a);
         t1 = t1.min(b);
-        if !(t0 <= t1) {
+        if t0 > t1 || t0.is_nan() || t1.is_nan() {
             return false;
         }
     }

@@ -246,7 +246,10 @@ impl Reference {
 
     /// Renders the frame: per pixel the mean of its samples' colours (each
     /// in [0, 1] after the exposure), the nearest opaque 1/w among them,
-    /// and the mean of their masks per shadow-casting light.
+    /// and the mean of their masks (and tints) per shadow-casting light.
+    /// Of the [`Stats`], `threads`, `prepare_ms` (world and lights) and
+    /// `raster_ms` (all the tracing) are set; the rasterizer's counters
+    /// are 0.
     #[must_use]
     pub fn render(&self) -> Frame {
         let t0 = Instant::now();

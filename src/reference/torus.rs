@@ -46,7 +46,7 @@ pub fn roots(o: DVec3, d: DVec3, major: f64, minor: f64, out: &mut [f64; MAX_ROO
     let tc = -o.dot(d);
     let m = o + d * tc;
     let h2 = bound * bound - m.length_squared();
-    if !(h2 >= 0.0) || !tc.is_finite() {
+    if h2.is_nan() || h2 < 0.0 || !tc.is_finite() {
         return 0;
     }
     let h = h2.sqrt() * (1.0 + 1e-9) + bound * 1e-12;

@@ -80,7 +80,7 @@ pub fn snell(n: DVec3, v: DVec3, eta: f64) -> Option<(DVec3, f64)> {
     } else {
         eta * eta * sin2_i
     };
-    if !(sin2_t <= 1.0) {
+    if sin2_t.is_nan() || sin2_t > 1.0 {
         return None; // total internal reflection (or an overflow to ∞)
     }
     let cos_t = (1.0 - sin2_t).sqrt();
@@ -200,7 +200,8 @@ impl Tracer {
         if body.kt <= 0.0 {
             return reflect;
         }
-        let trans = self.transmitted(hit, body, n, d, front, reflect, budget);
+        let arrival = Arrival { n, d, front };
+        let trans = self.transmitted(hit, body, &arrival, reflect, budget);
         reflect * (1.0 - body.kt) + trans * body.kt
     }
 
@@ -250,19 +251,17 @@ impl Tracer {
         }
     }
 
-    /// I_trans at a transparent hit (see the module docs): `n` the normal
-    /// facing the incoming ray, `d` its unit direction.
-    #[allow(clippy::too_many_arguments)]
+    /// I_trans at a transparent hit (see the module docs), the ray arriving
+    /// as `arrival` says.
     fn transmitted(
         &self,
         hit: &Hit,
         body: &Body,
-        n: DVec3,
-        d: DVec3,
-        front: bool,
+        arrival: &Arrival,
         reflect: DVec3,
         budget: u32,
     ) -> DVec3 {
+        let Arrival { n, d, front } = *arrival;
         if budget == 0 {
             return reflect;
         }
@@ -298,6 +297,17 @@ impl Tracer {
         }
         self.radiance(inside.at(across), d, next)
     }
+}
+
+/// How a ray arrives at a surface.
+#[derive(Debug, Clone, Copy)]
+struct Arrival {
+    /// The unit shading normal facing the ray.
+    n: DVec3,
+    /// The ray's unit direction.
+    d: DVec3,
+    /// Whether it meets the front face.
+    front: bool,
 }
 
 /// The hit's shading normal turned to face the ray (flipped on a back
@@ -338,7 +348,7 @@ mod tests {
         ];
         for k in 0..5000 {
             let theta = rnd() * std::f64::consts::FRAC_PI_2 * 1.05;
-            let phi = rnd() * 6.28;
+            let phi = rnd() * std::f64::consts::TAU;
             let v = DVec3::new(
                 libm::sin(theta) * libm::cos(phi),
                 libm::cos(theta),

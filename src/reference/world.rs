@@ -404,13 +404,13 @@ fn sort(c: &mut [(f64, DVec3)]) {
 #[inline]
 fn quadratic_about_axis(o: DVec3, d: DVec3, r: f64) -> Option<(f64, f64)> {
     let a = d.length_squared();
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         return None;
     }
     let tc = -o.dot(d) / a;
     let m = o + d * tc;
     let h2 = r * r - m.length_squared();
-    if !(h2 >= 0.0) {
+    if h2.is_nan() || h2 < 0.0 {
         return None;
     }
     let delta = (h2 / a).sqrt();
@@ -469,7 +469,7 @@ fn cube(o: DVec3, d: DVec3, half: DVec3, out: &mut Candidates) -> usize {
             n1 = -enter;
         }
     }
-    if !(t0 <= t1) || n0 == DVec3::ZERO || n1 == DVec3::ZERO {
+    if t0 > t1 || t0.is_nan() || t1.is_nan() || n0 == DVec3::ZERO || n1 == DVec3::ZERO {
         return 0;
     }
     out[0] = (t0, n0);
@@ -505,7 +505,7 @@ fn cylinder(o: DVec3, d: DVec3, radius: f64, hh: f64, out: &mut Candidates) -> u
 
 fn torus_hits(o: DVec3, d: DVec3, major: f64, minor: f64, out: &mut Candidates) -> usize {
     let len = d.length();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return 0;
     }
     let du = d / len;
