@@ -68,6 +68,7 @@ pub mod overlay;
 mod parallel;
 mod ramp;
 mod raster;
+pub mod reference;
 mod render;
 pub mod scene;
 mod shade;
