@@ -192,6 +192,7 @@ fn scene(mesh: Mesh, lighting: Lighting, threads: usize) -> Scene {
             interpolation: Interpolation::Perspective,
             threads,
             medium_ior: 1.0,
+            supersample: 1,
         },
         ambient: DVec3::splat(0.1),
         lights: lighting.lights(),

@@ -39,6 +39,7 @@ fn empty_scene(width: u32, height: u32, material: Material) -> Scene {
             interpolation: Interpolation::Perspective,
             threads: 1,
             medium_ior: 1.0,
+            supersample: 1,
         },
         ambient: DVec3::ZERO,
         lights: Vec::new(),

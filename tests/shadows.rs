@@ -51,6 +51,7 @@ fn scene(camera: Camera, lights: Vec<Light>, objects: Vec<Object>, shading: Shad
             interpolation: Interpolation::Perspective,
             threads: 2,
             medium_ior: 1.0,
+            supersample: 1,
         },
         ambient: DVec3::splat(0.2),
         lights,

@@ -46,6 +46,7 @@ fn scene(camera: Camera, materials: Vec<Material>, objects: Vec<Object>) -> Scen
             interpolation: Interpolation::Perspective,
             threads: 2,
             medium_ior: 1.0,
+            supersample: 1,
         },
         ambient: DVec3::ONE,
         lights: Vec::new(),

@@ -113,6 +113,8 @@ fn look(
 /// scene. At least five frames.
 pub fn explain_shadows(scene: &Scene, probe: &ShadowProbe, name: &str) -> Result<Explanation> {
     scene.validate()?;
+    let one = super::story::one_sample(scene);
+    let scene: &Scene = &one;
     let index = light_index(scene, probe)?;
     let light = &scene.lights[index];
     let frame = Renderer::new(scene)?

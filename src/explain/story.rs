@@ -138,11 +138,25 @@ fn prepared_mesh(shape: &Shape) -> Arc<Mesh> {
     Arc::new(computed)
 }
 
+/// The scene at one sample a pixel (the fill and the shadow look-up are
+/// explained at pixel centres, whatever `[render] supersample` says).
+pub(super) fn one_sample(scene: &Scene) -> std::borrow::Cow<'_, Scene> {
+    if scene.render.supersample == 1 {
+        return std::borrow::Cow::Borrowed(scene);
+    }
+    let mut s = scene.clone();
+    s.render.supersample = 1;
+    std::borrow::Cow::Owned(s)
+}
+
 /// Runs the triangle's story. `object` and `triangle` are 0-based, the
 /// triangle in the documented order of the object's triangles after
 /// tessellation.
 pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
     scene.validate()?;
+    // The fill is told at one sample a pixel, the pixel centre.
+    let one = one_sample(scene);
+    let scene: &Scene = &one;
     let (obj, mesh, tri) = find(scene, object, triangle)?;
     // The depth test sees what was drawn before: the scene cut off here.
     let mut cut = scene.clone();

@@ -133,6 +133,21 @@ pub struct Stats {
 }
 
 impl Frame {
+    /// An empty frame (no pixels) whose buffers a render will size.
+    #[must_use]
+    pub(crate) fn empty(display: crate::display::Display) -> Frame {
+        Frame {
+            width: 0,
+            height: 0,
+            color: Vec::new(),
+            depth: Vec::new(),
+            masks: Vec::new(),
+            stats: Stats::default(),
+            display,
+            layers: None,
+        }
+    }
+
     /// The image as stored: the colour through the frame's display stage
     /// (levels, lookup table, dithering), 8 or 16 bits per channel.
     #[must_use]

@@ -62,6 +62,7 @@ mod prepare;
 mod shading_layers;
 mod shadow_pass;
 mod span;
+mod supersample;
 mod vertex;
 
 use bin::Bins;
@@ -121,6 +122,11 @@ pub struct Renderer {
     medium_ior: f64,
     /// The camera's far distance.
     far: f64,
+    /// Samples per pixel side (`[render] supersample`); `width` and
+    /// `height` are the sample image's, n times the frame's.
+    supersample: u32,
+    /// The sample frame of a supersampled render, kept between frames.
+    samples: std::sync::Mutex<Option<Frame>>,
 }
 
 /// Buffers kept between frames.
@@ -145,7 +151,9 @@ impl Renderer {
         let exposed = crate::display::expose(scene);
         let scene = &*exposed;
         let t0 = Instant::now();
-        let (w, h) = (scene.image.width, scene.image.height);
+        // Every pass runs on the sample image: n times the frame each way.
+        let n = scene.render.supersample.max(1);
+        let (w, h) = (scene.image.width * n, scene.image.height * n);
         let mut lights = Vec::new();
         let mut light_index = Vec::new();
         let mut shadow_slot = Vec::new();
@@ -255,6 +263,8 @@ impl Renderer {
             tinted,
             medium_ior: scene.render.medium_ior,
             far: scene.camera.far,
+            supersample: n,
+            samples: std::sync::Mutex::new(None),
         })
     }
 
@@ -280,16 +290,7 @@ impl Renderer {
     /// Renders one frame.
     #[must_use]
     pub fn render(&self) -> Frame {
-        let mut frame = Frame {
-            width: 0,
-            height: 0,
-            color: Vec::new(),
-            depth: Vec::new(),
-            masks: Vec::new(),
-            stats: Stats::default(),
-            display: self.display.clone(),
-            layers: None,
-        };
+        let mut frame = Frame::empty(self.display.clone());
         self.render_into(&mut frame);
         frame
     }
@@ -297,6 +298,22 @@ impl Renderer {
     /// Renders one frame into `frame`, reusing its buffers (and the
     /// renderer's own per-vertex buffers) from earlier frames.
     pub fn render_into(&self, frame: &mut Frame) {
+        if self.supersample == 1 {
+            self.render_samples(frame);
+            return;
+        }
+        let kept = self.samples.lock().ok().and_then(|mut g| g.take());
+        let mut samples = kept.unwrap_or_else(|| Frame::empty(self.display.clone()));
+        self.render_samples(&mut samples);
+        supersample::resolve(&mut samples, self.supersample, frame, self.threads);
+        if let Ok(mut g) = self.samples.lock() {
+            *g = Some(samples);
+        }
+    }
+
+    /// Renders every sample of the frame into `frame` (the sample image,
+    /// n·W × n·H).
+    fn render_samples(&self, frame: &mut Frame) {
         let (w, h) = (self.width, self.height);
         let threads = self.threads;
         let t1 = Instant::now();

@@ -143,16 +143,31 @@ pub struct RenderSettings {
     /// (`medium_ior`), > 0. Default 1 (vacuum, and near enough air). A
     /// transparent material with `ior` equal to it does not refract.
     pub medium_ior: f64,
+    /// Anti-aliasing by supersampling (`supersample`): n × n samples a
+    /// pixel on an ordered grid, at ((i + ½)/n, (j + ½)/n) of the pixel, in
+    /// 1..=16, and at most [`MAX_SAMPLES`] samples a frame for n > 1.
+    /// Default 1: one sample at the pixel centre.
+    pub supersample: u32,
 }
 
+/// The most samples a supersampled frame may have (n² · width · height for
+/// n > 1): 2²⁶, e.g. 4 × 4 samples of a 1920 × 1080 image (33 million) but
+/// not of a 3840 × 2160 one.
+pub const MAX_SAMPLES: u64 = 1 << 26;
+
+/// The largest supersampling factor n (n × n samples a pixel).
+pub const MAX_SUPERSAMPLE: u32 = 16;
+
 impl Default for RenderSettings {
-    /// Gouraud, perspective-correct, all cores, `medium_ior` 1.
+    /// Gouraud, perspective-correct, all cores, `medium_ior` 1, one sample a
+    /// pixel.
     fn default() -> Self {
         RenderSettings {
             shading: Shading::default(),
             interpolation: Interpolation::default(),
             threads: 0,
             medium_ior: 1.0,
+            supersample: 1,
         }
     }
 }

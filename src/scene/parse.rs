@@ -123,7 +123,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
     let image = settings::decode_image(&required_table(&root, "image")?)?;
     let camera = camera::decode_camera(&required_table(&root, "camera")?)?;
     let render = match root.get("render") {
-        Some(f) => settings::decode_render(&f.table()?)?,
+        Some(f) => settings::decode_render(&f.table()?, &image)?,
         None => settings::default_render(),
     };
     let display = match root.get("display") {

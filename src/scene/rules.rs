@@ -28,7 +28,10 @@
 
 use glam::DVec3;
 
-use super::{Camera, Light, LightKind, Material, Object, Scene, Shape, MAX_IMAGE_SIZE};
+use super::{
+    Camera, Light, LightKind, Material, Object, Scene, Shape, MAX_IMAGE_SIZE, MAX_SAMPLES,
+    MAX_SUPERSAMPLE,
+};
 use crate::error::{Error, Location, Result};
 
 /// A value that must be finite and > 0 (the display settings' rule).
@@ -53,6 +56,20 @@ pub(crate) fn non_zero(v: f64) -> Option<String> {
 /// `image.width`, `image.height`: 1..=[`MAX_IMAGE_SIZE`].
 pub(crate) fn image_size(v: i64) -> Option<String> {
     in_range(v, 1, MAX_IMAGE_SIZE.into())
+}
+
+/// `render.supersample`: n in 1..=[`MAX_SUPERSAMPLE`], and for n > 1 at
+/// most [`MAX_SAMPLES`] samples in a `width` × `height` frame.
+pub(crate) fn supersample(n: i64, width: u32, height: u32) -> Option<String> {
+    if let Some(m) = in_range(n, 1, MAX_SUPERSAMPLE.into()) {
+        return Some(m);
+    }
+    let samples = (n as u64).pow(2) * u64::from(width) * u64::from(height);
+    (n > 1 && samples > MAX_SAMPLES).then(|| {
+        format!(
+            "{n}×{n} samples of a {width}×{height} image are {samples} samples, more than the {MAX_SAMPLES} a frame may have"
+        )
+    })
 }
 
 /// A position or colour that must be finite.
@@ -193,6 +210,14 @@ impl Scene {
         }
         let medium_ior = self.render.medium_ior;
         check("render.medium_ior", positive(medium_ior))?;
+        check(
+            "render.supersample",
+            supersample(
+                self.render.supersample.into(),
+                self.image.width,
+                self.image.height,
+            ),
+        )?;
         for m in &self.materials {
             check_material(m)?;
         }

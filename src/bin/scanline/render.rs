@@ -28,6 +28,9 @@ pub struct RenderArgs {
     /// Worker threads (0 = all cores). The output is identical for every value.
     #[arg(long)]
     threads: Option<usize>,
+    /// Override [render] supersample: N × N samples a pixel (1..=16).
+    #[arg(long, value_name = "N")]
+    supersample: Option<u32>,
     /// Print triangle counts and stage timings to stderr.
     #[arg(long)]
     stats: bool,
@@ -125,10 +128,13 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     if let Some(t) = args.threads {
         scene.render.threads = t;
     }
+    if let Some(n) = args.supersample {
+        scene.render.supersample = n;
+    }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
     let frame = if args.exact {
-        scanline::reference::render_exact(&scene, 1)?
+        scanline::reference::render_exact(&scene, scene.render.supersample)?
     } else {
         scanline::Renderer::new(&scene)?
             .keep_light_depth(args.masks.is_some())

@@ -15,7 +15,13 @@ use crate::scene::{rules, CheckSettings, ImageSettings, Interpolation, RenderSet
 pub(super) const IMAGE_KEYS: &[&str] = &["width", "height", "background"];
 
 /// The keys of `[render]`.
-pub(super) const RENDER_KEYS: &[&str] = &["shading", "interpolation", "threads", "medium_ior"];
+pub(super) const RENDER_KEYS: &[&str] = &[
+    "shading",
+    "interpolation",
+    "threads",
+    "medium_ior",
+    "supersample",
+];
 
 /// `[image]`.
 pub(super) fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
@@ -36,8 +42,8 @@ pub(super) fn default_render() -> RenderSettings {
     RenderSettings::default()
 }
 
-/// `[render]`.
-pub(super) fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
+/// `[render]`, for an image of `image`'s size (the supersampling bound).
+pub(super) fn decode_render(t: &Table<'_, '_>, image: &ImageSettings) -> Result<RenderSettings> {
     t.allow(RENDER_KEYS)?;
     let mut render = default_render();
     if let Some(f) = t.get("shading") {
@@ -60,6 +66,11 @@ pub(super) fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
     }
     if let Some(f) = t.get("medium_ior") {
         render.medium_ior = f.number_where(rules::positive)?;
+    }
+    if let Some(f) = t.get("supersample") {
+        let n = f.integer()?;
+        f.check(rules::supersample(n, image.width, image.height))?;
+        render.supersample = u32::try_from(n).unwrap_or(1);
     }
     Ok(render)
 }

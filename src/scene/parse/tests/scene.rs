@@ -91,6 +91,7 @@ fn full_scene_settings_and_lights() {
             interpolation: Interpolation::Screen,
             threads: 3,
             medium_ior: 1.0,
+            supersample: 1,
         }
     );
     assert_eq!(s.ambient, DVec3::new(0.2, 0.3, 0.4));
