@@ -112,12 +112,21 @@ pub fn draw_text(pixmap: &mut Pixmap, x: i32, y: i32, scale: u32, text: &str, pa
 /// as a vertical axis label), with the top-left corner of its rotated box
 /// at (`x`, `y`): the box is [`text_height`] wide and [`text_width`] high.
 pub fn draw_text_up(pixmap: &mut Pixmap, x: i32, y: i32, scale: u32, text: &str, paint: &Paint) {
+    fill_rects(pixmap, text_rects_up(x, y, scale, text).into_iter(), paint);
+}
+
+/// The rectangles of `text` turned a quarter turn counter-clockwise
+/// (reading upward, as a vertical axis label), with the top-left corner of
+/// its rotated box at (`x`, `y`): the box is [`text_height`] wide and
+/// [`text_width`] high.
+#[must_use]
+pub fn text_rects_up(x: i32, y: i32, scale: u32, text: &str) -> Vec<[i32; 4]> {
     let w = text_width(text, scale) as i32;
     // Unrotated (u, v) with the box at the origin maps to (v, w − u).
-    let rects = text_rects(0, 0, scale, text)
+    text_rects(0, 0, scale, text)
         .into_iter()
-        .map(|[u, v, rw, rh]| [x + v, y + w - u - rw, rh, rw]);
-    fill_rects(pixmap, rects, paint);
+        .map(|[u, v, rw, rh]| [x + v, y + w - u - rw, rh, rw])
+        .collect()
 }
 
 /// Fills rectangles `[x, y, width, height]` as one path.

@@ -1,6 +1,6 @@
-//! A tiny-skia pixmap with the few drawing calls overlays, contact sheets
-//! and explain frames need, and the one place images cross between
-//! `image` and tiny-skia.
+//! A tiny-skia pixmap with the few drawing calls overlays, contact sheets,
+//! explain frames and plots (module `plot`) need, and the one place images
+//! cross between `image` and tiny-skia.
 //!
 //! tiny-skia pixmaps hold premultiplied RGBA8, `image`'s buffers straight
 //! RGB or RGBA. The renderer's own buffer ([`Frame::color`]) is linear f32
@@ -166,7 +166,30 @@ impl Canvas {
                 pb.line_to(x, y);
             }
         }
-        self.stroke_path(pb, color, width, dash);
+        self.stroke_path(pb, color, width, dash, LineCap::Round);
+    }
+
+    /// Strokes polylines, all in one path, with flat (butt) ends: each
+    /// ends exactly at its end points and every dash is exactly `dash`
+    /// long, as plots need (round joins).
+    pub fn flat_polylines(
+        &mut self,
+        lines: &[Vec<Pt>],
+        color: Rgba,
+        width: f32,
+        dash: Option<f32>,
+    ) {
+        let mut pb = PathBuilder::new();
+        for line in lines {
+            for (i, &(x, y)) in line.iter().enumerate() {
+                if i == 0 {
+                    pb.move_to(x, y);
+                } else {
+                    pb.line_to(x, y);
+                }
+            }
+        }
+        self.stroke_path(pb, color, width, dash, LineCap::Butt);
     }
 
     /// Strokes line segments, all in one path.
@@ -179,14 +202,21 @@ impl Canvas {
             pb.move_to(x0, y0);
             pb.line_to(x1, y1);
         }
-        self.stroke_path(pb, color, width, dash);
+        self.stroke_path(pb, color, width, dash, LineCap::Round);
     }
 
-    fn stroke_path(&mut self, pb: PathBuilder, color: Rgba, width: f32, dash: Option<f32>) {
+    fn stroke_path(
+        &mut self,
+        pb: PathBuilder,
+        color: Rgba,
+        width: f32,
+        dash: Option<f32>,
+        line_cap: LineCap,
+    ) {
         let Some(path) = pb.finish() else { return };
         let stroke = Stroke {
             width,
-            line_cap: LineCap::Round,
+            line_cap,
             line_join: LineJoin::Round,
             dash: dash.and_then(|d| StrokeDash::new(vec![d, d], 0.0)),
             ..Stroke::default()
@@ -286,10 +316,20 @@ impl Canvas {
     }
 
     /// Text in the bitmap font with its top-left corner at (x, y): the
-    /// pixels `font::draw_text` fills, written directly (they are whole
-    /// pixels of one opaque colour, so this is the same image, faster).
+    /// whole-pixel rectangles of `font::text_rects`, written directly in
+    /// one opaque colour (no anti-aliasing).
     pub fn text(&mut self, x: i32, y: i32, scale: u32, text: &str, color: [u8; 3]) {
         for [rx, ry, rw, rh] in font::text_rects(x, y, scale, text) {
+            self.fill_px(rx, ry, rw, rh, color);
+        }
+    }
+
+    /// Text reading upward (a quarter turn counter-clockwise, as a
+    /// vertical axis label) with the top-left corner of its rotated box at
+    /// (x, y): the box is `font::text_height` wide and `font::text_width`
+    /// high. Whole pixels, as [`Canvas::text`].
+    pub fn text_up(&mut self, x: i32, y: i32, scale: u32, text: &str, color: [u8; 3]) {
+        for [rx, ry, rw, rh] in font::text_rects_up(x, y, scale, text) {
             self.fill_px(rx, ry, rw, rh, color);
         }
     }
@@ -460,6 +500,38 @@ mod tests {
             assert_eq!(direct.pixmap.data(), via_rgb.pixmap.data(), "{bits} bits");
             assert_eq!(direct.into_rgb(), frame.to_rgb8());
         }
+    }
+
+    #[test]
+    fn upward_text_is_flat_text_turned() {
+        let mut flat = Canvas::new(20, 12, [255, 255, 255]).unwrap();
+        flat.text(0, 0, 1, "Fg", [0, 0, 0]);
+        let mut up = Canvas::new(12, 20, [255, 255, 255]).unwrap();
+        up.text_up(1, 1, 1, "Fg", [0, 0, 0]);
+        let (flat, up) = (flat.into_rgb(), up.into_rgb());
+        assert!(flat.pixels().filter(|p| p.0 == [0, 0, 0]).count() > 20);
+        // Flat (u, v) is up (1 + v, 1 + 11 − u); only black or white.
+        for v in 0..10 {
+            for u in 0..12 {
+                let a = flat.get_pixel(u, v).0;
+                assert!(a == [0, 0, 0] || a == [255, 255, 255], "{a:?}");
+                assert_eq!(a, up.get_pixel(1 + v, 1 + 11 - u).0, "({u}, {v})");
+            }
+        }
+    }
+
+    #[test]
+    fn flat_ends_stop_at_the_end_points() {
+        let mut round = Canvas::new(20, 9, [255, 255, 255]).unwrap();
+        round.polyline(&[(5.0, 4.5), (15.0, 4.5)], [0, 0, 0, 255], 3.0, None);
+        let mut flat = Canvas::new(20, 9, [255, 255, 255]).unwrap();
+        flat.flat_polylines(&[vec![(5.0, 4.5), (15.0, 4.5)]], [0, 0, 0, 255], 3.0, None);
+        let (round, flat) = (round.into_rgb(), flat.into_rgb());
+        // Inside the line both are black; left of x = 5 only the round
+        // cap reaches.
+        assert_eq!(flat.get_pixel(10, 4).0, [0, 0, 0]);
+        assert_eq!(flat.get_pixel(4, 4).0, [255, 255, 255]);
+        assert_ne!(round.get_pixel(4, 4).0, [255, 255, 255]);
     }
 
     #[test]
