@@ -14,14 +14,13 @@
 //!
 //! Text is laid out on a grid of cells, one per `char`, `'\n'` starting a
 //! new line; the integer `scale` makes every font pixel a `scale`×`scale`
-//! square. Drawing fills those squares (one path of pixel-aligned
-//! rectangles, so anti-aliasing never blurs them) with the given paint:
-//! the same pixels on every platform.
+//! square. This module only lays text out: [`text_rects`] and
+//! [`text_rects_up`] give the whole-pixel rectangles to fill, and
+//! `overlay::Canvas` fills them (`text`, `text_up`): no anti-aliasing, the
+//! same pixels on every platform.
 //!
-//! What it does not do: proportional spacing, kerning, shaping, or
-//! fractional sizes.
-
-use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Transform};
+//! What it does not do: draw (it owns no pixels), proportional spacing,
+//! kerning, shaping, or fractional sizes.
 
 /// Width of a character cell in font pixels (including the spacing column).
 pub const CELL_WIDTH: u32 = 6;
@@ -102,19 +101,6 @@ pub fn text_rects(x: i32, y: i32, scale: u32, text: &str) -> Vec<[i32; 4]> {
     rects
 }
 
-/// Draws `text` with its top-left corner at (`x`, `y`), every font pixel a
-/// `scale`×`scale` square (scale 0 is taken as 1), filled with `paint`.
-pub fn draw_text(pixmap: &mut Pixmap, x: i32, y: i32, scale: u32, text: &str, paint: &Paint) {
-    fill_rects(pixmap, text_rects(x, y, scale, text).into_iter(), paint);
-}
-
-/// Draws `text` turned a quarter turn counter-clockwise (reading upward,
-/// as a vertical axis label), with the top-left corner of its rotated box
-/// at (`x`, `y`): the box is [`text_height`] wide and [`text_width`] high.
-pub fn draw_text_up(pixmap: &mut Pixmap, x: i32, y: i32, scale: u32, text: &str, paint: &Paint) {
-    fill_rects(pixmap, text_rects_up(x, y, scale, text).into_iter(), paint);
-}
-
 /// The rectangles of `text` turned a quarter turn counter-clockwise
 /// (reading upward, as a vertical axis label), with the top-left corner of
 /// its rotated box at (`x`, `y`): the box is [`text_height`] wide and
@@ -127,19 +113,6 @@ pub fn text_rects_up(x: i32, y: i32, scale: u32, text: &str) -> Vec<[i32; 4]> {
         .into_iter()
         .map(|[u, v, rw, rh]| [x + v, y + w - u - rw, rh, rw])
         .collect()
-}
-
-/// Fills rectangles `[x, y, width, height]` as one path.
-fn fill_rects(pixmap: &mut Pixmap, rects: impl Iterator<Item = [i32; 4]>, paint: &Paint) {
-    let mut pb = PathBuilder::new();
-    for [x, y, w, h] in rects {
-        if let Some(r) = tiny_skia::Rect::from_xywh(x as f32, y as f32, w as f32, h as f32) {
-            pb.push_rect(r);
-        }
-    }
-    if let Some(path) = pb.finish() {
-        pixmap.fill_path(&path, paint, FillRule::Winding, Transform::identity(), None);
-    }
 }
 
 // Glyph data: generated from the misc-fixed 6x10 BDF (public domain).
@@ -501,7 +474,23 @@ const EXTRA: [(char, [u8; 10]); 63] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tiny_skia::Color;
+
+    /// The pixels `rects` fill on a `w`×`h` grid, row-major; a pixel
+    /// filled twice or outside the grid fails.
+    fn raster(rects: &[[i32; 4]], w: i32, h: i32) -> Vec<bool> {
+        let mut grid = vec![false; (w * h) as usize];
+        for &[x, y, rw, rh] in rects {
+            for yy in y..y + rh {
+                for xx in x..x + rw {
+                    assert!((0..w).contains(&xx) && (0..h).contains(&yy), "({xx}, {yy})");
+                    let cell = &mut grid[(yy * w + xx) as usize];
+                    assert!(!*cell, "({xx}, {yy}) twice");
+                    *cell = true;
+                }
+            }
+        }
+        grid
+    }
 
     /// The glyph of `c` as text, `#` for a set pixel.
     fn picture(c: char) -> Vec<String> {
@@ -569,44 +558,30 @@ mod tests {
     }
 
     #[test]
-    fn draws_exact_pixels() {
-        let mut pixmap = Pixmap::new(40, 30).unwrap();
-        pixmap.fill(Color::WHITE);
-        let mut paint = Paint::default();
-        paint.set_color_rgba8(0, 0, 0, 255);
-        draw_text(&mut pixmap, 2, 3, 2, "A", &paint);
-        let dark = |x: u32, y: u32| pixmap.pixel(x, y).unwrap().red() == 0;
-        let is_set = |x: u32, y: u32| -> bool {
-            // Font pixel of 'A' covering (x, y), if inside the cell.
-            if x < 2 || y < 3 {
-                return false;
-            }
-            let (gx, gy) = ((x - 2) / 2, (y - 3) / 2);
-            gx < 6 && gy < 10 && glyph('A')[gy as usize] & (0x80 >> gx) != 0
-        };
+    fn rects_cover_exactly_the_glyph_pixels() {
+        let grid = raster(&text_rects(2, 3, 2, "A"), 40, 30);
         for y in 0..30 {
             for x in 0..40 {
-                assert_eq!(dark(x, y), is_set(x, y), "({x}, {y})");
-                // Exactly black or white: no anti-aliased grey.
-                let p = pixmap.pixel(x, y).unwrap();
-                assert!(p.red() == 0 || p.red() == 255);
+                // Font pixel of 'A' covering (x, y), if inside the cell.
+                let set = x >= 2 && y >= 3 && {
+                    let (gx, gy) = ((x - 2) / 2, (y - 3) / 2);
+                    gx < 6 && gy < 10 && glyph('A')[gy as usize] & (0x80 >> gx) != 0
+                };
+                assert_eq!(grid[(y * 40 + x) as usize], set, "({x}, {y})");
             }
         }
     }
 
     #[test]
     fn upward_text_is_the_rotation() {
-        let mut up = Pixmap::new(12, 20).unwrap();
-        let mut paint = Paint::default();
-        paint.set_color_rgba8(255, 255, 255, 255);
-        draw_text_up(&mut up, 1, 1, 1, "Fg", &paint);
-        let mut flat = Pixmap::new(20, 12).unwrap();
-        draw_text(&mut flat, 0, 0, 1, "Fg", &paint);
+        let up = raster(&text_rects_up(1, 1, 1, "Fg"), 12, 20);
+        let flat = raster(&text_rects(0, 0, 1, "Fg"), 20, 12);
+        assert!(flat.iter().filter(|&&p| p).count() > 20);
         // Flat (u, v) is up (1 + v, 1 + 11 − u).
-        for v in 0..10u32 {
-            for u in 0..12u32 {
-                let a = flat.pixel(u, v).unwrap().alpha();
-                let b = up.pixel(1 + v, 1 + 11 - u).unwrap().alpha();
+        for v in 0..10 {
+            for u in 0..12 {
+                let a = flat[(v * 20 + u) as usize];
+                let b = up[((1 + 11 - u) * 12 + 1 + v) as usize];
                 assert_eq!(a, b, "({u}, {v})");
             }
         }

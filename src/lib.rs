@@ -42,9 +42,10 @@
 //!
 //! Beyond rendering: [`diff`] and [`golden`] compare images (a
 //! pixelmatch-compatible count, RMSE, PSNR, SSIM) and run golden-image
-//! suites; [`overlay`], [`compare`] and [`explain`] are for teaching
-//! (wireframes and gizmos over a frame, contact sheets of a varied key, the
-//! scanline fill and a light's shadow pass step by step).
+//! suites; [`overlay`], [`compare`], [`explain`] and [`plot`] are for
+//! teaching (wireframes and gizmos over a frame, contact sheets of a varied
+//! key, the scanline fill and a light's shadow pass step by step, figures
+//! such as the display's lookup table).
 //!
 //! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
 //!
@@ -66,6 +67,7 @@ mod light;
 mod output;
 pub mod overlay;
 mod parallel;
+pub mod plot;
 mod ramp;
 mod raster;
 mod render;

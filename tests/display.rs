@@ -11,9 +11,10 @@ use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use scanline::display::{
-    bayer_matrix, lut_figure, lut_table, srgb_encode, Display, DisplayImage, DisplaySettings,
-    Dither, Exposure, FigureOptions, Gamma, Levels, SRGB_BREAK_LINEAR,
+    bayer_matrix, lut_table, srgb_encode, Display, DisplayImage, DisplaySettings, Dither, Exposure,
+    Gamma, Levels, SRGB_BREAK_LINEAR,
 };
+use scanline::plot::{lut_figure, FigureOptions};
 use scanline::{to_byte, Scene};
 
 const BIN: &str = env!("CARGO_BIN_EXE_scanline");

@@ -42,19 +42,19 @@
 //!   clamps (at the vertices for Gouraud shading); its frames stay in
 //!   [0, 1].
 //!
-//! For teaching, [`lut_figure`] draws the monitor response, correction
-//! curve and level staircase (module `plot`), and [`lut_table`] /
-//! [`lut_csv`] print the table (module `table`); `scanline lut` is their
-//! command line.
+//! For teaching, [`lut_table`] / [`lut_csv`] print the table (module
+//! `table`); the figure of the curves is `crate::plot::lut_figure`, drawn
+//! above this stage. `scanline lut` is their command line.
 //!
-//! What it does not do: render, tone-map beyond a linear exposure, or
-//! manage colour spaces other than the monitor's own primaries.
+//! What it does not do: render, draw (module `plot`, which may use the
+//! overlay canvas this stage sits below), tone-map beyond a linear
+//! exposure, or manage colour spaces other than the monitor's own
+//! primaries.
 
 mod dither;
 mod gamma;
 mod levels;
 mod lut;
-mod plot;
 mod table;
 
 use std::path::Path;
@@ -69,7 +69,6 @@ pub use dither::{bayer_matrix, Bayer, BAYER_SIZES};
 pub use gamma::{srgb_decode, srgb_encode, Transfer, SRGB_BREAK_ENCODED, SRGB_BREAK_LINEAR};
 pub use levels::{Levels, Spacing};
 pub use lut::{LutRow, VideoLut};
-pub use plot::{lut_figure, FigureOptions};
 pub use table::{decimal, lut_csv, lut_table};
 
 /// A checked display stage, ready to map images: its settings, per-channel

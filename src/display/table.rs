@@ -9,7 +9,7 @@
 //! (`--format csv`) always has the three channels' columns, with numbers in
 //! Rust's shortest exact (round-trip) form. Both are plain ASCII.
 //!
-//! What it does not do: draw (module `plot`) or write files (the caller).
+//! What it does not do: draw (`crate::plot::lut_figure`) or write files (the caller).
 
 use std::fmt::Write as _;
 

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use scanline::display::{lut_csv, lut_figure, lut_table, Display, DisplaySettings, FigureOptions};
+use scanline::display::{lut_csv, lut_table, Display, DisplaySettings};
+use scanline::plot::{lut_figure, FigureOptions};
 use scanline::{Error, Location, Scene};
 
 use crate::display::CurveFlags;
