@@ -206,16 +206,20 @@ impl Axis {
             lo = lo.min(v);
             hi = hi.max(v);
         }
-        let (min, max) = match scale {
-            _ if lo > hi => match scale {
+        let (min, max) = if lo < hi {
+            (lo, hi)
+        } else if lo == hi {
+            // One value: a range around it.
+            match scale {
+                Scale::Linear => (lo - lo.abs().max(1.0) / 2.0, hi + hi.abs().max(1.0) / 2.0),
+                Scale::Log => (lo / 2.0, hi * 2.0),
+            }
+        } else {
+            // No values (lo = ∞, hi = −∞).
+            match scale {
                 Scale::Linear => (0.0, 1.0),
                 Scale::Log => (1.0, 10.0),
-            },
-            Scale::Linear if lo == hi => {
-                (lo - lo.abs().max(1.0) / 2.0, hi + hi.abs().max(1.0) / 2.0)
             }
-            Scale::Log if lo == hi => (lo / 2.0, hi * 2.0),
-            _ => (lo, hi),
         };
         Axis {
             scale,
@@ -478,6 +482,13 @@ mod tests {
         // Fitting covers the data with whole decades.
         let a = Axis::fit(Scale::Log, &[0.03, 250.0, -1.0, f64::NAN], "t");
         assert_eq!((a.min, a.max), (0.01, 1000.0));
+        // One value: a range around it; none: the default range.
+        let a = Axis::fit(Scale::Log, &[0.3], "t");
+        assert_eq!((a.min, a.max), (0.1, 1.0));
+        let a = Axis::fit(Scale::Linear, &[4.0], "t");
+        assert_eq!((a.min, a.max), (2.0, 6.0));
+        let a = Axis::fit(Scale::Log, &[0.0, -2.0], "t");
+        assert_eq!((a.min, a.max), (1.0, 10.0));
     }
 
     #[test]

@@ -347,9 +347,11 @@ fn polygon(shape: Shape, x: f32, y: f32, r: f32) -> Vec<Pt> {
             ]
         }
         Shape::Diamond => vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)],
-        // An equilateral triangle in the circle: half side r·√3/2, foot r/2
-        // below the centre.
+        // An equilateral triangle in a circle 1.2 times larger (a
+        // triangle fills less of its circle than the other shapes): half
+        // side R·√3/2, foot R/2 below the centre.
         _ => {
+            let r = r * 1.2;
             let h = r * 0.866_025_4;
             vec![(x, y - r), (x + h, y + r * 0.5), (x - h, y + r * 0.5)]
         }

@@ -287,7 +287,7 @@ pub enum Shape {
     Diamond,
     /// A filled triangle, point up.
     Triangle,
-    /// An upright cross of two strokes (×: see-through, for dense data).
+    /// A diagonal cross (×) of two strokes: see-through, for dense data.
     Cross,
 }
 
@@ -299,7 +299,9 @@ pub struct Marker {
     pub shape: Shape,
     /// Opaque colour.
     pub color: [u8; 3],
-    /// The radius of the circle the shape fits in, in pixels.
+    /// The radius of a circle marker in pixels; the other shapes are sized
+    /// to look about as heavy (a square of half side 0.85·size, a diamond
+    /// of half diagonal size, a triangle in a circle of 1.2·size).
     pub size: f32,
 }
 
