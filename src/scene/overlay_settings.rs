@@ -168,8 +168,7 @@ impl OverlaySettings {
     }
 
     /// Checks the numbers (`normal_length`, `line_width`) by the rules the
-    /// scene parser applies at their lines ([`normal_length_rule`],
-    /// [`line_width_rule`]).
+    /// scene parser applies at their lines.
     pub fn validate(&self) -> Result<()> {
         let fail = |field: &str, message: String| {
             Err(Error::input(
