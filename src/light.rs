@@ -122,7 +122,7 @@ impl ShadingLight {
     /// (a point light at p) or does not reach it (outside a spot's cone).
     /// For an area light, `None`: use [`contribution`], which sums its
     /// emitters.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn incidence(&self, p: DVec3) -> Option<(DVec3, DVec3)> {
         match &self.emitter {
@@ -150,7 +150,7 @@ impl ShadingLight {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn point_incidence(
     position: DVec3,
     attenuation: [f64; 3],
@@ -253,7 +253,7 @@ impl Coefficients {
 /// shadow factor: f(d)·I_L·[k_d·max(0, N·L) + k_s·max(0, N·H)^s].
 ///
 /// `n` and `v` are unit vectors (normal, toward the eye).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     if let Emitter::Area {
@@ -262,17 +262,7 @@ pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, 
         normal,
     } = &light.emitter
     {
-        let il = light.intensity / emitters.len() as f64;
-        let mut sum = DVec3::ZERO;
-        for e in emitters.iter() {
-            if normal.is_some_and(|nrm| (p - *e).dot(nrm) <= 0.0) {
-                continue; // behind a one-sided rectangle
-            }
-            if let Some((l, i)) = point_incidence(*e, *attenuation, il, p) {
-                sum += reflect(c, l, i, n, v);
-            }
-        }
-        return sum;
+        return area_contribution(light.intensity, emitters, *attenuation, *normal, c, p, n, v);
     }
     match light.incidence(p) {
         Some((l, il)) => reflect(c, l, il, n, v),
@@ -280,8 +270,38 @@ pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, 
     }
 }
 
+/// An area light's contribution: the sum over its point emitters, each of
+/// intensity I_L / count (out of line: it is a loop of its own).
+#[inline(never)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the area light's fields and the shading point, passed apart so the common light kinds stay inline"
+)]
+fn area_contribution(
+    intensity: DVec3,
+    emitters: &[DVec3],
+    attenuation: [f64; 3],
+    normal: Option<DVec3>,
+    c: &Coefficients,
+    p: DVec3,
+    n: DVec3,
+    v: DVec3,
+) -> DVec3 {
+    let il = intensity / emitters.len() as f64;
+    let mut sum = DVec3::ZERO;
+    for e in emitters {
+        if normal.is_some_and(|nrm| (p - *e).dot(nrm) <= 0.0) {
+            continue; // behind a one-sided rectangle
+        }
+        if let Some((l, i)) = point_incidence(*e, attenuation, il, p) {
+            sum += reflect(c, l, i, n, v);
+        }
+    }
+    sum
+}
+
 /// k_d·max(0, N·L) + k_s·max(0, N·H)^s, times the incident intensity.
-#[inline]
+#[inline(always)]
 fn reflect(c: &Coefficients, l: DVec3, il: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     let ndotl = n.dot(l);
     if ndotl <= 0.0 {
@@ -292,12 +312,139 @@ fn reflect(c: &Coefficients, l: DVec3, il: DVec3, n: DVec3, v: DVec3) -> DVec3 {
         term += c.diffuse * ndotl.min(1.0);
     }
     if c.has_specular {
-        if let Some(h) = (l + v).try_normalize() {
+        if let Some(h) = unit(l + v) {
             let ndoth = n.dot(h).clamp(0.0, 1.0);
             term += c.specular * spec_pow(ndoth, c.shininess);
         }
     }
     il * term
+}
+
+/// Unit `v`, or `None` where it has no direction (zero, not finite):
+/// `v · (1/‖v‖)`, the same bits as glam's `try_normalize`, with its
+/// validity tested on ‖v‖² directly.
+#[inline(always)]
+#[must_use]
+pub(crate) fn unit(v: DVec3) -> Option<DVec3> {
+    let len2 = v.dot(v);
+    if len2 > 0.0 && len2 < f64::INFINITY {
+        Some(v * (1.0 / len2.sqrt()))
+    } else {
+        None
+    }
+}
+
+/// A light as the per-pixel paths evaluate it: the two common kinds
+/// flattened (no `Arc`, no option), every other kind by its index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Lamp {
+    /// A directional light: the unit vector toward it and I_L.
+    Directional { to_light: DVec3, intensity: DVec3 },
+    /// A point light: position, a0, a1, a2 and I_L.
+    Point {
+        position: DVec3,
+        attenuation: [f64; 3],
+        intensity: DVec3,
+    },
+    /// Any other kind: its index among the lights.
+    Other(usize),
+}
+
+/// The lights of a scene flattened for the per-pixel paths (Phong, the
+/// shadow mode's terms): the same model, term for term and operation for
+/// operation, as [`contribution`], with the common point and directional
+/// lights inline.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Lamps {
+    lamps: Vec<Lamp>,
+}
+
+impl Lamps {
+    /// The lamps of `lights`, in the same order.
+    #[must_use]
+    pub fn new(lights: &[ShadingLight]) -> Self {
+        let lamps = lights
+            .iter()
+            .enumerate()
+            .map(|(k, l)| match l.emitter {
+                Emitter::Directional { to_light } => Lamp::Directional {
+                    to_light,
+                    intensity: l.intensity,
+                },
+                Emitter::Point {
+                    position,
+                    attenuation,
+                } => Lamp::Point {
+                    position,
+                    attenuation,
+                    intensity: l.intensity,
+                },
+                _ => Lamp::Other(k),
+            })
+            .collect();
+        Lamps { lamps }
+    }
+
+    /// The lamps, in the lights' order.
+    #[must_use]
+    pub(crate) fn lamps(&self) -> &[Lamp] {
+        &self.lamps
+    }
+
+    /// Light `k`'s contribution at `p` ([`contribution`] of `lights[k]`,
+    /// the same bits).
+    #[inline(always)]
+    #[must_use]
+    pub fn term(
+        &self,
+        k: usize,
+        lights: &[ShadingLight],
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        v: DVec3,
+    ) -> DVec3 {
+        match self.lamps[k] {
+            Lamp::Directional {
+                to_light,
+                intensity,
+            } => reflect(c, to_light, intensity, n, v),
+            Lamp::Point {
+                position,
+                attenuation,
+                intensity,
+            } => {
+                let to = position - p;
+                let d = to.length();
+                if d > 0.0 && d < f64::INFINITY {
+                    reflect(c, to / d, intensity * attenuate(attenuation, d), n, v)
+                } else {
+                    DVec3::ZERO
+                }
+            }
+            Lamp::Other(k) => contribution(&lights[k], c, p, n, v),
+        }
+    }
+
+    /// The full model at a point, as [`illuminate`] (the same bits).
+    #[inline(always)]
+    #[must_use]
+    pub fn illuminate(
+        &self,
+        lights: &[ShadingLight],
+        c: &Coefficients,
+        p: DVec3,
+        n: DVec3,
+        v: DVec3,
+    ) -> DVec3 {
+        let mut i = c.ambient;
+        if c.has_diffuse || c.has_specular {
+            for k in 0..self.lamps.len() {
+                i += self.term(k, lights, c, p, n, v);
+            }
+        }
+        i
+    }
 }
 
 /// The full model at a point: ambient plus every light's contribution.

@@ -277,17 +277,17 @@ impl Vertices {
         let codes = clip.map(|c| proj.vol.outcode(c));
 
         let shading = scene.render.shading;
-        let ctx = ShadeContext {
-            lights: scene_x
+        let ctx = ShadeContext::new(
+            scene_x
                 .lights
                 .iter()
                 .filter_map(ShadingLight::resolve)
                 .collect(),
-            eye: scene.camera.eye,
+            scene.camera.eye,
             shading,
-            shadow_slot: vec![None; scene_x.lights.len()],
-            shadowed: 0,
-        };
+            vec![None; scene_x.lights.len()],
+            0,
+        );
         let coeffs = Coefficients::new(&scene_x.materials[obj.material], scene_x.ambient);
         let na = ctx.vertex_attr_count(obj.two_sided);
         let attrs = idx.map(|i| {

@@ -177,13 +177,13 @@ impl Renderer {
                 format!("at most {MAX_SHADOWED} lights may cast shadows"),
             ));
         }
-        let ctx = ShadeContext {
+        let ctx = ShadeContext::new(
             lights,
-            eye: scene.camera.eye,
-            shading: scene.render.shading,
+            scene.camera.eye,
+            scene.render.shading,
             shadow_slot,
-            shadowed: casting.len(),
-        };
+            casting.len(),
+        );
         let mut objects = prepare(scene);
         let optics = Optics::ranked(
             scene

@@ -64,13 +64,13 @@ impl Renderer {
                     o
                 })
                 .collect();
-            let ctx = ShadeContext {
-                lights: light.into_iter().cloned().collect(),
-                eye: self.ctx.eye,
-                shading: self.ctx.shading,
-                shadow_slot: light.map_or_else(Vec::new, |_| vec![Some(0)]),
-                shadowed: 1,
-            };
+            let ctx = ShadeContext::new(
+                light.into_iter().cloned().collect(),
+                self.ctx.eye,
+                self.ctx.shading,
+                light.map_or_else(Vec::new, |_| vec![Some(0)]),
+                1,
+            );
             let mut verts: Vec<Verts> = objects.iter().map(|_| Verts::default()).collect();
             for (o, v) in objects.iter().zip(verts.iter_mut()) {
                 vertex_stage(

@@ -402,13 +402,7 @@ pub(super) fn depth_pass(
         perspective: true,
         ortho_far: view.ortho_far,
     };
-    let ctx = ShadeContext {
-        lights: Vec::new(),
-        eye: DVec3::ZERO,
-        shading: Shading::Flat,
-        shadow_slot: Vec::new(),
-        shadowed: 0,
-    };
+    let ctx = ShadeContext::new(Vec::new(), DVec3::ZERO, Shading::Flat, Vec::new(), 0);
     verts.resize_with(objects.len(), Verts::default);
     for (o, v) in objects.iter().zip(verts.iter_mut()) {
         vertex_stage(o, 0, &view.matrix, &geo, threads, v);

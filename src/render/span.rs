@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use crate::scene::Shading;
-use crate::shade::{clamp_rgb, Attrs, MAX_SHADOWED};
+use crate::shade::{clamp_rgb, phong4, Attrs, Batch, LANES, MAX_SHADOWED};
 use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::fill::{Setup, Stage, Target, MAX_PLANES};
@@ -39,31 +39,68 @@ impl Stage<'_> {
         let depth = &mut band.depth[base + x0 as usize..base + x1 as usize];
         let color = &mut band.color[base + x0 as usize..base + x1 as usize];
         let mut fragments = 0;
-        for (i, (d, c)) in depth.iter_mut().zip(color.iter_mut()).enumerate() {
+        // Phong: the visible pixels are shaded four at a time.
+        let mut batch = Batch::new();
+        let mut waiting = [0usize; LANES];
+        let mut count = 0;
+        for i in 0..depth.len() {
             let qf = q as f32;
-            if qf > *d {
-                *d = qf;
+            if qf > depth[i] {
+                depth[i] = qf;
                 fragments += 1;
                 let fi = i as f64;
                 let inv = if perspective { 1.0 / q } else { 1.0 };
                 let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
                 let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
-                *c = match shading {
-                    Shading::Flat => s.flat,
-                    Shading::Gouraud => clamp_rgb(v3(Attrs::RGB)),
+                match shading {
+                    Shading::Flat => color[i] = s.flat,
+                    Shading::Gouraud => color[i] = clamp_rgb(v3(Attrs::RGB)),
                     Shading::Phong => {
-                        let p = v3(Attrs::POSITION);
-                        let mut nrm = v3(Attrs::NORMAL);
-                        if s.back {
-                            nrm = -nrm;
+                        let nrm = v3(Attrs::NORMAL);
+                        let nrm = if s.back { -nrm } else { nrm };
+                        batch.set(count, v3(Attrs::POSITION), nrm);
+                        waiting[count] = i;
+                        count += 1;
+                        if count == LANES {
+                            self.shade_batch(o, s, &batch, &waiting, color);
+                            count = 0;
                         }
-                        self.ctx.phong_color(&o.coeffs, p, nrm, s.face_normal)
                     }
-                };
+                }
             }
             q += s.q.gx;
         }
+        if count > 0 {
+            // The last, partial batch: the unused lanes repeat lane 0.
+            batch.pad(count);
+            self.shade_batch(o, s, &batch, &waiting[..count], color);
+        }
         fragments
+    }
+
+    /// Shades a batch of Phong pixels and stores the first
+    /// `pixels.len()` colours at those indices of `color`.
+    #[inline(always)]
+    fn shade_batch(
+        &self,
+        o: &Prepared,
+        s: &Setup,
+        batch: &Batch,
+        pixels: &[usize],
+        color: &mut [[f32; 3]],
+    ) {
+        let ctx = self.ctx;
+        let c = phong4(
+            &ctx.lamps,
+            &ctx.lights,
+            &o.coeffs,
+            ctx.eye,
+            s.face_normal,
+            batch,
+        );
+        for (&i, c) in pixels.iter().zip(c) {
+            color[i] = c;
+        }
     }
 
     /// The shadow mode's span: depth test, then the base colour (unclamped),

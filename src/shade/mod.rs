@@ -16,9 +16,13 @@
 //! What it does not do: coverage, interpolation or depth (modules `raster`
 //! and `render`); the model itself (module `light`).
 
+mod lanes;
+
 use glam::DVec3;
 
-use crate::light::{contribution, illuminate, Coefficients, ShadingLight};
+use crate::light::{illuminate, unit, Coefficients, Lamps, ShadingLight};
+
+pub(crate) use lanes::{phong4, Batch, LANES};
 
 /// The most lights that may cast shadows in one scene.
 pub const MAX_SHADOWED: usize = 8;
@@ -36,6 +40,8 @@ pub struct ShadeContext {
     /// For each of `lights`, its slot among the shadow-casting lights, or
     /// `None` when it casts none.
     pub shadow_slot: Vec<Option<usize>>,
+    /// `lights` flattened for the per-pixel paths.
+    pub lamps: Lamps,
     /// How many lights cast shadows. Zero: colours are final when shaded.
     /// Otherwise shading is split (the deferred shadow mode): the ambient
     /// term plus every light that casts no shadow (the base), and each
@@ -131,6 +137,26 @@ impl Attrs {
 }
 
 impl ShadeContext {
+    /// A context for `lights` seen from `eye`; `shadow_slot` gives each
+    /// light's slot among the `shadowed` shadow-casting ones.
+    #[must_use]
+    pub fn new(
+        lights: Vec<ShadingLight>,
+        eye: DVec3,
+        shading: Shading,
+        shadow_slot: Vec<Option<usize>>,
+        shadowed: usize,
+    ) -> Self {
+        ShadeContext {
+            lamps: Lamps::new(&lights),
+            lights,
+            eye,
+            shading,
+            shadow_slot,
+            shadowed,
+        }
+    }
+
     /// How many attributes each vertex carries for this shading method.
     ///
     /// In the shadow mode, Gouraud vertices carry their normal (for the
@@ -174,8 +200,8 @@ impl ShadeContext {
             *t = DVec3::ZERO;
         }
         if c.has_diffuse || c.has_specular {
-            for (light, slot) in self.lights.iter().zip(&self.shadow_slot) {
-                let term = contribution(light, c, p, n, v);
+            for (k, slot) in self.shadow_slot.iter().enumerate() {
+                let term = self.lamps.term(k, &self.lights, c, p, n, v);
                 match slot {
                     Some(k) => terms[*k] = term,
                     None => base += term,
@@ -263,9 +289,9 @@ impl ShadeContext {
         n: DVec3,
         face_normal: DVec3,
     ) -> [f32; 3] {
-        let n = n.try_normalize().unwrap_or(face_normal);
-        let v = to_eye(self.eye, p, n);
-        clamp_rgb(illuminate(&self.lights, c, p, n, v))
+        let n = unit(n).unwrap_or(face_normal);
+        let v = unit(self.eye - p).unwrap_or(n);
+        clamp_rgb(self.lamps.illuminate(&self.lights, c, p, n, v))
     }
 }
 

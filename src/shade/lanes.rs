@@ -1,0 +1,499 @@
+//! Phong shading four pixels at a time: the illumination model evaluated
+//! on lanes of four f64 values (structure of arrays, one lane a pixel), so
+//! the compiler turns each operation into packed SIMD (two SSE2 registers
+//! on baseline x86-64, NEON on aarch64) without shuffles.
+//!
+//! **The same bits as one pixel at a time.** Every lane runs exactly the
+//! scalar formula of module `light` ([`Lamps::illuminate`] and
+//! [`clamp_rgb`]): the same IEEE operations (add, subtract, multiply,
+//! divide, square root, compare) in the same order, with the scalar
+//! code's branches turned into per-lane selects between values both
+//! computed. Nothing here fuses a multiply-add or takes an approximate
+//! reciprocal, and no lane depends on another, so a pixel's colour does
+//! not depend on which pixels share its batch. Light kinds the lanes do
+//! not know (spot, area) and non-integer specular exponents are evaluated
+//! per lane by the scalar code itself.
+//!
+//! What it does not do: interpolate (the span does), depth-test, or the
+//! shadow mode's split terms.
+
+use std::array;
+use std::ops::{Add, Div, Mul, Sub};
+
+use glam::DVec3;
+use wide::{f64x4, CmpGt, CmpLe, CmpLt};
+
+use crate::light::{Coefficients, Lamp, Lamps, ShadingLight};
+
+/// Pixels per batch.
+pub(crate) const LANES: usize = 4;
+
+/// Four f64 lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct F4(f64x4);
+
+/// A lane mask: all bits set where true, none where false (what packed
+/// compares produce, so selects are bitwise and/or).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct M4(f64x4);
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                F4($tr::$f(self.0, o.0))
+            }
+        }
+    };
+}
+lanewise!(Add, add);
+lanewise!(Sub, sub);
+lanewise!(Mul, mul);
+lanewise!(Div, div);
+
+impl F4 {
+    #[inline(always)]
+    pub(crate) fn splat(v: f64) -> F4 {
+        F4(f64x4::splat(v))
+    }
+
+    #[inline(always)]
+    fn lane(self, k: usize) -> f64 {
+        self.0.to_array()[k]
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> F4 {
+        F4(self.0.sqrt())
+    }
+
+    /// `f64::min` per lane (NaN in one operand gives the other).
+    #[inline(always)]
+    fn min(self, o: F4) -> F4 {
+        F4(self.0.min(o.0))
+    }
+
+    /// `f64::max` per lane (NaN in one operand gives the other).
+    #[inline(always)]
+    fn max(self, o: F4) -> F4 {
+        F4(self.0.max(o.0))
+    }
+
+    #[inline(always)]
+    fn gt(self, o: F4) -> M4 {
+        M4(self.0.cmp_gt(o.0))
+    }
+
+    #[inline(always)]
+    fn le(self, o: F4) -> M4 {
+        M4(self.0.cmp_le(o.0))
+    }
+
+    #[inline(always)]
+    fn lt(self, o: F4) -> M4 {
+        M4(self.0.cmp_lt(o.0))
+    }
+
+    /// `f(lane)` for each lane, one at a time (the scalar fallbacks).
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> F4 {
+        F4(f64x4::new(self.0.to_array().map(f)))
+    }
+}
+
+impl M4 {
+    #[inline(always)]
+    fn and(self, o: M4) -> M4 {
+        M4(self.0 & o.0)
+    }
+
+    /// `a` where set, else `b` (bitwise: exactly one of the two values).
+    #[inline(always)]
+    fn select(self, a: F4, b: F4) -> F4 {
+        F4(self.0.blend(a.0, b.0))
+    }
+
+    #[inline(always)]
+    fn select3(self, a: V4, b: V4) -> V4 {
+        V4 {
+            x: self.select(a.x, b.x),
+            y: self.select(a.y, b.y),
+            z: self.select(a.z, b.z),
+        }
+    }
+
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.any()
+    }
+}
+
+/// Four 3-vectors, component by component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct V4 {
+    pub x: F4,
+    pub y: F4,
+    pub z: F4,
+}
+
+impl V4 {
+    #[inline(always)]
+    pub(crate) fn splat(v: DVec3) -> V4 {
+        V4 {
+            x: F4::splat(v.x),
+            y: F4::splat(v.y),
+            z: F4::splat(v.z),
+        }
+    }
+
+    /// Lane `k` as a vector.
+    #[inline(always)]
+    pub(crate) fn lane(&self, k: usize) -> DVec3 {
+        DVec3::new(self.x.lane(k), self.y.lane(k), self.z.lane(k))
+    }
+
+    /// Four vectors into lanes.
+    #[inline(always)]
+    fn from_lanes(v: [DVec3; LANES]) -> V4 {
+        V4 {
+            x: F4(f64x4::new(v.map(|v| v.x))),
+            y: F4(f64x4::new(v.map(|v| v.y))),
+            z: F4(f64x4::new(v.map(|v| v.z))),
+        }
+    }
+
+    /// glam's `dot`: (x·x′ + y·y′) + z·z′.
+    #[inline(always)]
+    fn dot(self, o: V4) -> F4 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    #[inline(always)]
+    fn add(self, o: V4) -> V4 {
+        V4 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+
+    #[inline(always)]
+    fn sub(self, o: V4) -> V4 {
+        V4 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+
+    /// Component-wise product.
+    #[inline(always)]
+    fn mul(self, o: V4) -> V4 {
+        V4 {
+            x: self.x * o.x,
+            y: self.y * o.y,
+            z: self.z * o.z,
+        }
+    }
+
+    #[inline(always)]
+    fn scale(self, f: F4) -> V4 {
+        V4 {
+            x: self.x * f,
+            y: self.y * f,
+            z: self.z * f,
+        }
+    }
+
+    #[inline(always)]
+    fn div(self, f: F4) -> V4 {
+        V4 {
+            x: self.x / f,
+            y: self.y / f,
+            z: self.z / f,
+        }
+    }
+
+    /// `light::unit`: v·(1/‖v‖) where ‖v‖² is positive and finite.
+    #[inline(always)]
+    fn unit(self) -> (V4, M4) {
+        let len2 = self.dot(self);
+        let ok = len2
+            .gt(F4::splat(0.0))
+            .and(len2.lt(F4::splat(f64::INFINITY)));
+        // Lanes that fail compute garbage that is never selected.
+        (self.scale(F4::splat(1.0) / len2.sqrt()), ok)
+    }
+}
+
+/// The specular exponent as the lanes evaluate it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Power {
+    /// s = 0: x^0 = 1.
+    One,
+    /// An integer 1..=64: exact repeated squaring, as `light::spec_pow`.
+    Int(u32),
+    /// Anything else: `libm::pow` per lane.
+    Real(f64),
+}
+
+impl Power {
+    fn of(s: f64) -> Power {
+        if s == 0.0 {
+            Power::One
+        } else if s <= 64.0 && f64::from(s as u32) == s {
+            Power::Int(s as u32)
+        } else {
+            Power::Real(s)
+        }
+    }
+
+    /// `light::spec_pow(x, s)` per lane.
+    #[inline(always)]
+    fn pow(self, x: F4) -> F4 {
+        let positive = x.gt(F4::splat(0.0));
+        let v = match self {
+            Power::One => return F4::splat(1.0),
+            Power::Int(mut n) => {
+                let (mut base, mut acc) = (x, F4::splat(1.0));
+                while n > 0 {
+                    if n & 1 == 1 {
+                        acc = acc * base;
+                    }
+                    base = base * base;
+                    n >>= 1;
+                }
+                acc
+            }
+            Power::Real(s) => x.map(|v| if v > 0.0 { libm::pow(v, s) } else { 0.0 }),
+        };
+        positive.select(v, F4::splat(0.0))
+    }
+}
+
+/// Four pixels to shade: interpolated world positions and normals (the
+/// normals already turned to the viewer's side, not unit), gathered one
+/// pixel at a time.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Batch {
+    p: [DVec3; LANES],
+    n: [DVec3; LANES],
+}
+
+/// Colours of four pixels: `ShadeContext::phong_color` per lane, the same
+/// bits. `face_normal` stands in where an interpolated normal vanishes.
+#[inline(always)]
+pub(crate) fn phong4(
+    lamps: &Lamps,
+    lights: &[ShadingLight],
+    c: &Coefficients,
+    eye: DVec3,
+    face_normal: DVec3,
+    batch: &Batch,
+) -> [[f32; 3]; LANES] {
+    let b = Lanes {
+        p: V4::from_lanes(batch.p),
+        n: V4::from_lanes(batch.n),
+    };
+    let (nu, ok) = b.n.unit();
+    let n = ok.select3(nu, V4::splat(face_normal));
+    let (vu, ok) = V4::splat(eye).sub(b.p).unit();
+    let v = ok.select3(vu, n);
+    let mut i = V4::splat(c.ambient);
+    if c.has_diffuse || c.has_specular {
+        let power = Power::of(c.shininess);
+        for (k, lamp) in lamps.lamps().iter().enumerate() {
+            let term = match *lamp {
+                Lamp::Directional {
+                    to_light,
+                    intensity,
+                } => {
+                    let l = V4::splat(to_light);
+                    reflect4(c, power, l, V4::splat(intensity), n, v, None)
+                }
+                Lamp::Point {
+                    position,
+                    attenuation,
+                    intensity,
+                } => {
+                    let to = V4::splat(position).sub(b.p);
+                    let d = to.dot(to).sqrt();
+                    let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
+                    let l = to.div(d);
+                    let [a0, a1, a2] = attenuation.map(F4::splat);
+                    let denom = a0 + d * (a1 + d * a2);
+                    let one = F4::splat(1.0);
+                    let f = denom.le(one).select(one, one / denom);
+                    let il = V4::splat(intensity).scale(f);
+                    reflect4(c, power, l, il, n, v, Some(ok))
+                }
+                Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
+                    let (p, nl, vl) = (b.p.lane(lane), n.lane(lane), v.lane(lane));
+                    lamps.term(k, lights, c, p, nl, vl)
+                })),
+            };
+            i = i.add(term);
+        }
+    }
+    // clamp_rgb: clamp to [0, 1], then narrow.
+    let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+    let clamp = |x: F4| x.max(zero).min(one);
+    let (r, g, bl) = (clamp(i.x), clamp(i.y), clamp(i.z));
+    let (r, g, bl) = (r.0.to_array(), g.0.to_array(), bl.0.to_array());
+    array::from_fn(|k| [r[k] as f32, g[k] as f32, bl[k] as f32])
+}
+
+/// `light::reflect` per lane: k_d·max(0, N·L) + k_s·max(0, N·H)^s, times
+/// the incident intensity; 0 where N·L ≤ 0 or `valid` is unset.
+#[inline(always)]
+fn reflect4(c: &Coefficients, power: Power, l: V4, il: V4, n: V4, v: V4, valid: Option<M4>) -> V4 {
+    let ndotl = n.dot(l);
+    let mut lit = ndotl.gt(F4::splat(0.0));
+    if let Some(ok) = valid {
+        lit = lit.and(ok);
+    }
+    let zero = V4::splat(DVec3::ZERO);
+    if !lit.any() {
+        return zero;
+    }
+    let mut term = zero;
+    if c.has_diffuse {
+        let m = ndotl.min(F4::splat(1.0));
+        term = term.add(V4::splat(c.diffuse).scale(m));
+    }
+    if c.has_specular {
+        let (h, ok) = l.add(v).unit();
+        let ndoth = n.dot(h).max(F4::splat(0.0)).min(F4::splat(1.0));
+        let spec = V4::splat(c.specular).scale(power.pow(ndoth));
+        term = ok.select3(term.add(spec), term);
+    }
+    lit.select3(il.mul(term), zero)
+}
+
+/// A batch in lanes.
+struct Lanes {
+    p: V4,
+    n: V4,
+}
+
+impl Batch {
+    /// An empty batch.
+    pub(crate) fn new() -> Batch {
+        Batch {
+            p: [DVec3::ZERO; LANES],
+            n: [DVec3::ZERO; LANES],
+        }
+    }
+
+    /// Puts pixel `k`'s position and normal.
+    #[inline(always)]
+    pub(crate) fn set(&mut self, k: usize, p: DVec3, n: DVec3) {
+        self.p[k] = p;
+        self.n[k] = n;
+    }
+
+    /// Fills lanes `from..` with lane 0 (a partial batch's unused lanes).
+    #[inline(always)]
+    pub(crate) fn pad(&mut self, from: usize) {
+        for k in from..LANES {
+            self.p[k] = self.p[0];
+            self.n[k] = self.n[0];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::light::{Emitter, ShadingLight};
+    use crate::scene::Material;
+    use crate::shade::ShadeContext;
+
+    /// xorshift64*: deterministic.
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state >> 12;
+        *state ^= *state << 25;
+        *state ^= *state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn four_lanes_give_the_scalar_bits() {
+        let lights = vec![
+            ShadingLight {
+                emitter: Emitter::Point {
+                    position: DVec3::new(3.0, 5.0, 4.0),
+                    attenuation: [1.0, 0.1, 0.01],
+                },
+                intensity: DVec3::new(1.0, 0.95, 0.9),
+            },
+            ShadingLight {
+                emitter: Emitter::Directional {
+                    to_light: DVec3::new(-1.0, 0.6, 0.4).normalize(),
+                },
+                intensity: DVec3::new(0.25, 0.3, 0.45),
+            },
+            ShadingLight::resolve(&crate::scene::Light {
+                kind: crate::scene::LightKind::Spot {
+                    position: DVec3::new(0.0, 4.0, 0.0),
+                    direction: DVec3::new(0.0, -1.0, 0.0),
+                    cone: 40.0,
+                    falloff: 2.0,
+                },
+                ..crate::scene::Light::point(DVec3::ZERO)
+            })
+            .unwrap(),
+        ];
+        let eye = DVec3::new(0.0, 2.0, 6.0);
+        let ctx = ShadeContext::new(
+            lights.clone(),
+            eye,
+            crate::scene::Shading::Phong,
+            vec![None; 3],
+            0,
+        );
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        for shininess in [0.0, 1.0, 24.0, 48.0, 64.0, 7.5, 200.0] {
+            let mut m = Material::new("m");
+            m.ka = DVec3::splat(0.3);
+            m.kd = DVec3::new(0.8, 0.12, 0.1);
+            m.ks = DVec3::splat(0.6);
+            m.shininess = shininess;
+            let c = Coefficients::new(&m, DVec3::splat(0.25));
+            for _ in 0..500 {
+                let mut b = Batch::new();
+                for lane in 0..LANES {
+                    let p = DVec3::new(
+                        rng(&mut state) * 4.0 - 2.0,
+                        rng(&mut state),
+                        rng(&mut state) * 2.0 - 1.0,
+                    );
+                    // Some normals vanish (the face normal stands in),
+                    // some point away from every light.
+                    let n = if lane == 3 && rng(&mut state) < 0.2 {
+                        DVec3::ZERO
+                    } else {
+                        DVec3::new(
+                            rng(&mut state) - 0.5,
+                            rng(&mut state) - 0.3,
+                            rng(&mut state) - 0.5,
+                        ) * 3.0
+                    };
+                    b.set(lane, p, n);
+                }
+                let face = DVec3::Y;
+                let got = phong4(&ctx.lamps, &ctx.lights, &c, eye, face, &b);
+                for (lane, got) in got.iter().enumerate() {
+                    let want = ctx.phong_color(&c, b.p[lane], b.n[lane], face);
+                    assert_eq!(
+                        got.map(f32::to_bits),
+                        want.map(f32::to_bits),
+                        "s = {shininess}, lane {lane}"
+                    );
+                }
+            }
+        }
+    }
+}
