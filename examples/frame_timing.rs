@@ -25,11 +25,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for _ in 0..frames {
         r.render_into(&mut frame);
         let s = &frame.stats;
-        let total = s.vertex_ms + s.raster_ms + s.shadow_ms;
+        let total = s.vertex_ms + s.raster_ms + s.shadow_ms + s.transparency_ms;
         totals.push(total);
         println!(
-            "vertex {:7.2} ms  raster {:7.2} ms  shadows {:7.2} ms  total {total:7.2} ms",
-            s.vertex_ms, s.raster_ms, s.shadow_ms
+            "vertex {:7.2} ms  raster {:7.2} ms  shadows {:7.2} ms  transparency {:7.2} ms  total {total:7.2} ms",
+            s.vertex_ms, s.raster_ms, s.shadow_ms, s.transparency_ms
         );
     }
     totals.sort_by(f64::total_cmp);

@@ -110,6 +110,17 @@ impl Rays {
     /// image (or is not finite).
     #[inline]
     pub(crate) fn pixel_of(&self, p: DVec3) -> Option<(usize, usize)> {
+        let (sx, sy) = self.screen_of(p)?;
+        let inside =
+            sx >= 0.0 && sx < f64::from(self.width) && sy >= 0.0 && sy < f64::from(self.height);
+        // In range and ≥ 0, so truncation is the floor.
+        inside.then_some((sx as usize, sy as usize))
+    }
+
+    /// Continuous screen position (pixels from the top-left corner) of a
+    /// world point in front of the eye, inside the image or not.
+    #[inline]
+    pub(crate) fn screen_of(&self, p: DVec3) -> Option<(f64, f64)> {
         let d = p - self.eye;
         let w = d.dot(self.forward);
         if w.is_nan() || w <= 0.0 {
@@ -117,12 +128,7 @@ impl Rays {
         }
         let nx = d.dot(self.right) / (w * self.right.length_squared());
         let ny = d.dot(self.up) / (w * self.up.length_squared());
-        let sx = (nx + 1.0) * self.half_w;
-        let sy = (1.0 - ny) * self.half_h;
-        let inside =
-            sx >= 0.0 && sx < f64::from(self.width) && sy >= 0.0 && sy < f64::from(self.height);
-        // In range and ≥ 0, so truncation is the floor.
-        inside.then_some((sx as usize, sy as usize))
+        Some(((nx + 1.0) * self.half_w, (1.0 - ny) * self.half_h))
     }
 
     /// The world size of a pixel at view depth `w`.

@@ -15,6 +15,9 @@ use glam::DVec3;
 use super::lists::{Fragment, FragmentLists, Listed};
 use super::optics::{blend, refract, Optics, Refraction};
 use crate::camera::Rays;
+
+/// The most pixels a marched ray moves on the screen in one step.
+const MAX_STEP_PIXELS: f64 = 16.0;
 use crate::parallel;
 
 /// What a transmitted ray sees: a fragment, an opaque pixel, or nothing.
@@ -291,7 +294,7 @@ impl Composite<'_> {
             } else {
                 f64::INFINITY
             };
-            t += to_surface.clamp(px, 16.0 * px);
+            t += self.step(from, dir, t, to_surface.max(px), px);
         }
         let (mut t_hi, mut what) = hit.ok_or(last)?;
         // Halve the last step (at most 16 pixels) to a quarter pixel: the
@@ -309,6 +312,39 @@ impl Composite<'_> {
             }
         }
         Ok((what, from + dir * t_hi))
+    }
+
+    /// The next step along the ray `from + t·dir`: `want` (the distance to
+    /// the surface seen here), cut so that the projected ray moves at most
+    /// [`MAX_STEP_PIXELS`] on the screen, and at least `min` (a pixel's
+    /// world size), so that no surface is stepped over yet a ray running
+    /// almost along the view reaches a surface far behind in a few steps.
+    fn step(&self, from: DVec3, dir: DVec3, t: f64, want: f64, min: f64) -> f64 {
+        let rays = self.rays;
+        let Some((x0, y0)) = rays.screen_of(from + dir * t) else {
+            return min;
+        };
+        let mut dt = want.min(1e30);
+        for _ in 0..8 {
+            if dt <= min {
+                return min;
+            }
+            let moved = rays
+                .screen_of(from + dir * (t + dt))
+                .map_or(f64::INFINITY, |(x, y)| ((x - x0) * (x - x0) + (y - y0) * (y - y0)).sqrt());
+            if moved <= MAX_STEP_PIXELS {
+                return dt;
+            }
+            // The screen position is a ratio of linear functions of t: at
+            // most proportional, so shrinking by the ratio overshoots
+            // only towards the eye, and the loop tightens it.
+            dt *= if moved.is_finite() {
+                0.9 * MAX_STEP_PIXELS / moved
+            } else {
+                0.25
+            };
+        }
+        dt.max(min)
     }
 
     /// What the ray travelling along `dir` inside the object sees after

@@ -231,16 +231,24 @@ impl<F: Listed> BandLists<F> {
 }
 
 /// Every band's fragments, sorted and concatenated: per-pixel lists,
-/// nearest first, found by a binary search within their row (a start
-/// index per row, none per pixel).
+/// nearest first, found in constant time. Each row keeps the span of
+/// pixels from its first to its last pixel with fragments and, for each
+/// pixel of that span, the index of its first fragment: memory grows with
+/// the rows' spans of transparent fragments (4 bytes a pixel of span), not
+/// with the image.
 #[derive(Debug)]
 pub(crate) struct FragmentLists<F> {
     frags: Vec<F>,
     extra: Vec<[f32; 3]>,
     stride: usize,
     width: usize,
-    /// Index of the first fragment of each row, and the total at the end.
-    rows: Vec<usize>,
+    /// Per row: the first pixel of its span (column) and where the span's
+    /// offsets start in `offsets`; rows without fragments have an empty
+    /// span (their next row's offsets start at the same place).
+    rows: Vec<(u32, u32)>,
+    /// Per pixel of each row's span, the index of its first fragment; one
+    /// more after each span (the end of its last pixel's list).
+    offsets: Vec<u32>,
 }
 
 impl<F: Listed> FragmentLists<F> {
@@ -267,15 +275,14 @@ impl<F: Listed> FragmentLists<F> {
             extra.extend_from_slice(&b.extra);
         }
         let width = width.max(1);
-        let rows = (0..=height)
-            .map(|y| frags.partition_point(|f: &F| (f.pixel() as usize) < y * width))
-            .collect();
+        let (rows, offsets) = spans(&frags, width, height);
         FragmentLists {
             frags,
             extra,
             stride,
             width,
             rows,
+            offsets,
         }
     }
 
@@ -307,16 +314,54 @@ impl<F: Listed> FragmentLists<F> {
     /// The fragments of `pixel`, nearest first, and the index of the first.
     #[inline]
     pub fn at(&self, pixel: usize) -> (usize, &[F]) {
-        let y = pixel / self.width;
-        let (Some(&start), Some(&end)) = (self.rows.get(y), self.rows.get(y + 1)) else {
+        let (y, x) = (pixel / self.width, pixel % self.width);
+        let (Some(&(x0, at)), Some(&(_, next))) = (self.rows.get(y), self.rows.get(y + 1)) else {
             return (self.frags.len(), &[]);
         };
-        let row = &self.frags[start..end];
-        let p = pixel as u32;
-        let lo = row.partition_point(|f| f.pixel() < p);
-        let n = row[lo..].partition_point(|f| f.pixel() == p);
-        (start + lo, &row[lo..lo + n])
+        // The row's span holds next − at − 1 pixels from x0.
+        let (k, span) = (x.wrapping_sub(x0 as usize), (next - at) as usize);
+        if span == 0 || k >= span - 1 {
+            return (self.frags.len(), &[]);
+        }
+        let i = at as usize + k;
+        let (first, end) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+        (first, &self.frags[first..end])
     }
+}
+
+/// Per row of `frags` (sorted by pixel, rows of `width`), the span from
+/// its first to its last pixel with fragments and each span pixel's first
+/// fragment index (see [`FragmentLists`]); `height + 1` row entries, the
+/// last an empty span at the end.
+fn spans<F: Listed>(frags: &[F], width: usize, height: usize) -> (Vec<(u32, u32)>, Vec<u32>) {
+    let mut rows = Vec::with_capacity(height + 1);
+    let mut offsets = Vec::new();
+    let mut i = 0;
+    for y in 0..height {
+        let row_end = (y + 1) * width;
+        let start = i;
+        while i < frags.len() && (frags[i].pixel() as usize) < row_end {
+            i += 1;
+        }
+        let at = offsets.len() as u32;
+        if start == i {
+            rows.push((0, at));
+            continue;
+        }
+        let x0 = frags[start].pixel() as usize - y * width;
+        let x1 = frags[i - 1].pixel() as usize - y * width;
+        rows.push((x0 as u32, at));
+        let mut f = start;
+        for x in x0..=x1 {
+            offsets.push(f as u32);
+            while f < i && frags[f].pixel() as usize == y * width + x {
+                f += 1;
+            }
+        }
+        offsets.push(i as u32);
+    }
+    rows.push((0, offsets.len() as u32));
+    (rows, offsets)
 }
 
 /// The light a light view's transparent fragments at `texel` let through to

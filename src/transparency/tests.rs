@@ -228,3 +228,37 @@ fn ties_are_broken_by_content() {
     assert_eq!(x.order(&y), Ordering::Greater);
     assert_eq!(x.order(&x), Ordering::Equal);
 }
+
+#[test]
+fn every_pixels_list_is_found_in_constant_time() {
+    // A 37 × 9 image in bands of 3 rows, fragments scattered over a few
+    // rows (some rows empty, some spans one pixel wide): `at` returns
+    // exactly the fragments of each pixel, in order, and the index of
+    // the first, as a search of the whole list would.
+    let (w, h) = (37usize, 9usize);
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) as usize
+    };
+    let mut bands: Vec<BandLists<Fragment>> = (0..3).map(|_| BandLists::new(3 * w, 0)).collect();
+    for k in 0..120 {
+        let y = [0, 2, 2, 4, 5, 5, 5, 8][next() % 8];
+        let x = if y == 4 { 17 } else { next() % w };
+        let p = y * w + x;
+        bands[y / 3].push(frag(p, (next() % 50) as f32 + 1.0, k, 0.5), &[]);
+    }
+    let lists = FragmentLists::finish(bands, (w, h), 2);
+    let all = lists.fragments();
+    for p in 0..w * h {
+        let first = all.partition_point(|f| (f.pixel as usize) < p);
+        let n = all[first..].partition_point(|f| f.pixel as usize == p);
+        let (at, run) = lists.at(p);
+        assert_eq!(run, &all[first..first + n], "pixel {p}");
+        if n > 0 {
+            assert_eq!(at, first, "pixel {p}");
+        }
+    }
+    assert_eq!(lists.at(w * h).1.len(), 0);
+    assert_eq!(lists.at(usize::MAX / 2).1.len(), 0);
+}
