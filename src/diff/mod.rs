@@ -56,6 +56,7 @@
 //! YIQ and SSIM (no FLIP, no CIEDE2000), alignment, or resizing.
 
 mod draw;
+mod flip;
 mod image;
 mod json;
 mod pass;
@@ -63,6 +64,7 @@ mod pixelmatch;
 mod ssim;
 
 pub use self::draw::{diff_image, heatmap_image};
+pub use self::flip::{FlipStats, DEFAULT_PPD};
 pub use self::image::{BitDepth, Image};
 pub use self::ssim::{SSIM_SIGMA, SSIM_WINDOW};
 
@@ -703,6 +705,46 @@ pub fn ssim(a: &Image, b: &Image, ignore: &Ignore) -> Result<f64> {
     }
     let considered = ignore.considered(a.width(), a.height())?;
     Ok(ssim::mean_ssim(a, b, considered.as_deref()))
+}
+
+/// A FLIP error map and its statistics (see module `flip`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlipMap {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Per pixel, row-major from the top left: the error in [0, 1].
+    pub values: Vec<f64>,
+    /// Mean, 95th percentile and maximum over the compared pixels.
+    pub stats: FlipStats,
+}
+
+/// The FLIP (LDR) error map of test image `b` against reference image `a`
+/// at `ppd` pixels per degree ([`DEFAULT_PPD`] is the reference
+/// implementation's default).
+///
+/// Errors: images of different sizes, `ppd` not finite and positive, a
+/// mask of another size or a region outside the image.
+pub fn flip(a: &Image, b: &Image, ppd: f64, ignore: &Ignore) -> Result<FlipMap> {
+    if a.dimensions() != b.dimensions() {
+        return Err(size_mismatch(a, b));
+    }
+    if !flip::valid_ppd(ppd) {
+        return Err(Error::input(
+            Location::default().field("ppd"),
+            format!("must be a positive number of pixels per degree, got {ppd}"),
+        ));
+    }
+    let considered = ignore.considered(a.width(), a.height())?;
+    let values = flip::flip_map(a, b, ppd, considered.as_deref());
+    let stats = flip::stats(&values, considered.as_deref(), ppd);
+    Ok(FlipMap {
+        width: a.width(),
+        height: a.height(),
+        values,
+        stats,
+    })
 }
 
 /// Every metric, SSIM included, judged against the tolerance.

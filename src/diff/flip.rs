@@ -1,0 +1,506 @@
+//! FLIP (LDR): the perceptual error map of Andersson et al., "FLIP: A
+//! Difference Evaluator for Alternating Images" (HPG 2020), computed as
+//! NVIDIA's reference implementation (`flip-evaluator`, `FLIP.h`) computes
+//! it for low dynamic range sRGB images.
+//!
+//! ```text
+//! A (reference), B (test): straight RGBA → sRGB over black (c·α, in [0, 1])
+//!   → linear RGB → XYZ (D65) → YCxCz
+//! colour:  YCxCz ⊛ contrast sensitivity filters (separable; Y and Cx one
+//!          Gaussian each, Cz the sum of two; radius ⌈3·√(0.04 / 2π²)·ppd⌉)
+//!          → XYZ → linear RGB clamped to [0, 1] → L*a*b* → Hunt (a, b ·= L/100)
+//!          → ΔE = HyAB = |ΔL| + ‖Δ(a, b)‖ → ΔE^0.7 → [0, 1]:
+//!            ΔE·0.95/(0.4·cmax) below 0.4·cmax, else compressed into (0.95, 1]
+//!            (cmax = HyAB(green, blue)^0.7, the largest possible)
+//! feature: Y/116 + 16/116 ⊛ first and second derivatives of a Gaussian
+//!          (σ = 0.5·0.082·ppd pixels, radius ⌈3σ⌉, positive and negative
+//!          weights normalised to ±1) → edge = ‖(gx, gy)‖, point = ‖(gxx, gyy)‖
+//!          → ΔF = (max(|Δedge|, |Δpoint|) / √2)^0.5
+//! error = ΔE^(1 − ΔF), per pixel, in [0, 1]
+//! ```
+//!
+//! Every convolution clamps to the edge (the border pixel repeats), as the
+//! reference does. The constants are the reference implementation's; the
+//! arithmetic is `f64` (the reference's is `f32`: the two agree within
+//! about 1e-5 per pixel) with every transcendental through `libm`, summed in
+//! a fixed order, so the map is the same on every machine and thread count.
+//!
+//! FLIP has no alpha: each image is taken as its colour over black (as
+//! SSIM is), so a fully transparent pixel is black and colour under alpha 0
+//! never counts. Ignored pixels take A's value in B (they count as equal
+//! where filters overlap them) and are left out of the statistics.
+//!
+//! The statistics are over the compared pixels: the mean, the maximum, and
+//! the 95th percentile with linear interpolation between the two nearest
+//! ranks (NumPy's default `percentile`). What this module does not do: HDR
+//! FLIP (exposures, tone mapping), or drawing the map (module `magma`).
+
+use super::pass::Sample;
+use super::Image;
+
+/// Pixels per degree of visual angle by default: the reference
+/// implementation's default viewing condition, a 0.7 m wide display of
+/// 3840 pixels seen from 0.7 m (3840·π/180 ≈ 67.02).
+pub const DEFAULT_PPD: f64 = 3840.0 * std::f64::consts::PI / 180.0;
+
+/// The power ΔE is raised to (`gqc`).
+const GQC: f64 = 0.7;
+/// The fraction of cmax below which ΔE maps linearly (`gpc`).
+const GPC: f64 = 0.4;
+/// What that fraction maps to (`gpt`).
+const GPT: f64 = 0.95;
+/// The feature filter's width in degrees (`gw`).
+const GW: f64 = 0.082;
+/// The power of the feature difference (`gqf`).
+const GQF: f64 = 0.5;
+
+/// The contrast sensitivity Gaussians `a·√(π/b)·exp(−π²x²/b)`: (a, b) for
+/// Y, Cx, and the two of Cz (Table 1 of the paper).
+const CSF_Y: (f64, f64) = (1.0, 0.0047);
+const CSF_CX: (f64, f64) = (1.0, 0.0053);
+const CSF_CZ1: (f64, f64) = (34.1, 0.04);
+const CSF_CZ2: (f64, f64) = (13.5, 0.025);
+/// The largest b of all the Gaussians (it sets the filter radius).
+const CSF_MAX_B: f64 = 0.04;
+
+/// The D65 white point (the reference illuminant).
+const WHITE: [f64; 3] = [0.950428545, 1.0, 1.088900371];
+/// Its reciprocal, as the reference writes it.
+const INV_WHITE: [f64; 3] = [1.052156925, 1.0, 0.918357670];
+
+/// The FLIP statistics of a comparison, in FLIP units (each pixel's error
+/// is in [0, 1]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlipStats {
+    /// The pixels per degree the map was computed for.
+    pub ppd: f64,
+    /// Mean error over the compared pixels.
+    pub mean: f64,
+    /// 95th percentile (linear interpolation between ranks).
+    pub p95: f64,
+    /// Largest error.
+    pub max: f64,
+}
+
+/// Row bands computed at once (each output row depends only on inputs).
+fn for_rows<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    let height = out.len() / width.max(1);
+    let threads = if out.len() < 1 << 16 {
+        1
+    } else {
+        std::thread::available_parallelism()
+            .map_or(1, std::num::NonZeroUsize::get)
+            .clamp(1, 16)
+            .min(height)
+    };
+    if threads <= 1 {
+        for (y, row) in out.chunks_mut(width).enumerate() {
+            f(y, row);
+        }
+        return;
+    }
+    let rows_per = height.div_ceil(threads);
+    std::thread::scope(|s| {
+        for (t, band) in out.chunks_mut(rows_per * width).enumerate() {
+            let f = &f;
+            s.spawn(move || {
+                for (k, row) in band.chunks_mut(width).enumerate() {
+                    f(t * rows_per + k, row);
+                }
+            });
+        }
+    });
+}
+
+/// sRGB → linear, the reference's piecewise curve.
+fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        libm::pow((c + 0.055) / 1.055, 2.4)
+    }
+}
+
+/// Linear RGB → XYZ (D65), the reference's exact fractions.
+fn linear_to_xyz([r, g, b]: [f64; 3]) -> [f64; 3] {
+    [
+        (10135552.0 / 24577794.0) * r + (8788810.0 / 24577794.0) * g + (4435075.0 / 24577794.0) * b,
+        (2613072.0 / 12288897.0) * r + (8788810.0 / 12288897.0) * g + (887015.0 / 12288897.0) * b,
+        (1425312.0 / 73733382.0) * r + (8788810.0 / 73733382.0) * g + (70074185.0 / 73733382.0) * b,
+    ]
+}
+
+/// XYZ → linear RGB (D65), the reference's matrix.
+fn xyz_to_linear([x, y, z]: [f64; 3]) -> [f64; 3] {
+    [
+        3.241003275 * x - 1.537398934 * y - 0.498615861 * z,
+        -0.969224334 * x + 1.875930071 * y + 0.041554224 * z,
+        0.055639423 * x - 0.204011202 * y + 1.057148933 * z,
+    ]
+}
+
+/// XYZ → YCxCz (the linear opponent space the filters work in).
+fn xyz_to_ycxcz(xyz: [f64; 3]) -> [f64; 3] {
+    let [x, y, z] = [
+        xyz[0] * INV_WHITE[0],
+        xyz[1] * INV_WHITE[1],
+        xyz[2] * INV_WHITE[2],
+    ];
+    [116.0 * y - 16.0, 500.0 * (x - y), 200.0 * (y - z)]
+}
+
+/// YCxCz → XYZ.
+fn ycxcz_to_xyz([yy, cx, cz]: [f64; 3]) -> [f64; 3] {
+    let y = (yy + 16.0) / 116.0;
+    [
+        (y + cx / 500.0) * WHITE[0],
+        y * WHITE[1],
+        (y - cz / 200.0) * WHITE[2],
+    ]
+}
+
+/// XYZ → CIE L*a*b* (D65).
+fn xyz_to_lab(xyz: [f64; 3]) -> [f64; 3] {
+    const DELTA: f64 = 6.0 / 29.0;
+    let f = |v: f64| {
+        if v > DELTA * DELTA * DELTA {
+            libm::cbrt(v)
+        } else {
+            v / (3.0 * DELTA * DELTA) + 4.0 / 29.0
+        }
+    };
+    let [x, y, z] = [
+        f(xyz[0] * INV_WHITE[0]),
+        f(xyz[1] * INV_WHITE[1]),
+        f(xyz[2] * INV_WHITE[2]),
+    ];
+    [116.0 * y - 16.0, 500.0 * (x - y), 200.0 * (y - z)]
+}
+
+/// L*a*b* with the Hunt adjustment: a and b scaled by L/100.
+fn hunt([l, a, b]: [f64; 3]) -> [f64; 3] {
+    [l, 0.01 * l * a, 0.01 * l * b]
+}
+
+/// HyAB distance: city block on L, Euclidean on (a, b).
+fn hyab(p: [f64; 3], q: [f64; 3]) -> f64 {
+    let (da, db) = (p[1] - q[1], p[2] - q[2]);
+    (p[0] - q[0]).abs() + f64::sqrt(da * da + db * db)
+}
+
+/// The colour pipeline's linear-RGB endpoint to Hunt-adjusted L*a*b*.
+fn linear_to_hunt_lab(rgb: [f64; 3]) -> [f64; 3] {
+    hunt(xyz_to_lab(linear_to_xyz(rgb)))
+}
+
+/// A pixel of an image as YCxCz: its colour over black, linearised.
+fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Vec<[f64; 3]> {
+    px.iter()
+        .map(|p| {
+            let alpha = f64::from(p[3].level()) / max;
+            let lin = [0, 1, 2].map(|c| {
+                let s = (f64::from(p[c].level()) / max * alpha).clamp(0.0, 1.0);
+                srgb_to_linear(s).clamp(0.0, 1.0)
+            });
+            xyz_to_ycxcz(linear_to_xyz(lin))
+        })
+        .collect()
+}
+
+/// Both images in YCxCz, B's ignored pixels replaced by A's.
+fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let (pa, mut pb) = match (a.rgba16(), b.rgba16()) {
+        (None, None) => (to_ycxcz(a.rgba8(), 255.0), to_ycxcz(b.rgba8(), 255.0)),
+        _ => (
+            to_ycxcz(&a.to_rgba16(), 65535.0),
+            to_ycxcz(&b.to_rgba16(), 65535.0),
+        ),
+    };
+    if let Some(c) = considered {
+        for ((vb, va), keep) in pb.iter_mut().zip(&pa).zip(c) {
+            if !keep {
+                *vb = *va;
+            }
+        }
+    }
+    (pa, pb)
+}
+
+/// The contrast sensitivity filters' taps: (Y, Cx) normalised to sum 1
+/// each, and the two Cz square-root Gaussians normalised so that their
+/// separable squares sum to 1 (the reference's `setSpatialFilters`).
+fn spatial_filters(ppd: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let pi = std::f64::consts::PI;
+    let radius = libm::ceil(3.0 * f64::sqrt(CSF_MAX_B / (2.0 * pi * pi)) * ppd) as i64;
+    let gauss = |x2: f64, (a, b): (f64, f64)| a * f64::sqrt(pi / b) * libm::exp(-pi * pi * x2 / b);
+    let gauss_sqrt = |x2: f64, (a, b): (f64, f64)| {
+        f64::sqrt(a * f64::sqrt(pi / b)) * libm::exp(-pi * pi * x2 / b)
+    };
+    let mut ycx = Vec::new();
+    let mut cz = Vec::new();
+    for i in -radius..=radius {
+        let x = i as f64 / ppd;
+        let x2 = x * x;
+        ycx.push([gauss(x2, CSF_Y), gauss(x2, CSF_CX)]);
+        cz.push([gauss_sqrt(x2, CSF_CZ1), gauss_sqrt(x2, CSF_CZ2)]);
+    }
+    let sum = |v: &[[f64; 2]], k: usize| v.iter().map(|w| w[k]).sum::<f64>();
+    let (sy, scx) = (sum(&ycx, 0), sum(&ycx, 1));
+    let (s1, s2) = (sum(&cz, 0), sum(&cz, 1));
+    let norm_cz = 1.0 / f64::sqrt(s1 * s1 + s2 * s2);
+    for w in &mut ycx {
+        *w = [w[0] / sy, w[1] / scx];
+    }
+    for w in &mut cz {
+        *w = [w[0] * norm_cz, w[1] * norm_cz];
+    }
+    (ycx, cz)
+}
+
+/// The feature filter's taps: Gaussian (sum 1), its first derivative and
+/// its second, each with positive and negative weights summing to ±1.
+fn feature_filter(ppd: f64) -> Vec<[f64; 3]> {
+    let sd = 0.5 * GW * ppd;
+    let radius = libm::ceil(3.0 * sd) as i64;
+    let mut taps = Vec::new();
+    let (mut g_sum, mut dg_pos, mut dg_neg, mut ddg_pos, mut ddg_neg) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in -radius..=radius {
+        let x = i as f64;
+        let g = libm::exp(-(x * x) / (2.0 * sd * sd));
+        g_sum += g;
+        let dg = -x * g;
+        if dg > 0.0 {
+            dg_pos += dg;
+        } else {
+            dg_neg -= dg;
+        }
+        let ddg = (x * x / (sd * sd) - 1.0) * g;
+        if ddg > 0.0 {
+            ddg_pos += ddg;
+        } else {
+            ddg_neg -= ddg;
+        }
+        taps.push([g, dg, ddg]);
+    }
+    taps.iter()
+        .map(|&[g, dg, ddg]| {
+            [
+                g / g_sum,
+                dg / if dg > 0.0 { dg_pos } else { dg_neg },
+                ddg / if ddg > 0.0 { ddg_pos } else { ddg_neg },
+            ]
+        })
+        .collect()
+}
+
+/// The index `i + k − r` clamped to `0..n`.
+#[inline]
+fn clamped(i: usize, k: usize, r: usize, n: usize) -> usize {
+    (i + k).saturating_sub(r).min(n - 1)
+}
+
+/// The colour difference per pixel, in [0, 1] (before the feature term).
+fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Vec<f64> {
+    let h = pa.len() / w;
+    let (ycx, cz) = spatial_filters(ppd);
+    let r = ycx.len() / 2;
+    // Horizontal pass: per image (Y·wY, Cx·wCx, Cz·wCz1, Cz·wCz2).
+    let horizontal = |p: &[[f64; 3]]| {
+        let mut out = vec![[0.0; 4]; p.len()];
+        for_rows(&mut out, w, |y, row| {
+            for (x, o) in row.iter_mut().enumerate() {
+                let mut s = [0.0; 4];
+                for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
+                    let c = p[y * w + clamped(x, k, r, w)];
+                    s[0] += wy[0] * c[0];
+                    s[1] += wy[1] * c[1];
+                    s[2] += wz[0] * c[2];
+                    s[3] += wz[1] * c[2];
+                }
+                *o = s;
+            }
+        });
+        out
+    };
+    let (ha, hb) = (horizontal(pa), horizontal(pb));
+    let cmax = libm::pow(
+        hyab(
+            linear_to_hunt_lab([0.0, 1.0, 0.0]),
+            linear_to_hunt_lab([0.0, 0.0, 1.0]),
+        ),
+        GQC,
+    );
+    let pccmax = GPC * cmax;
+    let mut out = vec![0.0; pa.len()];
+    for_rows(&mut out, w, |y, row| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let filtered = |hp: &[[f64; 4]]| {
+                let mut s = [0.0; 4];
+                for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
+                    let c = hp[clamped(y, k, r, h) * w + x];
+                    s[0] += wy[0] * c[0];
+                    s[1] += wy[1] * c[1];
+                    s[2] += wz[0] * c[2];
+                    s[3] += wz[1] * c[3];
+                }
+                let rgb = xyz_to_linear(ycxcz_to_xyz([s[0], s[1], s[2] + s[3]]));
+                linear_to_hunt_lab(rgb.map(|v| v.clamp(0.0, 1.0)))
+            };
+            let de = libm::pow(hyab(filtered(&ha), filtered(&hb)), GQC);
+            *o = if de < pccmax {
+                de * (GPT / pccmax)
+            } else {
+                GPT + ((de - pccmax) / (cmax - pccmax)) * (1.0 - GPT)
+            };
+        }
+    });
+    out
+}
+
+/// The feature difference per pixel, in [0, 1].
+fn feature_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Vec<f64> {
+    let h = pa.len() / w;
+    let taps = feature_filter(ppd);
+    let r = taps.len() / 2;
+    // Horizontal pass on the normalised Y: (dx, ddx, gauss).
+    let horizontal = |p: &[[f64; 3]]| {
+        let mut out = vec![[0.0; 3]; p.len()];
+        for_rows(&mut out, w, |y, row| {
+            for (x, o) in row.iter_mut().enumerate() {
+                let mut s = [0.0; 3];
+                for (k, t) in taps.iter().enumerate() {
+                    let v = p[y * w + clamped(x, k, r, w)][0] * (1.0 / 116.0) + 16.0 / 116.0;
+                    s[0] += t[1] * v;
+                    s[1] += t[2] * v;
+                    s[2] += t[0] * v;
+                }
+                *o = s;
+            }
+        });
+        out
+    };
+    let (ha, hb) = (horizontal(pa), horizontal(pb));
+    let mut out = vec![0.0; pa.len()];
+    for_rows(&mut out, w, |y, row| {
+        for (x, o) in row.iter_mut().enumerate() {
+            let features = |hp: &[[f64; 3]]| {
+                let (mut dx, mut ddx, mut dy, mut ddy) = (0.0, 0.0, 0.0, 0.0);
+                for (k, t) in taps.iter().enumerate() {
+                    let c = hp[clamped(y, k, r, h) * w + x];
+                    dx += t[0] * c[0];
+                    ddx += t[0] * c[1];
+                    dy += t[1] * c[2];
+                    ddy += t[2] * c[2];
+                }
+                (
+                    f64::sqrt(dx * dx + dy * dy),
+                    f64::sqrt(ddx * ddx + ddy * ddy),
+                )
+            };
+            let ((edge_a, point_a), (edge_b, point_b)) = (features(&ha), features(&hb));
+            let d = (edge_a - edge_b).abs().max((point_a - point_b).abs());
+            *o = libm::pow(d / std::f64::consts::SQRT_2, GQF);
+        }
+    });
+    out
+}
+
+/// The FLIP error map of test image `b` against reference `a` (same size;
+/// the caller checks), row-major, each value in [0, 1].
+pub(crate) fn flip_map(a: &Image, b: &Image, ppd: f64, considered: Option<&[bool]>) -> Vec<f64> {
+    let w = a.width() as usize;
+    let (pa, pb) = planes(a, b, considered);
+    let colour = colour_difference(&pa, &pb, w, ppd);
+    let feature = feature_difference(&pa, &pb, w, ppd);
+    colour
+        .iter()
+        .zip(&feature)
+        .map(|(&c, &f)| libm::pow(c, 1.0 - f))
+        .collect()
+}
+
+/// Mean, 95th percentile and maximum of the map over the compared pixels
+/// (all zero when none is compared).
+pub(crate) fn stats(map: &[f64], considered: Option<&[bool]>, ppd: f64) -> FlipStats {
+    let mut values: Vec<f64> = match considered {
+        Some(c) => map
+            .iter()
+            .zip(c)
+            .filter(|(_, &k)| k)
+            .map(|(&v, _)| v)
+            .collect(),
+        None => map.to_vec(),
+    };
+    if values.is_empty() {
+        return FlipStats {
+            ppd,
+            mean: 0.0,
+            p95: 0.0,
+            max: 0.0,
+        };
+    }
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    values.sort_by(f64::total_cmp);
+    let rank = 0.95 * (values.len() - 1) as f64;
+    let lo = libm::floor(rank) as usize;
+    let hi = (lo + 1).min(values.len() - 1);
+    let frac = rank - lo as f64;
+    let p95 = values[lo] + (values[hi] - values[lo]) * frac;
+    FlipStats {
+        ppd,
+        mean,
+        p95,
+        max: values[values.len() - 1],
+    }
+}
+
+/// Whether a pixels-per-degree value is usable (finite and > 0).
+pub(crate) fn valid_ppd(ppd: f64) -> bool {
+    ppd.is_finite() && ppd > 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filter_sizes_follow_the_reference() {
+        // Radius ⌈3·√(0.04/2π²)·67.02⌉ = ⌈9.05⌉ = 10; feature ⌈3·2.748⌉ = 9.
+        let (ycx, cz) = spatial_filters(DEFAULT_PPD);
+        assert_eq!((ycx.len(), cz.len()), (21, 21));
+        assert_eq!(feature_filter(DEFAULT_PPD).len(), 19);
+        let s: f64 = ycx.iter().map(|w| w[0]).sum();
+        assert!((s - 1.0).abs() < 1e-12);
+        let (s1, s2): (f64, f64) = (cz.iter().map(|w| w[0]).sum(), cz.iter().map(|w| w[1]).sum());
+        assert!((s1 * s1 + s2 * s2 - 1.0).abs() < 1e-12);
+        let f = feature_filter(DEFAULT_PPD);
+        let pos: f64 = f.iter().map(|t| t[1]).filter(|&v| v > 0.0).sum();
+        let neg: f64 = f.iter().map(|t| t[2]).filter(|&v| v < 0.0).sum();
+        assert!((pos - 1.0).abs() < 1e-12 && (neg + 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn colour_conversions_round_trip() {
+        for rgb in [[0.2, 0.5, 0.9], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]] {
+            let back = xyz_to_linear(ycxcz_to_xyz(xyz_to_ycxcz(linear_to_xyz(rgb))));
+            for c in 0..3 {
+                assert!((back[c] - rgb[c]).abs() < 1e-6, "{rgb:?} -> {back:?}");
+            }
+        }
+        // White is L* = 100, a* = b* = 0.
+        let lab = xyz_to_lab(linear_to_xyz([1.0, 1.0, 1.0]));
+        assert!((lab[0] - 100.0).abs() < 1e-6 && lab[1].abs() < 1e-4 && lab[2].abs() < 1e-4);
+    }
+
+    #[test]
+    fn percentile_interpolates_like_numpy() {
+        // numpy.percentile(range(11), 95) = 9.5; of [0, 1] = 0.95.
+        let map: Vec<f64> = (0..11).map(f64::from).collect();
+        let s = stats(&map, None, 1.0);
+        assert_eq!((s.mean, s.p95, s.max), (5.0, 9.5, 10.0));
+        assert_eq!(stats(&[1.0, 0.0], None, 1.0).p95, 0.95);
+        let s = stats(&[1.0, 0.5], Some(&[false, true]), 1.0);
+        assert_eq!((s.mean, s.p95, s.max), (0.5, 0.5, 0.5));
+        assert_eq!(stats(&[1.0], Some(&[false]), 1.0).max, 0.0);
+    }
+}
