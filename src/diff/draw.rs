@@ -4,7 +4,9 @@
 //! diff_image:    base  = A in faded grey (pixelmatch's drawGrayPixel:
 //!                        255 + (Y − 255)·0.1·α/255, truncated to a byte)
 //!                marks = red where a pixel fails, yellow where pixelmatch
-//!                        sees anti-aliasing (and the pixel does not fail)
+//!                        sees anti-aliasing (and the pixel does not fail),
+//!                        pink where it fails but does not count (its
+//!                        cluster is smaller than `min_cluster`)
 //!                tint  = translucent blue over ignored pixels
 //!                canvas = base ⊕ marks ⊕ tint   (tiny-skia source-over)
 //! heatmap_image: base  = A in dark grey; pixels that differ coloured by
@@ -29,13 +31,16 @@ use tiny_skia::{
 };
 
 use super::pixelmatch::{max_delta as yiq_max_delta, Decision, Matcher};
-use super::{Ignore, Image, Tolerance};
+use super::{speckle, Ignore, Image, Tolerance};
 use crate::error::{Error, Location, Result};
 
 /// The colour of failing pixels.
 const RED: [u8; 3] = [255, 0, 0];
 /// The colour of anti-aliased pixels.
 const YELLOW: [u8; 3] = [255, 255, 0];
+/// The colour of failing pixels that do not count (in a cluster smaller
+/// than `min_cluster`).
+const PINK: [u8; 3] = [255, 170, 200];
 /// The tint over ignored pixels (straight RGBA).
 const IGNORED_TINT: [u8; 4] = [0, 90, 255, 96];
 /// pixelmatch's default opacity of the grey copy.
@@ -168,57 +173,110 @@ pub fn diff_image(
     tolerance.validate()?;
     let (w, h) = a.dimensions();
     let considered = ignore.considered(w, h)?;
-    let considered = considered.as_deref();
+    let owner = match &considered {
+        Some(c) => c.iter().map(|&k| if k { 0 } else { SKIP }).collect(),
+        None => vec![0; w as usize * h as usize],
+    };
+    let tint: Option<Vec<bool>> = considered.map(|c| c.iter().map(|k| !k).collect());
+    Ok(draw_diff(a, b, &[*tolerance], &owner, tint.as_deref()))
+}
+
+/// `owner` value of a pixel that no tolerance judges.
+pub(crate) const SKIP: u16 = u16::MAX;
+
+/// The diff image with each pixel judged under `tolerances[owner[i]]`
+/// (not at all where `owner[i]` is [`SKIP`]), the `tint` pixels tinted.
+/// Failing pixels that do not count (in a cluster smaller than their
+/// tolerance's `min_cluster`) are pink instead of red. Sizes and
+/// tolerances are valid (the caller checked).
+pub(crate) fn draw_diff(
+    a: &Image,
+    b: &Image,
+    tolerances: &[Tolerance],
+    owner: &[u16],
+    tint: Option<&[bool]>,
+) -> RgbImage {
+    let (w, h) = a.dimensions();
     let (wu, hu) = (w as usize, h as usize);
     let (a8, b8) = (a.rgba8(), b.rgba8());
-    let deltas = tolerance.max_delta.map(|_| level_deltas(a, b));
-    let matcher = Matcher {
-        a: a8,
-        b: b8,
-        width: wu,
-        height: hu,
-        max_delta: yiq_max_delta(tolerance.threshold),
-        include_aa: tolerance.include_aa,
+    let deltas = tolerances
+        .iter()
+        .any(|t| t.max_delta.is_some())
+        .then(|| level_deltas(a, b));
+    let matchers: Vec<Matcher<'_>> = tolerances
+        .iter()
+        .map(|t| Matcher {
+            a: a8,
+            b: b8,
+            width: wu,
+            height: hu,
+            max_delta: yiq_max_delta(t.threshold),
+            include_aa: t.include_aa,
+        })
+        .collect();
+    let Some(mut canvas) = Pixmap::new(w, h) else {
+        return RgbImage::new(w, h);
     };
-
-    let mut canvas = new_pixmap(w, h)?;
     for (px, p) in canvas.pixels_mut().iter_mut().zip(a8) {
         let v = pixelmatch_grey(*p);
         *px = opaque([v, v, v]);
     }
-    let mut marks = new_pixmap(w, h)?;
+    let mut marks = vec![None; wu * hu];
+    // Per tolerance, its failing pixels (ascending), for the clusters.
+    let mut failing: Vec<Vec<usize>> = vec![Vec::new(); tolerances.len()];
     for y in 0..hu {
         for x in 0..wu {
             let i = y * wu + x;
-            if considered.is_some_and(|c| !c[i]) {
+            let k = usize::from(owner[i]);
+            let Some(t) = tolerances.get(k) else { continue };
+            if a8[i] == b8[i] && deltas.as_ref().is_none_or(|d| d[i] == 0) {
                 continue;
             }
-            let decision = matcher.decide(x, y);
-            let over = match (&deltas, tolerance.max_delta) {
+            let decision = matchers[k].decide(x, y);
+            let over = match (&deltas, t.max_delta) {
                 (Some(d), Some(m)) => d[i] > u32::from(m),
                 _ => false,
             };
-            let colour = match decision {
+            marks[i] = match decision {
                 Decision::Different => Some(RED),
                 _ if over => Some(RED),
                 Decision::AntiAliased => Some(YELLOW),
                 Decision::Similar => None,
             };
-            if let Some(c) = colour {
-                marks.pixels_mut()[i] = opaque(c);
+            if marks[i] == Some(RED) {
+                failing[k].push(i);
             }
         }
     }
-    canvas.draw_pixmap(
-        0,
-        0,
-        marks.as_ref(),
-        &PixmapPaint::default(),
-        Transform::identity(),
-        None,
-    );
-    tint_ignored(&mut canvas, considered, w, h)?;
-    Ok(to_rgb_image(&canvas))
+    for (t, at) in tolerances.iter().zip(&failing) {
+        let Some(min) = t.min_cluster else { continue };
+        let c = speckle::clusters(at, wu);
+        for (&i, &size) in at.iter().zip(&c.size_of) {
+            if size < u64::from(min) {
+                marks[i] = Some(PINK);
+            }
+        }
+    }
+    if let Some(mut layer) = Pixmap::new(w, h) {
+        for (px, m) in layer.pixels_mut().iter_mut().zip(&marks) {
+            if let Some(c) = m {
+                *px = opaque(*c);
+            }
+        }
+        canvas.draw_pixmap(
+            0,
+            0,
+            layer.as_ref(),
+            &PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+    }
+    if let Some(t) = tint {
+        let keep: Vec<bool> = t.iter().map(|x| !x).collect();
+        let _ = tint_ignored(&mut canvas, Some(&keep), w, h);
+    }
+    to_rgb_image(&canvas)
 }
 
 /// The heat-map colour for t in [0, 1]: a plasma-like ramp from dark blue

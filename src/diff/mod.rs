@@ -5,24 +5,36 @@
 //!   │
 //!   ├─ metrics(): one pass (module `pass`)
 //!   │     pixelmatch-compatible count (module `pixelmatch`), changed pixels,
-//!   │     max |Δ| per channel, MAE, RMSE, PSNR — exact integer sums
+//!   │     max |Δ| per channel, MAE, RMSE, PSNR — exact integer sums;
+//!   │     clusters and the densest window of the failing pixels when the
+//!   │     tolerance asks (module `speckle`); FLIP when it limits FLIP
 //!   ├─ ssim(): mean SSIM of the luma (module `ssim`)
-//!   ├─ Comparison: metrics + Tolerance → pass/fail, text, JSON
+//!   ├─ flip(): the FLIP (LDR) error map (module `flip`), drawn with magma
+//!   │     (module `magma`)
+//!   ├─ Comparison: metrics + Tolerance → rules → pass/fail, text, JSON
+//!   │     (modules `tolerance`, `verdict`)
+//!   ├─ compare_parts(): each region of the image under its own tolerance
+//!   │     (module `parts`)
 //!   └─ diff_image() / heatmap_image(): tiny-skia compositing (module `draw`)
 //! ```
 //!
-//! # The metrics, exactly
+//! A is the expected (reference) image, B the actual (test) one; only FLIP
+//! is asymmetric (A is FLIP's reference).
 //!
-//! - `diff_pixels`: pixelmatch 7.1's count on the 8-bit RGBA pixels with
-//!   the tolerance's threshold (default 0.1) and anti-aliasing rule (see
-//!   module `pixelmatch`): on the same pair and threshold it equals what
-//!   `pixelmatch` reports, ignored pixels aside. `aa_pixels` are those over
-//!   the threshold that pixelmatch takes for anti-aliasing and does not
-//!   count (counted anyway with `include_aa`).
-//! - `changed_pixels`: pixels with any channel different at all.
-//! - Levels are those of the compared bit depth: 16 bits if either image
-//!   is 16-bit (an 8-bit image's samples then scale exactly, ·257), else 8.
-//! - `max_delta`: the largest |A − B| per channel R, G, B, A.
+//! # The metrics, exactly, with their units
+//!
+//! - `diff_pixels` (pixels): pixelmatch 7.1's count on the 8-bit RGBA
+//!   pixels with the tolerance's threshold (default 0.1, a YIQ distance
+//!   threshold in [0, 1]) and anti-aliasing rule (see module `pixelmatch`):
+//!   on the same pair and threshold it equals what `pixelmatch` reports,
+//!   ignored pixels aside. `aa_pixels` are those over the threshold that
+//!   pixelmatch takes for anti-aliasing and does not count (counted anyway
+//!   with `include_aa`).
+//! - `changed_pixels` (pixels): pixels with any channel different at all.
+//! - Levels are those of the compared bit depth: 16 bits (levels of 65535)
+//!   if either image is 16-bit (an 8-bit image's samples then scale
+//!   exactly, ·257), else 8 (levels of 255).
+//! - `max_delta` (levels): the largest |A − B| per channel R, G, B, A.
 //! - MAE = Σ|Δ| / (N·c) and RMSE = √(ΣΔ² / (N·c)) in levels, over the N
 //!   compared pixels and c channels: R, G, B, and A too when either image
 //!   has a pixel that is not fully opaque (colours are straight, not
@@ -30,197 +42,68 @@
 //!   and +∞ when nothing differs ([`Metrics::psnr`] is then
 //!   `f64::INFINITY`; text output says `∞`, JSON `null` with
 //!   `"psnr_infinite": true`).
-//! - SSIM: mean SSIM of the Rec. 601 luma (colour over black), 11×11
-//!   Gaussian window with σ = 1.5 at every position it fits, C1 = (0.01·L)²,
-//!   C2 = (0.03·L)² (Wang et al. 2004); see module `ssim`.
+//! - SSIM (unitless, 1 = identical): mean SSIM of the Rec. 601 luma (colour
+//!   over black), 11×11 Gaussian window with σ = 1.5 at every position it
+//!   fits, C1 = (0.01·L)², C2 = (0.03·L)² (Wang et al. 2004); see module
+//!   `ssim`.
+//! - FLIP (FLIP units, each pixel in [0, 1], 0 = identical): NVIDIA's
+//!   perceptual error of B against the reference A for LDR sRGB images,
+//!   at [`DEFAULT_PPD`] (≈ 67.02) pixels per degree unless the tolerance
+//!   says otherwise; the mean, the 95th percentile and the maximum over the
+//!   compared pixels. Colours are taken over black; see module `flip`.
 //!
 //! # Tolerance and verdict
 //!
 //! A pixel *fails* when pixelmatch counts it different, or (with
 //! `max_delta`) one of its channels differs by more than `max_delta`
-//! levels. The comparison fails when more pixels fail than `fail_over`
-//! allows (default 0: any failing pixel fails). [`Tolerance::DEFAULT`] is
-//! pixelmatch's view (threshold 0.1, no `max_delta`); [`Tolerance::EXACT`]
-//! adds `max_delta = 0`, so any changed sample fails.
+//! levels. With `min_cluster` N, a failing pixel *counts* only if it
+//! belongs to an 8-connected cluster of at least N failing pixels (else
+//! every failing pixel counts). The comparison fails when more pixels count
+//! than `fail_over` allows (default 0), when `max_density` is set and some
+//! W×W window has a larger percentage of counted pixels, or when a FLIP
+//! limit is exceeded; [`Comparison::decided_by`] names the rule that
+//! decided (module `verdict`). [`Tolerance::DEFAULT`] is pixelmatch's
+//! view (threshold 0.1, no `max_delta`); [`Tolerance::EXACT`] adds
+//! `max_delta = 0`, so any changed sample fails.
 //!
 //! # Ignoring pixels
 //!
 //! [`Ignore`] regions (`x,y,w,h`) and a mask image (black or fully
 //! transparent mask pixels are ignored, all others compared) take pixels
 //! out of every count and mean. The anti-aliasing detector still sees them
-//! as neighbours, as pixelmatch would.
+//! as neighbours, as pixelmatch would; SSIM and FLIP see A's pixel in B.
 //!
-//! Every transcendental (√, log₁₀, exp) goes through `libm`, and every sum
-//! runs in a fixed order, so the numbers are the same on every machine and
-//! thread count. What this module does not do: perceptual metrics beyond
-//! YIQ and SSIM (no FLIP, no CIEDE2000), alignment, or resizing.
+//! Every transcendental (√, log₁₀, exp, pow) goes through `libm`, and every
+//! sum runs in a fixed order, so the numbers are the same on every machine
+//! and thread count. What this module does not do: HDR FLIP, CIEDE2000,
+//! alignment, or resizing.
 
 mod draw;
 mod flip;
 mod image;
 mod json;
+mod magma;
+mod parts;
 mod pass;
 mod pixelmatch;
+mod speckle;
 mod ssim;
+mod tolerance;
+mod verdict;
 
 pub use self::draw::{diff_image, heatmap_image};
 pub use self::flip::{FlipStats, DEFAULT_PPD};
 pub use self::image::{BitDepth, Image};
+pub use self::magma::{magma, magma_image};
+pub use self::parts::{compare_parts, parts_diff_image, Area, Part, PartComparison, PartsComparison};
+pub use self::speckle::Density;
 pub use self::ssim::{SSIM_SIGMA, SSIM_WINDOW};
+pub use self::tolerance::{DensityLimit, FailOver, Tolerance};
+pub use self::verdict::{Comparison, Rule, RuleCheck};
 
-use self::json::JsonObject;
-
-use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
-
-/// How many failing pixels a comparison allows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum FailOver {
-    /// At most this many failing pixels.
-    Pixels(u64),
-    /// At most this percentage (0..=100) of the compared pixels.
-    Percent(f64),
-}
-
-/// What counts as a failing pixel and how many may fail.
-///
-/// Build one from [`Tolerance::DEFAULT`] or [`Tolerance::EXACT`] with the
-/// `with_*` methods:
-///
-/// ```
-/// use scanline::diff::{FailOver, Tolerance};
-/// let t = Tolerance::EXACT.with_max_delta(Some(1)).with_fail_over(FailOver::Pixels(10));
-/// assert_eq!(t.threshold, 0.1);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub struct Tolerance {
-    /// pixelmatch's matching threshold in [0, 1]; smaller is more
-    /// sensitive. Default 0.1.
-    pub threshold: f64,
-    /// Count the pixels pixelmatch takes for anti-aliasing as different.
-    /// Default false.
-    pub include_aa: bool,
-    /// A pixel with a channel differing by more than this many levels
-    /// fails. Default none (only pixelmatch decides).
-    pub max_delta: Option<u16>,
-    /// How many failing pixels are allowed. Default `Pixels(0)`.
-    pub fail_over: FailOver,
-}
-
-impl Default for Tolerance {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
-
-impl Tolerance {
-    /// pixelmatch's defaults; any pixelmatch-different pixel fails.
-    pub const DEFAULT: Tolerance = Tolerance {
-        threshold: 0.1,
-        include_aa: false,
-        max_delta: None,
-        fail_over: FailOver::Pixels(0),
-    };
-
-    /// Any changed sample fails (`max_delta = 0`, `fail_over = 0`).
-    pub const EXACT: Tolerance = Tolerance {
-        max_delta: Some(0),
-        ..Self::DEFAULT
-    };
-
-    /// The same with another threshold.
-    #[must_use]
-    pub const fn with_threshold(mut self, threshold: f64) -> Self {
-        self.threshold = threshold;
-        self
-    }
-
-    /// The same with anti-aliased pixels counted (or not).
-    #[must_use]
-    pub const fn with_include_aa(mut self, include_aa: bool) -> Self {
-        self.include_aa = include_aa;
-        self
-    }
-
-    /// The same with another per-channel limit.
-    #[must_use]
-    pub const fn with_max_delta(mut self, max_delta: Option<u16>) -> Self {
-        self.max_delta = max_delta;
-        self
-    }
-
-    /// The same with another number of allowed failing pixels.
-    #[must_use]
-    pub const fn with_fail_over(mut self, fail_over: FailOver) -> Self {
-        self.fail_over = fail_over;
-        self
-    }
-
-    /// Checks the ranges: threshold in [0, 1], percentage in [0, 100].
-    pub fn validate(&self) -> Result<()> {
-        if !(0.0..=1.0).contains(&self.threshold) {
-            return Err(Error::input(
-                Location::default().field("threshold"),
-                format!("must be in [0, 1], got {}", self.threshold),
-            ));
-        }
-        if let FailOver::Percent(p) = self.fail_over {
-            if !(0.0..=100.0).contains(&p) {
-                return Err(Error::input(
-                    Location::default().field("fail_over_percent"),
-                    format!("must be in [0, 100], got {p}"),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// The number of failing pixels allowed among `compared` pixels (a
-    /// fraction for a percentage).
-    #[must_use]
-    pub fn allowed(&self, compared: u64) -> f64 {
-        match self.fail_over {
-            FailOver::Pixels(n) => n as f64,
-            FailOver::Percent(p) => p / 100.0 * compared as f64,
-        }
-    }
-
-    /// Whether the metrics are within this tolerance.
-    #[must_use]
-    pub fn accepts(&self, m: &Metrics) -> bool {
-        match self.fail_over {
-            FailOver::Pixels(n) => m.failing_pixels <= n,
-            FailOver::Percent(_) => m.failing_pixels as f64 <= self.allowed(m.compared_pixels),
-        }
-    }
-
-    /// The limit in words: `0`, `10`, `1% (= 20.5 pixels)`.
-    fn limit_text(&self, compared: u64) -> String {
-        match self.fail_over {
-            FailOver::Pixels(n) => n.to_string(),
-            FailOver::Percent(p) => format!("{p}% (= {} pixels)", self.allowed(compared)),
-        }
-    }
-
-    /// The tolerance as a JSON object.
-    fn to_json(self) -> String {
-        let mut o = JsonObject::new();
-        o.number("threshold", self.threshold)
-            .boolean("include_aa", self.include_aa);
-        match self.max_delta {
-            Some(d) => o.uint("max_delta", u64::from(d)),
-            None => o.null("max_delta"),
-        };
-        match self.fail_over {
-            FailOver::Pixels(n) => o.uint("fail_over", n).null("fail_over_percent"),
-            FailOver::Percent(p) => o.null("fail_over").number("fail_over_percent", p),
-        };
-        o.finish()
-    }
-}
 
 /// A rectangle of pixels: `x, y` its top left, `width × height` its size.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -402,6 +285,14 @@ pub struct Metrics {
     pub over_max_delta_pixels: u64,
     /// Pixels that fail: pixelmatch-different or over `max_delta`.
     pub failing_pixels: u64,
+    /// Failing pixels that count: those in 8-connected clusters of at least
+    /// the tolerance's `min_cluster` failing pixels; without `min_cluster`,
+    /// all of `failing_pixels`.
+    pub counted_pixels: u64,
+    /// The clusters of failing pixels, measured with `min_cluster`.
+    pub clusters: Option<ClusterSummary>,
+    /// The densest window of counted pixels, measured with `max_density`.
+    pub density: Option<Density>,
     /// Largest |Δ| per channel R, G, B, A, in levels.
     pub max_delta: [u16; 4],
     /// Mean absolute error in levels.
@@ -413,6 +304,20 @@ pub struct Metrics {
     pub psnr: f64,
     /// Mean SSIM, if computed.
     pub ssim: Option<f64>,
+    /// FLIP mean, 95th percentile and maximum, if computed.
+    pub flip: Option<FlipStats>,
+}
+
+/// The 8-connected clusters of failing pixels (module `speckle`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ClusterSummary {
+    /// How many clusters.
+    pub count: u64,
+    /// The largest cluster's size in pixels (0 if none).
+    pub largest: u64,
+    /// The smallest `min_cluster` (≥ 1) with which the count rule would
+    /// still pass under the same `fail_over`.
+    pub tightest_min_cluster: u64,
 }
 
 impl Metrics {
@@ -429,214 +334,8 @@ impl Metrics {
     }
 }
 
-/// Metrics with a tolerance, and the verdict.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Comparison {
-    /// What was measured.
-    pub metrics: Metrics,
-    /// What was allowed.
-    pub tolerance: Tolerance,
-    /// Whether the metrics are within the tolerance.
-    pub passed: bool,
-}
-
-/// `10`, `0.1234`, …: a float with up to `digits` decimals, trailing zeros
-/// dropped.
-fn decimals(v: f64, digits: usize) -> String {
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
-
-impl Comparison {
-    /// Judges metrics against a tolerance.
-    #[must_use]
-    pub fn new(metrics: Metrics, tolerance: Tolerance) -> Comparison {
-        let passed = tolerance.accepts(&metrics);
-        Comparison {
-            metrics,
-            tolerance,
-            passed,
-        }
-    }
-
-    /// One line: `PASS: …` or `FAIL: …` with the failing pixels and why.
-    #[must_use]
-    pub fn verdict(&self) -> String {
-        let m = &self.metrics;
-        let t = &self.tolerance;
-        let limit = t.limit_text(m.compared_pixels);
-        let mut why = format!(
-            "{} different by pixelmatch at threshold {}",
-            m.diff_pixels, t.threshold
-        );
-        if let Some(d) = t.max_delta {
-            let _ = write!(why, ", {} over max-delta {d}", m.over_max_delta_pixels);
-        }
-        format!(
-            "{}: {} failing pixel{} (limit {limit}): {why}",
-            if self.passed { "PASS" } else { "FAIL" },
-            m.failing_pixels,
-            if m.failing_pixels == 1 { "" } else { "s" },
-        )
-    }
-
-    /// The metrics on one line: `12 failing, diff 10, max Δ 3, PSNR 48.1 dB, SSIM 0.9993`.
-    #[must_use]
-    pub fn summary(&self) -> String {
-        let m = &self.metrics;
-        let mut s = format!(
-            "{} failing (limit {}), diff_pixels {}, changed {}, max Δ {}",
-            m.failing_pixels,
-            self.tolerance.limit_text(m.compared_pixels),
-            m.diff_pixels,
-            m.changed_pixels,
-            m.max_channel_delta()
-        );
-        if let Some(d) = self.tolerance.max_delta {
-            let _ = write!(s, " (limit {d})");
-        }
-        let _ = write!(s, ", {}", psnr_text(m.psnr));
-        if let Some(ssim) = m.ssim {
-            let _ = write!(s, ", SSIM {}", decimals(ssim, 6));
-        }
-        s
-    }
-
-    /// The full report, several lines (no trailing newline).
-    #[must_use]
-    pub fn report(&self) -> String {
-        let m = &self.metrics;
-        let t = &self.tolerance;
-        let percent = |n: u64| {
-            if m.compared_pixels == 0 {
-                0.0
-            } else {
-                100.0 * n as f64 / m.compared_pixels as f64
-            }
-        };
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "size {}x{}, {}-bit, {} of {} pixels compared",
-            m.width,
-            m.height,
-            m.bit_depth.bits(),
-            m.compared_pixels,
-            m.pixels
-        );
-        let _ = writeln!(
-            s,
-            "different (pixelmatch, threshold {}{}): {} ({}%), anti-aliased {}{}",
-            t.threshold,
-            if t.include_aa { ", AA included" } else { "" },
-            m.diff_pixels,
-            decimals(percent(m.diff_pixels), 3),
-            m.aa_pixels,
-            if t.include_aa {
-                " (counted)"
-            } else {
-                " (not counted)"
-            }
-        );
-        let _ = write!(s, "changed in any channel: {}", m.changed_pixels);
-        if let Some(d) = t.max_delta {
-            let _ = write!(s, ", over max-delta {d}: {}", m.over_max_delta_pixels);
-        }
-        s.push('\n');
-        let [r, g, b, a] = m.max_delta;
-        let _ = writeln!(s, "max difference (levels): R {r}, G {g}, B {b}, A {a}");
-        let _ = writeln!(
-            s,
-            "MAE {} levels, RMSE {} levels ({} channels), {}",
-            decimals(m.mae, 6),
-            decimals(m.rmse, 6),
-            m.channels,
-            psnr_text(m.psnr)
-        );
-        match m.ssim {
-            Some(v) => {
-                let _ = writeln!(
-                    s,
-                    "SSIM {} (luma, {SSIM_WINDOW}x{SSIM_WINDOW} Gaussian window, sigma {SSIM_SIGMA})",
-                    decimals(v, 6)
-                );
-            }
-            None => s.push_str("SSIM not computed\n"),
-        }
-        s.push_str(&self.verdict());
-        s
-    }
-
-    /// Every metric, the tolerance and the verdict as one JSON object;
-    /// `files` names A and B (keys `a` and `b`).
-    #[must_use]
-    pub fn to_json(&self, files: Option<[&str; 2]>) -> String {
-        let m = &self.metrics;
-        let mut o = JsonObject::new();
-        if let Some([a, b]) = files {
-            o.string("a", a).string("b", b);
-        }
-        o.uint("width", u64::from(m.width))
-            .uint("height", u64::from(m.height))
-            .uint("bit_depth", u64::from(m.bit_depth.bits()))
-            .uint("pixels", m.pixels)
-            .uint("compared_pixels", m.compared_pixels)
-            .uint("diff_pixels", m.diff_pixels)
-            .uint("aa_pixels", m.aa_pixels)
-            .uint("changed_pixels", m.changed_pixels)
-            .uint("over_max_delta_pixels", m.over_max_delta_pixels)
-            .uint("failing_pixels", m.failing_pixels);
-        let [r, g, b, a] = m.max_delta.map(u64::from);
-        o.raw(
-            "max_delta",
-            &JsonObject::new()
-                .uint("r", r)
-                .uint("g", g)
-                .uint("b", b)
-                .uint("a", a)
-                .uint("max", u64::from(m.max_channel_delta()))
-                .finish(),
-        );
-        o.uint("channels", u64::from(m.channels))
-            .number("mae", m.mae)
-            .number("rmse", m.rmse)
-            .number("psnr_db", m.psnr)
-            .boolean("psnr_infinite", m.psnr.is_infinite());
-        match m.ssim {
-            Some(v) => o.number("ssim", v),
-            None => o.null("ssim"),
-        };
-        o.string(
-            "ssim_window",
-            &format!("gaussian {SSIM_WINDOW}x{SSIM_WINDOW} sigma {SSIM_SIGMA}"),
-        )
-        .raw("tolerance", &self.tolerance.to_json())
-        .number(
-            "allowed_failing_pixels",
-            self.tolerance.allowed(m.compared_pixels),
-        )
-        .string("verdict", if self.passed { "pass" } else { "fail" })
-        .boolean("passed", self.passed)
-        .string("reason", &self.verdict());
-        o.finish()
-    }
-}
-
-/// `PSNR 48.13 dB`, or `PSNR ∞ (identical)`.
-fn psnr_text(psnr: f64) -> String {
-    if psnr.is_infinite() {
-        "PSNR ∞ (identical)".into()
-    } else {
-        format!("PSNR {} dB", decimals(psnr, 3))
-    }
-}
-
 /// The error for images of different sizes.
-fn size_mismatch(a: &Image, b: &Image) -> Error {
+pub(crate) fn size_mismatch(a: &Image, b: &Image) -> Error {
     Error::input(
         Location::default().field("size"),
         format!(
@@ -649,7 +348,9 @@ fn size_mismatch(a: &Image, b: &Image) -> Error {
     )
 }
 
-/// Counts, maxima, MAE, RMSE and PSNR (no SSIM): the fast pass.
+/// Counts, maxima, MAE, RMSE and PSNR (no SSIM), and what the tolerance
+/// needs besides: clusters and the densest window of the failing pixels
+/// (with `min_cluster` / `max_density`), FLIP (with a FLIP limit).
 ///
 /// Errors: images of different sizes, a tolerance out of range, a mask of
 /// another size or a region outside the image ([`Error::Input`]).
@@ -659,11 +360,30 @@ pub fn metrics(a: &Image, b: &Image, tolerance: &Tolerance, ignore: &Ignore) -> 
     }
     tolerance.validate()?;
     let considered = ignore.considered(a.width(), a.height())?;
-    let t = pass::totals(a, b, tolerance, considered.as_deref());
+    let map = tolerance
+        .needs_flip()
+        .then(|| flip::flip_map(a, b, tolerance.flip_ppd, considered.as_deref()));
+    Ok(measure(
+        a,
+        b,
+        tolerance,
+        considered.as_deref(),
+        map.as_deref(),
+    ))
+}
+
+/// [`metrics`] of images of equal size under a valid tolerance, over the
+/// `considered` pixels, with FLIP statistics from `flip_map` if given.
+pub(crate) fn measure(
+    a: &Image,
+    b: &Image,
+    tolerance: &Tolerance,
+    considered: Option<&[bool]>,
+    flip_map: Option<&[f64]>,
+) -> Metrics {
+    let mut t = pass::totals(a, b, tolerance, considered, tolerance.needs_positions());
     let pixels = u64::from(a.width()) * u64::from(a.height());
-    let compared = considered
-        .as_ref()
-        .map_or(pixels, |c| c.iter().filter(|&&k| k).count() as u64);
+    let compared = considered.map_or(pixels, |c| c.iter().filter(|&&k| k).count() as u64);
     let depth = a.bit_depth().max(b.bit_depth());
     let channels = if a.is_opaque() && b.is_opaque() { 3 } else { 4 };
     let samples = compared as f64 * f64::from(channels);
@@ -678,7 +398,31 @@ pub fn metrics(a: &Image, b: &Image, tolerance: &Tolerance, ignore: &Ignore) -> 
     } else {
         10.0 * libm::log10(peak * peak / mse)
     };
-    Ok(Metrics {
+    let (w, h) = (a.width() as usize, a.height() as usize);
+    let mut clusters = None;
+    if let Some(n) = tolerance.min_cluster {
+        let c = speckle::clusters(&t.failing_at, w);
+        let min = u64::from(n);
+        let mut k = 0;
+        t.failing_at.retain(|_| {
+            k += 1;
+            c.size_of[k - 1] >= min
+        });
+        clusters = Some(ClusterSummary {
+            count: c.sizes.len() as u64,
+            largest: c.sizes.first().copied().unwrap_or(0),
+            tightest_min_cluster: c.tightest_min(tolerance.allowed(compared)),
+        });
+    }
+    let counted = if tolerance.min_cluster.is_some() {
+        t.failing_at.len() as u64
+    } else {
+        t.failing
+    };
+    let density = tolerance
+        .max_density
+        .map(|d| speckle::densest(&t.failing_at, w, h, d.window as usize));
+    Metrics {
         width: a.width(),
         height: a.height(),
         bit_depth: depth,
@@ -690,12 +434,16 @@ pub fn metrics(a: &Image, b: &Image, tolerance: &Tolerance, ignore: &Ignore) -> 
         changed_pixels: t.changed,
         over_max_delta_pixels: t.over_max_delta,
         failing_pixels: t.failing,
+        counted_pixels: counted,
+        clusters,
+        density,
         max_delta: t.max.map(|v| u16::try_from(v).unwrap_or(u16::MAX)),
         mae,
         rmse: libm::sqrt(mse),
         psnr,
         ssim: None,
-    })
+        flip: flip_map.map(|map| flip::stats(map, considered, tolerance.flip_ppd)),
+    }
 }
 
 /// Mean SSIM of the two images' luma (see module `ssim`).
@@ -819,8 +567,9 @@ mod tests {
         assert!(!c.passed);
         assert_eq!(
             c.verdict(),
-            "FAIL: 1 failing pixel (limit 0): 0 different by pixelmatch at threshold 0.1, 1 over max-delta 0"
+            "FAIL: 1 failing pixel (limit 0): 0 different by pixelmatch at threshold 0.1, 1 over max-delta 0 (decided by fail_over)"
         );
+        assert_eq!(c.decided_by, Rule::FailOver);
         // Allowed by max_delta 1 or by one failing pixel.
         let t = Tolerance::EXACT.with_max_delta(Some(1));
         assert!(compare(&a, &b, &t, &Ignore::NONE).unwrap().passed);
@@ -939,12 +688,117 @@ mod tests {
             r#""diff_pixels":4,"#,
             r#""max_delta":{"r":190,"g":190,"b":190,"a":0,"max":190}"#,
             r#""psnr_infinite":false"#,
-            r#""tolerance":{"threshold":0.1,"include_aa":false,"max_delta":null,"fail_over":null,"fail_over_percent":10}"#,
+            r#""tolerance":{"threshold":0.1,"include_aa":false,"max_delta":null,"fail_over":null,"fail_over_percent":10,"min_cluster":null,"max_density":null,"density_window":null,"max_flip_mean":null,"max_flip_p95":null,"flip_ppd":67.0206"#,
+            r#""flip_mean":null,"flip_p95":null,"flip_max":null,"flip_ppd":null"#,
+            r#""rules":[{"rule":"fail_over","passed":false,"value":4,"limit":1.6,"unit":"pixels","#,
+            r#""decided_by":"fail_over""#,
+            r#""units":{"width":"pixels","#,
+            r#""mae":"levels of 255""#,
+            r#""flip_mean":"FLIP units in [0, 1]""#,
+            r#""psnr_db":"dB""#,
             r#""allowed_failing_pixels":1.6"#,
             r#""verdict":"fail","passed":false"#,
         ] {
             assert!(json.contains(key), "{key} not in {json}");
         }
         assert!(json.ends_with('}') && !json.contains('\n'));
+    }
+
+    /// 32×32 grey 100 with the pixels `at` set to 255 in B.
+    fn with_spots(at: &[(u32, u32)]) -> (Image, Image) {
+        let a = grey(32, 32, |_, _| 100);
+        let b = grey(32, 32, |x, y| if at.contains(&(x, y)) { 255 } else { 100 });
+        (a, b)
+    }
+
+    fn scattered() -> Vec<(u32, u32)> {
+        (0..16).map(|k| (2 + 8 * (k % 4), 2 + 8 * (k / 4))).collect()
+    }
+
+    fn block() -> Vec<(u32, u32)> {
+        (0..16).map(|k| (10 + k % 4, 12 + k / 4)).collect()
+    }
+
+    #[test]
+    fn min_cluster_excuses_speckle_not_blocks() {
+        let t = Tolerance::DEFAULT.with_min_cluster(Some(3));
+        let (a, b) = with_spots(&scattered());
+        let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
+        let m = &c.metrics;
+        assert_eq!((m.failing_pixels, m.counted_pixels), (16, 0));
+        let clusters = m.clusters.unwrap();
+        assert_eq!((clusters.count, clusters.largest), (16, 1));
+        assert_eq!(clusters.tightest_min_cluster, 2);
+        assert!(c.passed && c.decided_by == Rule::MinCluster, "{}", c.verdict());
+        assert!(c.verdict().starts_with(
+            "PASS: 0 failing pixels in clusters of at least 3 (limit 0): 16 failing in 16 clusters, the largest 1"
+        ), "{}", c.verdict());
+        let (a, b) = with_spots(&block());
+        let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
+        assert_eq!((c.metrics.failing_pixels, c.metrics.counted_pixels), (16, 16));
+        assert!(!c.passed && c.decided_by == Rule::MinCluster);
+        // Without min_cluster both fail on the count.
+        let c = compare(&a, &b, &Tolerance::DEFAULT, &Ignore::NONE).unwrap();
+        assert!(!c.passed && c.decided_by == Rule::FailOver && c.metrics.clusters.is_none());
+        assert_eq!(Tolerance::DEFAULT.with_min_cluster(Some(0)).validate().unwrap_err().to_string(),
+            "min_cluster: must be at least 1 pixel, got 0");
+    }
+
+    #[test]
+    fn max_density_fails_a_patch_not_the_same_count_spread_out() {
+        let t = Tolerance::DEFAULT
+            .with_fail_over(FailOver::UNLIMITED)
+            .with_max_density(Some(DensityLimit { percent: 10.0, window: 8 }));
+        let (a, b) = with_spots(&block());
+        let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
+        let d = c.metrics.density.unwrap();
+        assert_eq!((d.width, d.height, d.failing, d.percent), (8, 8, 16, 25.0));
+        assert_eq!((d.x, d.y), (6, 8), "the first densest window in row-major order");
+        assert!(!c.passed && c.decided_by == Rule::MaxDensity);
+        assert_eq!(
+            c.verdict(),
+            "FAIL: 25% failing in the densest 8x8 window, at 6,8 (16 pixels; limit 10%) (decided by max_density)"
+        );
+        let (a, b) = with_spots(&scattered());
+        let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
+        assert_eq!(c.metrics.density.unwrap().failing, 1);
+        assert_eq!(c.metrics.failing_pixels, 16);
+        assert!(c.passed && c.decided_by == Rule::MaxDensity, "{}", c.verdict());
+        // With a count limit as well, the count can fail it too.
+        let both = t.with_fail_over(FailOver::Pixels(3));
+        let c = compare(&a, &b, &both, &Ignore::NONE).unwrap();
+        assert!(!c.passed && c.decided_by == Rule::FailOver);
+        assert!(c.summary().contains(", densest 1.562% (limit 10%)"), "{}", c.summary());
+        let bad = t.with_max_density(Some(DensityLimit { percent: 101.0, window: 8 }));
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn flip_limits_and_stats() {
+        let (a, b) = with_spots(&block());
+        let t = Tolerance::DEFAULT
+            .with_fail_over(FailOver::UNLIMITED)
+            .with_max_flip_mean(Some(0.5))
+            .with_max_flip_p95(Some(0.0));
+        let c = compare(&a, &a, &t, &Ignore::NONE).unwrap();
+        let f = c.metrics.flip.unwrap();
+        assert_eq!((f.mean, f.p95, f.max), (0.0, 0.0, 0.0));
+        assert!(c.passed && c.decided_by == Rule::MaxFlipMean);
+        let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
+        let f = c.metrics.flip.unwrap();
+        assert!(f.mean > 0.0 && f.mean < f.max && f.max <= 1.0, "{f:?}");
+        assert!(!c.passed && c.decided_by == Rule::MaxFlipP95, "{}", c.verdict());
+        // The library's map gives the same statistics.
+        let map = flip(&a, &b, DEFAULT_PPD, &Ignore::NONE).unwrap();
+        assert_eq!(map.stats, f);
+        assert_eq!(map.values.len(), 32 * 32);
+        // A failing count and a failing FLIP: the count decides, FLIP is named too.
+        let c = compare(&a, &b, &t.with_fail_over(FailOver::Pixels(0)), &Ignore::NONE).unwrap();
+        assert!(c.verdict().ends_with("(decided by fail_over); also failing: max_flip_p95"), "{}", c.verdict());
+        // A FLIP limit without FLIP measured fails rather than passes.
+        let m = metrics(&a, &b, &Tolerance::DEFAULT, &Ignore::NONE).unwrap();
+        assert!(!Comparison::new(m, t).passed);
+        assert!(flip(&a, &b, 0.0, &Ignore::NONE).is_err());
+        assert!(t.with_max_flip_mean(Some(1.5)).validate().is_err());
     }
 }

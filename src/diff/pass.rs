@@ -8,7 +8,8 @@
 //!   one row later (its neighbours' rows now cached), per such pixel:
 //!     pixelmatch decision on the 8-bit pixels → different / AA
 //!     failing = different ∨ max|Δ| > max_delta
-//! band accumulators merged (integer sums: order-free, exact)
+//! band accumulators merged (integer sums: order-free, exact); the
+//!   failing pixels' indices, when asked for, in ascending order
 //! ```
 //!
 //! Equal pixels contribute nothing to any sum, so only the differing ones
@@ -62,7 +63,7 @@ impl Sample for u16 {
 }
 
 /// The totals of a pass.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub(crate) struct Totals {
     /// Pixels with any channel different.
     pub changed: u64,
@@ -80,6 +81,9 @@ pub(crate) struct Totals {
     pub sum_abs: u128,
     /// ΣΔ² over all channels.
     pub sum_sq: u128,
+    /// The failing pixels' indices (y·width + x), ascending, if
+    /// [`Setup::collect`] asked for them.
+    pub failing_at: Vec<usize>,
 }
 
 impl Totals {
@@ -94,6 +98,7 @@ impl Totals {
         }
         self.sum_abs += o.sum_abs;
         self.sum_sq += o.sum_sq;
+        self.failing_at.extend_from_slice(&o.failing_at);
     }
 }
 
@@ -115,6 +120,8 @@ pub(crate) struct Setup<'a> {
     pub max_delta: Option<u32>,
     /// Per pixel: compared (not ignored); `None`: all are.
     pub considered: Option<&'a [bool]>,
+    /// Keep the failing pixels' indices.
+    pub collect: bool,
 }
 
 /// The totals over two images of equal size.
@@ -123,6 +130,7 @@ pub(crate) fn totals(
     b: &Image,
     tolerance: &Tolerance,
     considered: Option<&[bool]>,
+    collect: bool,
 ) -> Totals {
     let setup = Setup {
         a8: a.rgba8(),
@@ -133,6 +141,7 @@ pub(crate) fn totals(
         include_aa: tolerance.include_aa,
         max_delta: tolerance.max_delta.map(u32::from),
         considered,
+        collect,
     };
     match (a.rgba16(), b.rgba16()) {
         (None, None) => parallel(a.rgba8(), b.rgba8(), &setup),
@@ -290,6 +299,9 @@ fn decide_row(
         let over = setup.max_delta.is_some_and(|m| largest > m);
         t.over_max_delta += u64::from(over);
         t.failing += u64::from(different || over);
+        if setup.collect && (different || over) {
+            t.failing_at.push(y * setup.width + x);
+        }
     }
 }
 
@@ -322,7 +334,7 @@ mod tests {
             ]
         });
         let tol = Tolerance::DEFAULT.with_max_delta(Some(2));
-        let all = totals(&a, &b, &tol, None);
+        let all = totals(&a, &b, &tol, None, true);
         let setup = Setup {
             a8: a.rgba8(),
             b8: b.rgba8(),
@@ -332,10 +344,13 @@ mod tests {
             include_aa: false,
             max_delta: Some(2),
             considered: None,
+            collect: true,
         };
         let one = band(a.rgba8(), b.rgba8(), &setup, 0..h as usize);
         assert_eq!(all, one);
         assert!(all.changed > 10_000 && all.over_max_delta > 0, "{all:?}");
+        assert_eq!(all.failing_at.len() as u64, all.failing);
+        assert!(all.failing_at.windows(2).all(|p| p[0] < p[1]), "ascending");
     }
 
     #[test]
@@ -348,13 +363,13 @@ mod tests {
                 [10, 20, 30, 255]
             }
         });
-        let t = totals(&a, &b, &Tolerance::DEFAULT, None);
+        let t = totals(&a, &b, &Tolerance::DEFAULT, None, false);
         assert_eq!(t.changed, 1);
         assert_eq!(t.max, [3, 4, 0, 5]);
         assert_eq!(t.sum_abs, 12);
         assert_eq!(t.sum_sq, 9 + 16 + 25);
         // Ignored: nothing counted.
-        let t = totals(&a, &b, &Tolerance::DEFAULT, Some(&[true, false, true]));
+        let t = totals(&a, &b, &Tolerance::DEFAULT, Some(&[true, false, true]), true);
         assert_eq!(t, Totals::default());
     }
 }
