@@ -26,12 +26,14 @@
 //! for whole folders of scenes, and module `report` for its HTML page.
 //! This module does not render: it compares images it is given.
 
+pub mod hints;
 pub mod report;
+pub mod upkeep;
 
 use std::fmt;
 use std::path::{Component, Path, PathBuf};
 
-use crate::diff::{self, Comparison, Ignore, Image};
+use crate::diff::{self, Area, Comparison, DensityLimit, Ignore, Image, Part, PartComparison};
 pub use crate::diff::{FailOver, Tolerance};
 use crate::error::{Error, Result};
 use crate::scene::CheckSettings;
@@ -45,7 +47,13 @@ pub fn blessing() -> bool {
     std::env::var_os(BLESS_VAR).is_some_and(|v| !v.is_empty() && v != "0")
 }
 
-/// A suite's tolerance with a scene's `[check]` overrides applied.
+/// A suite's tolerance with a scene's `[check]` overrides applied (or a
+/// scene's tolerance with a region's).
+///
+/// A table that sets `max_density` or a FLIP limit but not `fail_over`
+/// lifts the count limit: those rules decide, not the number of failing
+/// pixels. `density_window` without any `max_density` (here or in `base`)
+/// has no effect.
 #[must_use]
 pub fn scene_tolerance(base: Tolerance, check: &CheckSettings) -> Tolerance {
     let mut t = base;
@@ -54,8 +62,49 @@ pub fn scene_tolerance(base: Tolerance, check: &CheckSettings) -> Tolerance {
     }
     if let Some(n) = check.fail_over {
         t = t.with_fail_over(FailOver::Pixels(u64::from(n)));
+    } else if check.max_density.is_some()
+        || check.max_flip_mean.is_some()
+        || check.max_flip_p95.is_some()
+    {
+        t = t.with_fail_over(FailOver::UNLIMITED);
+    }
+    if let Some(n) = check.min_cluster {
+        t = t.with_min_cluster(Some(n));
+    }
+    let window = check
+        .density_window
+        .or(t.max_density.map(|d| d.window))
+        .unwrap_or(DensityLimit::DEFAULT_WINDOW);
+    let percent = check.max_density.or(t.max_density.map(|d| d.percent));
+    t = t.with_max_density(percent.map(|percent| DensityLimit { percent, window }));
+    if let Some(v) = check.max_flip_mean {
+        t = t.with_max_flip_mean(Some(v));
+    }
+    if let Some(v) = check.max_flip_p95 {
+        t = t.with_max_flip_p95(Some(v));
     }
     t
+}
+
+/// The `[[check.regions]]` of a scene as [`Part`]s: each region's keys over
+/// the scene's tolerance `scene` (itself [`scene_tolerance`] of the suite's),
+/// labelled `regions[i] (rect x,y,w,h)` or `regions[i] (mask)`.
+#[must_use]
+pub fn scene_parts(scene: &Tolerance, check: &CheckSettings) -> Vec<Part> {
+    check
+        .regions
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Part {
+            label: match &r.area {
+                Area::Rect(rect) => format!("regions[{i}] (rect {rect})"),
+                Area::Mask(_) => format!("regions[{i}] (mask)"),
+            },
+            area: r.area.clone(),
+            tolerance: scene_tolerance(*scene, &r.tolerances),
+            ignore: r.ignore,
+        })
+        .collect()
 }
 
 /// What comparing an image with its golden file found.
@@ -81,21 +130,28 @@ pub struct GoldenCheck {
     pub path: PathBuf,
     /// The decoded golden, if it exists.
     pub golden: Option<Image>,
-    /// What was found.
+    /// What was found; when compared, the comparison of the pixels outside
+    /// every region.
     pub status: GoldenStatus,
+    /// Each region with its own tolerance, compared (empty without regions
+    /// or when the images were not compared).
+    pub parts: Vec<PartComparison>,
 }
 
 impl GoldenCheck {
-    /// Whether the image matches its golden within the tolerance.
+    /// Whether the image matches its golden within the tolerance, in every
+    /// region.
     #[must_use]
     pub fn passed(&self) -> bool {
         matches!(&self.status, GoldenStatus::Compared(c) if c.passed)
+            && self.parts.iter().all(PartComparison::passed)
     }
 
-    /// One line: the verdict and the metrics, or what is missing.
+    /// One line: the verdict and the metrics, or what is missing; with
+    /// regions, each region's after the rest's.
     #[must_use]
     pub fn describe(&self) -> String {
-        match &self.status {
+        let mut s = match &self.status {
             GoldenStatus::Missing => format!("no golden image {}", self.path.display()),
             GoldenStatus::SizeMismatch { golden, actual } => format!(
                 "size {}x{}, golden {} is {}x{}",
@@ -106,7 +162,35 @@ impl GoldenCheck {
                 golden.1
             ),
             GoldenStatus::Compared(c) => c.summary(),
+        };
+        for p in &self.parts {
+            match &p.comparison {
+                Some(c) => {
+                    let verdict = if c.passed { "pass" } else { "FAIL" };
+                    s.push_str(&format!("; {} {verdict}: {}", p.label, c.summary()));
+                }
+                None => s.push_str(&format!("; {} ignored ({} pixels)", p.label, p.pixels)),
+            }
         }
+        s
+    }
+
+    /// The verdicts of what failed: the rest's, then each failing region's
+    /// as `label: FAIL: …`.
+    #[must_use]
+    pub fn failures(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let GoldenStatus::Compared(c) = &self.status {
+            if !c.passed {
+                out.push(c.verdict());
+            }
+        }
+        for p in &self.parts {
+            if let Some(c) = p.comparison.as_ref().filter(|c| !c.passed) {
+                out.push(format!("{}: {}", p.label, c.verdict()));
+            }
+        }
+        out
     }
 }
 
@@ -118,26 +202,44 @@ pub fn compare_with_golden(
     actual: &Image,
     tolerance: &Tolerance,
 ) -> Result<GoldenCheck> {
+    compare_parts_with_golden(path, actual, tolerance, &[])
+}
+
+/// [`compare_with_golden`] with regions under their own tolerances
+/// ([`scene_parts`]); the status is the comparison of the pixels outside
+/// every region.
+pub fn compare_parts_with_golden(
+    path: &Path,
+    actual: &Image,
+    tolerance: &Tolerance,
+    parts: &[Part],
+) -> Result<GoldenCheck> {
     if !path.exists() {
         return Ok(GoldenCheck {
             path: path.to_path_buf(),
             golden: None,
             status: GoldenStatus::Missing,
+            parts: Vec::new(),
         });
     }
     let golden = Image::load_png(path)?;
-    let status = if golden.dimensions() == actual.dimensions() {
-        GoldenStatus::Compared(diff::compare(&golden, actual, tolerance, &Ignore::NONE)?)
+    let (status, parts) = if golden.dimensions() == actual.dimensions() {
+        let c = diff::compare_parts(&golden, actual, tolerance, parts, &Ignore::NONE, true)?;
+        (GoldenStatus::Compared(c.rest), c.parts)
     } else {
-        GoldenStatus::SizeMismatch {
-            golden: golden.dimensions(),
-            actual: actual.dimensions(),
-        }
+        (
+            GoldenStatus::SizeMismatch {
+                golden: golden.dimensions(),
+                actual: actual.dimensions(),
+            },
+            Vec::new(),
+        )
     };
     Ok(GoldenCheck {
         path: path.to_path_buf(),
         golden: Some(golden),
         status,
+        parts,
     })
 }
 
@@ -368,6 +470,7 @@ mod tests {
             &CheckSettings {
                 max_delta: Some(1),
                 fail_over: Some(5),
+                ..CheckSettings::default()
             },
         );
         assert_eq!(t.max_delta, Some(1));

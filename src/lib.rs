@@ -28,6 +28,6 @@ pub use render::{
     render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
 };
 pub use scene::{
-    Camera, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object,
-    RenderSettings, Scene, Shading, Shadow, Shape,
+    Camera, CheckRegion, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material,
+    Mesh, Object, RenderSettings, Scene, Shading, Shadow, Shape,
 };

@@ -20,10 +20,16 @@
 //! ```
 //!
 //! Every convolution clamps to the edge (the border pixel repeats), as the
-//! reference does. The constants are the reference implementation's; the
-//! arithmetic is `f64` (the reference's is `f32`: the two agree within
-//! about 1e-5 per pixel) with every transcendental through `libm`, summed in
-//! a fixed order, so the map is the same on every machine and thread count.
+//! reference does. The constants are the reference implementation's, and
+//! so is the arithmetic: `f32`, each expression in the reference's order
+//! (sums tap by tap from the left or top), no fused multiply-add. That
+//! matters where the true colour difference is below `f32`'s resolution
+//! (near white, L* ≈ 100, a* and b* move in steps of ~3e-5) and an edge
+//! nearby makes the error ΔE^(1 − ΔF) sensitive to it: the reference's
+//! value there is its rounding, and `f64` would not see it. Every
+//! transcendental goes through `libm` (`powf`, `expf`; `sqrt` is IEEE), so
+//! the map is the same on every machine and thread count; it can differ
+//! from the reference's by the last bits of those functions.
 //!
 //! FLIP has no alpha: each image is taken as its colour over black (as
 //! SSIM is), so a fully transparent pixel is black and colour under alpha 0
@@ -40,33 +46,36 @@ use super::Image;
 
 /// Pixels per degree of visual angle by default: the reference
 /// implementation's default viewing condition, a 0.7 m wide display of
-/// 3840 pixels seen from 0.7 m (3840·π/180 ≈ 67.02).
-pub const DEFAULT_PPD: f64 = 3840.0 * std::f64::consts::PI / 180.0;
+/// 3840 pixels seen from 0.7 m, computed in `f32` as it computes it
+/// (0.7 · 3840/0.7 · π/180 ≈ 67.0206).
+pub const DEFAULT_PPD: f64 = (0.7f32 * (3840.0f32 / 0.7f32) * (PI / 180.0f32)) as f64;
 
+/// π as the reference writes it (`FLIP::PI`, an `f32`).
+const PI: f32 = 3.14159265358979;
 /// The power ΔE is raised to (`gqc`).
-const GQC: f64 = 0.7;
+const GQC: f32 = 0.7;
 /// The fraction of cmax below which ΔE maps linearly (`gpc`).
-const GPC: f64 = 0.4;
+const GPC: f32 = 0.4;
 /// What that fraction maps to (`gpt`).
-const GPT: f64 = 0.95;
+const GPT: f32 = 0.95;
 /// The feature filter's width in degrees (`gw`).
-const GW: f64 = 0.082;
+const GW: f32 = 0.082;
 /// The power of the feature difference (`gqf`).
-const GQF: f64 = 0.5;
+const GQF: f32 = 0.5;
 
 /// The contrast sensitivity Gaussians `a·√(π/b)·exp(−π²x²/b)`: (a, b) for
 /// Y, Cx, and the two of Cz (Table 1 of the paper).
-const CSF_Y: (f64, f64) = (1.0, 0.0047);
-const CSF_CX: (f64, f64) = (1.0, 0.0053);
-const CSF_CZ1: (f64, f64) = (34.1, 0.04);
-const CSF_CZ2: (f64, f64) = (13.5, 0.025);
+const CSF_Y: (f32, f32) = (1.0, 0.0047);
+const CSF_CX: (f32, f32) = (1.0, 0.0053);
+const CSF_CZ1: (f32, f32) = (34.1, 0.04);
+const CSF_CZ2: (f32, f32) = (13.5, 0.025);
 /// The largest b of all the Gaussians (it sets the filter radius).
-const CSF_MAX_B: f64 = 0.04;
+const CSF_MAX_B: f32 = 0.04;
 
 /// The D65 white point (the reference illuminant).
-const WHITE: [f64; 3] = [0.950428545, 1.0, 1.088900371];
+const WHITE: [f32; 3] = [0.950428545, 1.0, 1.088900371];
 /// Its reciprocal, as the reference writes it.
-const INV_WHITE: [f64; 3] = [1.052156925, 1.0, 0.918357670];
+const INV_WHITE: [f32; 3] = [1.052156925, 1.0, 0.918357670];
 
 /// The FLIP statistics of a comparison, in FLIP units (each pixel's error
 /// is in [0, 1]).
@@ -113,34 +122,48 @@ fn for_rows<T: Send>(out: &mut [T], width: usize, f: impl Fn(usize, &mut [T]) + 
 }
 
 /// sRGB → linear, the reference's piecewise curve.
-fn srgb_to_linear(c: f64) -> f64 {
+fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
         c / 12.92
     } else {
-        libm::pow((c + 0.055) / 1.055, 2.4)
+        libm::powf((c + 0.055) / 1.055, 2.4)
     }
 }
 
-/// Linear RGB → XYZ (D65), the reference's exact fractions.
-fn linear_to_xyz([r, g, b]: [f64; 3]) -> [f64; 3] {
-    [
-        (10135552.0 / 24577794.0) * r + (8788810.0 / 24577794.0) * g + (4435075.0 / 24577794.0) * b,
-        (2613072.0 / 12288897.0) * r + (8788810.0 / 12288897.0) * g + (887015.0 / 12288897.0) * b,
-        (1425312.0 / 73733382.0) * r + (8788810.0 / 73733382.0) * g + (70074185.0 / 73733382.0) * b,
-    ]
+/// Linear RGB → XYZ (D65), the reference's fractions (rounded to `f32`
+/// first, then divided, as it does).
+fn linear_to_xyz([r, g, b]: [f32; 3]) -> [f32; 3] {
+    let m = [
+        [
+            10135552.0f32 / 24577794.0,
+            8788810.0 / 24577794.0,
+            4435075.0 / 24577794.0,
+        ],
+        [
+            2613072.0 / 12288897.0,
+            8788810.0 / 12288897.0,
+            887015.0 / 12288897.0,
+        ],
+        [
+            1425312.0 / 73733382.0,
+            8788810.0 / 73733382.0,
+            70074185.0 / 73733382.0,
+        ],
+    ];
+    m.map(|row| row[0] * r + row[1] * g + row[2] * b)
 }
 
 /// XYZ → linear RGB (D65), the reference's matrix.
-fn xyz_to_linear([x, y, z]: [f64; 3]) -> [f64; 3] {
+fn xyz_to_linear([x, y, z]: [f32; 3]) -> [f32; 3] {
     [
-        3.241003275 * x - 1.537398934 * y - 0.498615861 * z,
+        3.241003275 * x + -1.537398934 * y + -0.498615861 * z,
         -0.969224334 * x + 1.875930071 * y + 0.041554224 * z,
-        0.055639423 * x - 0.204011202 * y + 1.057148933 * z,
+        0.055639423 * x + -0.204011202 * y + 1.057148933 * z,
     ]
 }
 
 /// XYZ → YCxCz (the linear opponent space the filters work in).
-fn xyz_to_ycxcz(xyz: [f64; 3]) -> [f64; 3] {
+fn xyz_to_ycxcz(xyz: [f32; 3]) -> [f32; 3] {
     let [x, y, z] = [
         xyz[0] * INV_WHITE[0],
         xyz[1] * INV_WHITE[1],
@@ -150,23 +173,24 @@ fn xyz_to_ycxcz(xyz: [f64; 3]) -> [f64; 3] {
 }
 
 /// YCxCz → XYZ.
-fn ycxcz_to_xyz([yy, cx, cz]: [f64; 3]) -> [f64; 3] {
+fn ycxcz_to_xyz([yy, cx, cz]: [f32; 3]) -> [f32; 3] {
     let y = (yy + 16.0) / 116.0;
-    [
-        (y + cx / 500.0) * WHITE[0],
-        y * WHITE[1],
-        (y - cz / 200.0) * WHITE[2],
-    ]
+    let (cx, cz) = (cx / 500.0, cz / 200.0);
+    [(y + cx) * WHITE[0], y * WHITE[1], (y - cz) * WHITE[2]]
 }
 
-/// XYZ → CIE L*a*b* (D65).
-fn xyz_to_lab(xyz: [f64; 3]) -> [f64; 3] {
-    const DELTA: f64 = 6.0 / 29.0;
-    let f = |v: f64| {
-        if v > DELTA * DELTA * DELTA {
-            libm::cbrt(v)
+/// XYZ → CIE L*a*b* (D65), with the reference's `powf(v, 1/3)`.
+fn xyz_to_lab(xyz: [f32; 3]) -> [f32; 3] {
+    let delta = 6.0f32 / 29.0;
+    let delta_square = delta * delta;
+    let delta_cube = delta * delta_square;
+    let factor = 1.0 / (3.0 * delta_square);
+    let term = 4.0f32 / 29.0;
+    let f = |v: f32| {
+        if v > delta_cube {
+            libm::powf(v, 1.0 / 3.0)
         } else {
-            v / (3.0 * DELTA * DELTA) + 4.0 / 29.0
+            factor * v + term
         }
     };
     let [x, y, z] = [
@@ -178,28 +202,29 @@ fn xyz_to_lab(xyz: [f64; 3]) -> [f64; 3] {
 }
 
 /// L*a*b* with the Hunt adjustment: a and b scaled by L/100.
-fn hunt([l, a, b]: [f64; 3]) -> [f64; 3] {
+fn hunt([l, a, b]: [f32; 3]) -> [f32; 3] {
     [l, 0.01 * l * a, 0.01 * l * b]
 }
 
 /// HyAB distance: city block on L, Euclidean on (a, b).
-fn hyab(p: [f64; 3], q: [f64; 3]) -> f64 {
+fn hyab(p: [f32; 3], q: [f32; 3]) -> f32 {
     let (da, db) = (p[1] - q[1], p[2] - q[2]);
-    (p[0] - q[0]).abs() + f64::sqrt(da * da + db * db)
+    (p[0] - q[0]).abs() + f32::sqrt(da * da + db * db)
 }
 
-/// The colour pipeline's linear-RGB endpoint to Hunt-adjusted L*a*b*.
-fn linear_to_hunt_lab(rgb: [f64; 3]) -> [f64; 3] {
+/// A linear RGB colour to Hunt-adjusted L*a*b*.
+fn linear_to_hunt_lab(rgb: [f32; 3]) -> [f32; 3] {
     hunt(xyz_to_lab(linear_to_xyz(rgb)))
 }
 
-/// A pixel of an image as YCxCz: its colour over black, linearised.
-fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Vec<[f64; 3]> {
+/// An image as YCxCz: its colour over black (rounded to `f32`, as the
+/// reference is given it), linearised and clamped to [0, 1].
+fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Vec<[f32; 3]> {
     px.iter()
         .map(|p| {
             let alpha = f64::from(p[3].level()) / max;
             let lin = [0, 1, 2].map(|c| {
-                let s = (f64::from(p[c].level()) / max * alpha).clamp(0.0, 1.0);
+                let s = (f64::from(p[c].level()) / max * alpha) as f32;
                 srgb_to_linear(s).clamp(0.0, 1.0)
             });
             xyz_to_ycxcz(linear_to_xyz(lin))
@@ -208,7 +233,7 @@ fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Vec<[f64; 3]> {
 }
 
 /// Both images in YCxCz, B's ignored pixels replaced by A's.
-fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
     let (pa, mut pb) = match (a.rgba16(), b.rgba16()) {
         (None, None) => (to_ycxcz(a.rgba8(), 255.0), to_ycxcz(b.rgba8(), 255.0)),
         _ => (
@@ -229,27 +254,32 @@ fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f64; 3]>, 
 /// The contrast sensitivity filters' taps: (Y, Cx) normalised to sum 1
 /// each, and the two Cz square-root Gaussians normalised so that their
 /// separable squares sum to 1 (the reference's `setSpatialFilters`).
-fn spatial_filters(ppd: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-    let pi = std::f64::consts::PI;
-    let radius = libm::ceil(3.0 * f64::sqrt(CSF_MAX_B / (2.0 * pi * pi)) * ppd) as i64;
-    let gauss = |x2: f64, (a, b): (f64, f64)| a * f64::sqrt(pi / b) * libm::exp(-pi * pi * x2 / b);
-    let gauss_sqrt = |x2: f64, (a, b): (f64, f64)| {
-        f64::sqrt(a * f64::sqrt(pi / b)) * libm::exp(-pi * pi * x2 / b)
+fn spatial_filters(ppd: f32) -> (Vec<[f32; 2]>, Vec<[f32; 2]>) {
+    let pi_sq = PI * PI;
+    let radius = libm::ceilf(3.0 * f32::sqrt(CSF_MAX_B / (2.0 * pi_sq)) * ppd) as i32;
+    let gauss = |x2: f32, (a, b): (f32, f32)| a * f32::sqrt(PI / b) * libm::expf(-pi_sq * x2 / b);
+    let gauss_sqrt = |x2: f32, (a, b): (f32, f32)| {
+        f32::sqrt(a * f32::sqrt(PI / b)) * libm::expf(-pi_sq * x2 / b)
     };
-    let mut ycx = Vec::new();
-    let mut cz = Vec::new();
+    let delta_x = 1.0 / ppd;
+    let (mut ycx, mut cz) = (Vec::new(), Vec::new());
+    let (mut sums_ycx, mut sums_cz) = ([0.0f32; 2], [0.0f32; 2]);
     for i in -radius..=radius {
-        let x = i as f64 / ppd;
+        let x = i as f32 * delta_x;
         let x2 = x * x;
-        ycx.push([gauss(x2, CSF_Y), gauss(x2, CSF_CX)]);
-        cz.push([gauss_sqrt(x2, CSF_CZ1), gauss_sqrt(x2, CSF_CZ2)]);
+        let w_ycx = [gauss(x2, CSF_Y), gauss(x2, CSF_CX)];
+        let w_cz = [gauss_sqrt(x2, CSF_CZ1), gauss_sqrt(x2, CSF_CZ2)];
+        for k in 0..2 {
+            sums_ycx[k] += w_ycx[k];
+            sums_cz[k] += w_cz[k];
+        }
+        ycx.push(w_ycx);
+        cz.push(w_cz);
     }
-    let sum = |v: &[[f64; 2]], k: usize| v.iter().map(|w| w[k]).sum::<f64>();
-    let (sy, scx) = (sum(&ycx, 0), sum(&ycx, 1));
-    let (s1, s2) = (sum(&cz, 0), sum(&cz, 1));
-    let norm_cz = 1.0 / f64::sqrt(s1 * s1 + s2 * s2);
+    let norm_ycx = [1.0 / sums_ycx[0], 1.0 / sums_ycx[1]];
+    let norm_cz = 1.0 / f32::sqrt(sums_cz[0] * sums_cz[0] + sums_cz[1] * sums_cz[1]);
     for w in &mut ycx {
-        *w = [w[0] / sy, w[1] / scx];
+        *w = [w[0] * norm_ycx[0], w[1] * norm_ycx[1]];
     }
     for w in &mut cz {
         *w = [w[0] * norm_cz, w[1] * norm_cz];
@@ -259,14 +289,15 @@ fn spatial_filters(ppd: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
 
 /// The feature filter's taps: Gaussian (sum 1), its first derivative and
 /// its second, each with positive and negative weights summing to ±1.
-fn feature_filter(ppd: f64) -> Vec<[f64; 3]> {
+fn feature_filter(ppd: f32) -> Vec<[f32; 3]> {
     let sd = 0.5 * GW * ppd;
-    let radius = libm::ceil(3.0 * sd) as i64;
+    let radius = libm::ceilf(3.0 * sd) as i32;
     let mut taps = Vec::new();
-    let (mut g_sum, mut dg_pos, mut dg_neg, mut ddg_pos, mut ddg_neg) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut g_sum, mut dg_pos, mut dg_neg, mut ddg_pos, mut ddg_neg) =
+        (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     for i in -radius..=radius {
-        let x = i as f64;
-        let g = libm::exp(-(x * x) / (2.0 * sd * sd));
+        let x = i as f32;
+        let g = libm::expf(-(x * x) / (2.0 * sd * sd));
         g_sum += g;
         let dg = -x * g;
         if dg > 0.0 {
@@ -300,16 +331,16 @@ fn clamped(i: usize, k: usize, r: usize, n: usize) -> usize {
 }
 
 /// The colour difference per pixel, in [0, 1] (before the feature term).
-fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Vec<f64> {
+fn colour_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Vec<f32> {
     let h = pa.len() / w;
     let (ycx, cz) = spatial_filters(ppd);
     let r = ycx.len() / 2;
     // Horizontal pass: per image (Y·wY, Cx·wCx, Cz·wCz1, Cz·wCz2).
-    let horizontal = |p: &[[f64; 3]]| {
-        let mut out = vec![[0.0; 4]; p.len()];
+    let horizontal = |p: &[[f32; 3]]| {
+        let mut out = vec![[0.0f32; 4]; p.len()];
         for_rows(&mut out, w, |y, row| {
             for (x, o) in row.iter_mut().enumerate() {
-                let mut s = [0.0; 4];
+                let mut s = [0.0f32; 4];
                 for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
                     let c = p[y * w + clamped(x, k, r, w)];
                     s[0] += wy[0] * c[0];
@@ -323,7 +354,7 @@ fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Ve
         out
     };
     let (ha, hb) = (horizontal(pa), horizontal(pb));
-    let cmax = libm::pow(
+    let cmax = libm::powf(
         hyab(
             linear_to_hunt_lab([0.0, 1.0, 0.0]),
             linear_to_hunt_lab([0.0, 0.0, 1.0]),
@@ -331,11 +362,11 @@ fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Ve
         GQC,
     );
     let pccmax = GPC * cmax;
-    let mut out = vec![0.0; pa.len()];
+    let mut out = vec![0.0f32; pa.len()];
     for_rows(&mut out, w, |y, row| {
         for (x, o) in row.iter_mut().enumerate() {
-            let filtered = |hp: &[[f64; 4]]| {
-                let mut s = [0.0; 4];
+            let filtered = |hp: &[[f32; 4]]| {
+                let mut s = [0.0f32; 4];
                 for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
                     let c = hp[clamped(y, k, r, h) * w + x];
                     s[0] += wy[0] * c[0];
@@ -346,7 +377,7 @@ fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Ve
                 let rgb = xyz_to_linear(ycxcz_to_xyz([s[0], s[1], s[2] + s[3]]));
                 linear_to_hunt_lab(rgb.map(|v| v.clamp(0.0, 1.0)))
             };
-            let de = libm::pow(hyab(filtered(&ha), filtered(&hb)), GQC);
+            let de = libm::powf(hyab(filtered(&ha), filtered(&hb)), GQC);
             *o = if de < pccmax {
                 de * (GPT / pccmax)
             } else {
@@ -358,18 +389,19 @@ fn colour_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Ve
 }
 
 /// The feature difference per pixel, in [0, 1].
-fn feature_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> Vec<f64> {
+fn feature_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Vec<f32> {
     let h = pa.len() / w;
     let taps = feature_filter(ppd);
     let r = taps.len() / 2;
+    let (one_over_116, sixteen_over_116) = (1.0f32 / 116.0, 16.0f32 / 116.0);
     // Horizontal pass on the normalised Y: (dx, ddx, gauss).
-    let horizontal = |p: &[[f64; 3]]| {
-        let mut out = vec![[0.0; 3]; p.len()];
+    let horizontal = |p: &[[f32; 3]]| {
+        let mut out = vec![[0.0f32; 3]; p.len()];
         for_rows(&mut out, w, |y, row| {
             for (x, o) in row.iter_mut().enumerate() {
-                let mut s = [0.0; 3];
+                let mut s = [0.0f32; 3];
                 for (k, t) in taps.iter().enumerate() {
-                    let v = p[y * w + clamped(x, k, r, w)][0] * (1.0 / 116.0) + 16.0 / 116.0;
+                    let v = p[y * w + clamped(x, k, r, w)][0] * one_over_116 + sixteen_over_116;
                     s[0] += t[1] * v;
                     s[1] += t[2] * v;
                     s[2] += t[0] * v;
@@ -380,11 +412,12 @@ fn feature_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> V
         out
     };
     let (ha, hb) = (horizontal(pa), horizontal(pb));
-    let mut out = vec![0.0; pa.len()];
+    let normalisation = 1.0 / f32::sqrt(2.0);
+    let mut out = vec![0.0f32; pa.len()];
     for_rows(&mut out, w, |y, row| {
         for (x, o) in row.iter_mut().enumerate() {
-            let features = |hp: &[[f64; 3]]| {
-                let (mut dx, mut ddx, mut dy, mut ddy) = (0.0, 0.0, 0.0, 0.0);
+            let features = |hp: &[[f32; 3]]| {
+                let (mut dx, mut ddx, mut dy, mut ddy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
                 for (k, t) in taps.iter().enumerate() {
                     let c = hp[clamped(y, k, r, h) * w + x];
                     dx += t[0] * c[0];
@@ -393,13 +426,13 @@ fn feature_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> V
                     ddy += t[2] * c[2];
                 }
                 (
-                    f64::sqrt(dx * dx + dy * dy),
-                    f64::sqrt(ddx * ddx + ddy * ddy),
+                    f32::sqrt(dx * dx + dy * dy),
+                    f32::sqrt(ddx * ddx + ddy * ddy),
                 )
             };
             let ((edge_a, point_a), (edge_b, point_b)) = (features(&ha), features(&hb));
-            let d = (edge_a - edge_b).abs().max((point_a - point_b).abs());
-            *o = libm::pow(d / std::f64::consts::SQRT_2, GQF);
+            let (de, dp) = ((edge_a - edge_b).abs(), (point_a - point_b).abs());
+            *o = libm::powf(normalisation * if de > dp { de } else { dp }, GQF);
         }
     });
     out
@@ -409,13 +442,14 @@ fn feature_difference(pa: &[[f64; 3]], pb: &[[f64; 3]], w: usize, ppd: f64) -> V
 /// the caller checks), row-major, each value in [0, 1].
 pub(crate) fn flip_map(a: &Image, b: &Image, ppd: f64, considered: Option<&[bool]>) -> Vec<f64> {
     let w = a.width() as usize;
+    let ppd = ppd as f32;
     let (pa, pb) = planes(a, b, considered);
     let colour = colour_difference(&pa, &pb, w, ppd);
     let feature = feature_difference(&pa, &pb, w, ppd);
     colour
         .iter()
         .zip(&feature)
-        .map(|(&c, &f)| libm::pow(c, 1.0 - f))
+        .map(|(&c, &f)| f64::from(libm::powf(c, 1.0 - f)))
         .collect()
 }
 
@@ -466,17 +500,17 @@ mod tests {
     #[test]
     fn filter_sizes_follow_the_reference() {
         // Radius ⌈3·√(0.04/2π²)·67.02⌉ = ⌈9.05⌉ = 10; feature ⌈3·2.748⌉ = 9.
-        let (ycx, cz) = spatial_filters(DEFAULT_PPD);
+        let (ycx, cz) = spatial_filters(DEFAULT_PPD as f32);
         assert_eq!((ycx.len(), cz.len()), (21, 21));
-        assert_eq!(feature_filter(DEFAULT_PPD).len(), 19);
-        let s: f64 = ycx.iter().map(|w| w[0]).sum();
-        assert!((s - 1.0).abs() < 1e-12);
-        let (s1, s2): (f64, f64) = (cz.iter().map(|w| w[0]).sum(), cz.iter().map(|w| w[1]).sum());
-        assert!((s1 * s1 + s2 * s2 - 1.0).abs() < 1e-12);
-        let f = feature_filter(DEFAULT_PPD);
-        let pos: f64 = f.iter().map(|t| t[1]).filter(|&v| v > 0.0).sum();
-        let neg: f64 = f.iter().map(|t| t[2]).filter(|&v| v < 0.0).sum();
-        assert!((pos - 1.0).abs() < 1e-12 && (neg + 1.0).abs() < 1e-12);
+        assert_eq!(feature_filter(DEFAULT_PPD as f32).len(), 19);
+        let s: f32 = ycx.iter().map(|w| w[0]).sum();
+        assert!((s - 1.0).abs() < 1e-6);
+        let (s1, s2): (f32, f32) = (cz.iter().map(|w| w[0]).sum(), cz.iter().map(|w| w[1]).sum());
+        assert!((s1 * s1 + s2 * s2 - 1.0).abs() < 1e-5);
+        let f = feature_filter(DEFAULT_PPD as f32);
+        let pos: f32 = f.iter().map(|t| t[1]).filter(|&v| v > 0.0).sum();
+        let neg: f32 = f.iter().map(|t| t[2]).filter(|&v| v < 0.0).sum();
+        assert!((pos - 1.0).abs() < 1e-6 && (neg + 1.0).abs() < 1e-6);
     }
 
     #[test]
@@ -484,12 +518,14 @@ mod tests {
         for rgb in [[0.2, 0.5, 0.9], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]] {
             let back = xyz_to_linear(ycxcz_to_xyz(xyz_to_ycxcz(linear_to_xyz(rgb))));
             for c in 0..3 {
-                assert!((back[c] - rgb[c]).abs() < 1e-6, "{rgb:?} -> {back:?}");
+                assert!((back[c] - rgb[c]).abs() < 1e-5, "{rgb:?} -> {back:?}");
             }
         }
         // White is L* = 100, a* = b* = 0.
         let lab = xyz_to_lab(linear_to_xyz([1.0, 1.0, 1.0]));
-        assert!((lab[0] - 100.0).abs() < 1e-6 && lab[1].abs() < 1e-4 && lab[2].abs() < 1e-4);
+        assert!((lab[0] - 100.0).abs() < 1e-4 && lab[1].abs() < 1e-3 && lab[2].abs() < 1e-3);
+        // The default viewing condition: 3840·π/180 to f32 precision.
+        assert!((DEFAULT_PPD - 3840.0 * std::f64::consts::PI / 180.0).abs() < 1e-4);
     }
 
     #[test]

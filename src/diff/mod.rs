@@ -95,7 +95,9 @@ pub use self::draw::{diff_image, heatmap_image};
 pub use self::flip::{FlipStats, DEFAULT_PPD};
 pub use self::image::{BitDepth, Image};
 pub use self::magma::{magma, magma_image};
-pub use self::parts::{compare_parts, parts_diff_image, Area, Part, PartComparison, PartsComparison};
+pub use self::parts::{
+    compare_parts, parts_diff_image, Area, Part, PartComparison, PartsComparison,
+};
 pub use self::speckle::Density;
 pub use self::ssim::{SSIM_SIGMA, SSIM_WINDOW};
 pub use self::tolerance::{DensityLimit, FailOver, Tolerance};
@@ -712,7 +714,9 @@ mod tests {
     }
 
     fn scattered() -> Vec<(u32, u32)> {
-        (0..16).map(|k| (2 + 8 * (k % 4), 2 + 8 * (k / 4))).collect()
+        (0..16)
+            .map(|k| (2 + 8 * (k % 4), 2 + 8 * (k / 4)))
+            .collect()
     }
 
     fn block() -> Vec<(u32, u32)> {
@@ -729,31 +733,51 @@ mod tests {
         let clusters = m.clusters.unwrap();
         assert_eq!((clusters.count, clusters.largest), (16, 1));
         assert_eq!(clusters.tightest_min_cluster, 2);
-        assert!(c.passed && c.decided_by == Rule::MinCluster, "{}", c.verdict());
+        assert!(
+            c.passed && c.decided_by == Rule::MinCluster,
+            "{}",
+            c.verdict()
+        );
         assert!(c.verdict().starts_with(
             "PASS: 0 failing pixels in clusters of at least 3 (limit 0): 16 failing in 16 clusters, the largest 1"
         ), "{}", c.verdict());
         let (a, b) = with_spots(&block());
         let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
-        assert_eq!((c.metrics.failing_pixels, c.metrics.counted_pixels), (16, 16));
+        assert_eq!(
+            (c.metrics.failing_pixels, c.metrics.counted_pixels),
+            (16, 16)
+        );
         assert!(!c.passed && c.decided_by == Rule::MinCluster);
         // Without min_cluster both fail on the count.
         let c = compare(&a, &b, &Tolerance::DEFAULT, &Ignore::NONE).unwrap();
         assert!(!c.passed && c.decided_by == Rule::FailOver && c.metrics.clusters.is_none());
-        assert_eq!(Tolerance::DEFAULT.with_min_cluster(Some(0)).validate().unwrap_err().to_string(),
-            "min_cluster: must be at least 1 pixel, got 0");
+        assert_eq!(
+            Tolerance::DEFAULT
+                .with_min_cluster(Some(0))
+                .validate()
+                .unwrap_err()
+                .to_string(),
+            "min_cluster: must be at least 1 pixel, got 0"
+        );
     }
 
     #[test]
     fn max_density_fails_a_patch_not_the_same_count_spread_out() {
         let t = Tolerance::DEFAULT
             .with_fail_over(FailOver::UNLIMITED)
-            .with_max_density(Some(DensityLimit { percent: 10.0, window: 8 }));
+            .with_max_density(Some(DensityLimit {
+                percent: 10.0,
+                window: 8,
+            }));
         let (a, b) = with_spots(&block());
         let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
         let d = c.metrics.density.unwrap();
         assert_eq!((d.width, d.height, d.failing, d.percent), (8, 8, 16, 25.0));
-        assert_eq!((d.x, d.y), (6, 8), "the first densest window in row-major order");
+        assert_eq!(
+            (d.x, d.y),
+            (6, 8),
+            "the first densest window in row-major order"
+        );
         assert!(!c.passed && c.decided_by == Rule::MaxDensity);
         assert_eq!(
             c.verdict(),
@@ -763,13 +787,24 @@ mod tests {
         let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
         assert_eq!(c.metrics.density.unwrap().failing, 1);
         assert_eq!(c.metrics.failing_pixels, 16);
-        assert!(c.passed && c.decided_by == Rule::MaxDensity, "{}", c.verdict());
+        assert!(
+            c.passed && c.decided_by == Rule::MaxDensity,
+            "{}",
+            c.verdict()
+        );
         // With a count limit as well, the count can fail it too.
         let both = t.with_fail_over(FailOver::Pixels(3));
         let c = compare(&a, &b, &both, &Ignore::NONE).unwrap();
         assert!(!c.passed && c.decided_by == Rule::FailOver);
-        assert!(c.summary().contains(", densest 1.562% (limit 10%)"), "{}", c.summary());
-        let bad = t.with_max_density(Some(DensityLimit { percent: 101.0, window: 8 }));
+        assert!(
+            c.summary().contains(", densest 1.562% (limit 10%)"),
+            "{}",
+            c.summary()
+        );
+        let bad = t.with_max_density(Some(DensityLimit {
+            percent: 101.0,
+            window: 8,
+        }));
         assert!(bad.validate().is_err());
     }
 
@@ -787,14 +822,29 @@ mod tests {
         let c = compare(&a, &b, &t, &Ignore::NONE).unwrap();
         let f = c.metrics.flip.unwrap();
         assert!(f.mean > 0.0 && f.mean < f.max && f.max <= 1.0, "{f:?}");
-        assert!(!c.passed && c.decided_by == Rule::MaxFlipP95, "{}", c.verdict());
+        assert!(
+            !c.passed && c.decided_by == Rule::MaxFlipP95,
+            "{}",
+            c.verdict()
+        );
         // The library's map gives the same statistics.
         let map = flip(&a, &b, DEFAULT_PPD, &Ignore::NONE).unwrap();
         assert_eq!(map.stats, f);
         assert_eq!(map.values.len(), 32 * 32);
         // A failing count and a failing FLIP: the count decides, FLIP is named too.
-        let c = compare(&a, &b, &t.with_fail_over(FailOver::Pixels(0)), &Ignore::NONE).unwrap();
-        assert!(c.verdict().ends_with("(decided by fail_over); also failing: max_flip_p95"), "{}", c.verdict());
+        let c = compare(
+            &a,
+            &b,
+            &t.with_fail_over(FailOver::Pixels(0)),
+            &Ignore::NONE,
+        )
+        .unwrap();
+        assert!(
+            c.verdict()
+                .ends_with("(decided by fail_over); also failing: max_flip_p95"),
+            "{}",
+            c.verdict()
+        );
         // A FLIP limit without FLIP measured fails rather than passes.
         let m = metrics(&a, &b, &Tolerance::DEFAULT, &Ignore::NONE).unwrap();
         assert!(!Comparison::new(m, t).passed);

@@ -266,7 +266,9 @@ mod tests {
     #[test]
     fn a_strict_region_in_a_lax_image() {
         let a = grey(16, 16, |_, _| 100);
-        let lax = Tolerance::DEFAULT.with_max_delta(Some(10)).with_threshold(1.0);
+        let lax = Tolerance::DEFAULT
+            .with_max_delta(Some(10))
+            .with_threshold(1.0);
         let strict = Part {
             label: "strict".into(),
             area: rect(4, 4, 4, 4),
@@ -294,7 +296,8 @@ mod tests {
             ..strict
         };
         let parts = [ignored];
-        let c = compare_parts(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE, false).unwrap();
+        let c =
+            compare_parts(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE, false).unwrap();
         assert!(c.passed && c.parts[0].comparison.is_none());
         assert_eq!(c.rest.metrics.compared_pixels, 240);
         let d = parts_diff_image(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE).unwrap();
@@ -324,8 +327,24 @@ mod tests {
             },
         ];
         let c = compare_parts(&a, &b, &Tolerance::EXACT, &parts, &Ignore::NONE, false).unwrap();
-        assert_eq!(c.parts[0].comparison.as_ref().unwrap().metrics.compared_pixels, 24);
-        assert_eq!(c.parts[1].comparison.as_ref().unwrap().metrics.failing_pixels, 8);
+        assert_eq!(
+            c.parts[0]
+                .comparison
+                .as_ref()
+                .unwrap()
+                .metrics
+                .compared_pixels,
+            24
+        );
+        assert_eq!(
+            c.parts[1]
+                .comparison
+                .as_ref()
+                .unwrap()
+                .metrics
+                .failing_pixels,
+            8
+        );
         assert!(!c.passed);
         let bad = Part {
             label: "regions[2]".into(),

@@ -369,7 +369,13 @@ mod tests {
         assert_eq!(t.sum_abs, 12);
         assert_eq!(t.sum_sq, 9 + 16 + 25);
         // Ignored: nothing counted.
-        let t = totals(&a, &b, &Tolerance::DEFAULT, Some(&[true, false, true]), true);
+        let t = totals(
+            &a,
+            &b,
+            &Tolerance::DEFAULT,
+            Some(&[true, false, true]),
+            true,
+        );
         assert_eq!(t, Totals::default());
     }
 }

@@ -8,6 +8,13 @@
 //! same place, so a change is seen by moving the slider. Images are shown
 //! at their pixel size with `image-rendering: pixelated`.
 //!
+//! [`write_report`] also writes each failing scene's images as PNG files
+//! under `files/` beside the page (`<scene>-expected.png`,
+//! `<scene>-actual.png` — the received render — and `<scene>-diff.png`),
+//! linked from its figure for download, so a CI artifact holds the
+//! received image ready to become the golden. Passing scenes show their
+//! tolerance hints; goldens no scene produces (orphans) are listed.
+//!
 //! It does not compare anything: it lays out what it is given.
 
 use std::fmt::Write as _;
@@ -30,6 +37,34 @@ pub struct ReportScene {
     pub actual: Option<Vec<u8>>,
     /// The diff image as PNG bytes, if the sizes matched.
     pub diff: Option<Vec<u8>>,
+    /// Tighter tolerances that would still pass (module `hints`).
+    pub hints: Vec<String>,
+}
+
+/// A whole report page.
+#[derive(Debug, Clone, Copy)]
+pub struct ReportPage<'a> {
+    /// The page title.
+    pub title: &'a str,
+    /// The summary line.
+    pub summary: &'a str,
+    /// Every scene, in order.
+    pub scenes: &'a [ReportScene],
+    /// Golden files no scene produces.
+    pub orphans: &'a [String],
+    /// Whether those were removed (`--prune`).
+    pub orphans_removed: bool,
+}
+
+/// The folder below the page the failing scenes' PNG files go to.
+pub const FILES_DIR: &str = "files";
+
+/// The labels of a failing scene's images, in order.
+const LAYERS: [&str; 3] = ["expected", "actual", "diff"];
+
+/// `files/<scene>-<label>.png`, relative to the page.
+fn file_name(scene: &str, label: &str) -> String {
+    format!("{FILES_DIR}/{}-{label}.png", anchor(scene))
 }
 
 /// Standard base64 with padding (RFC 4648).
@@ -83,7 +118,8 @@ figcaption{margin-bottom:.75em}.side{display:flex;gap:1em;flex-wrap:wrap;align-i
 img{image-rendering:pixelated;border:1px solid #999;max-width:100%}\
 .flipview{margin-top:1em}.stack{display:grid;margin-top:.5em}\
 .stack img{grid-area:1/1;visibility:hidden}.stack img.shown{visibility:visible}\
-.missing{color:#777;font-style:italic}";
+.missing{color:#777;font-style:italic}.hint{color:#555}a.download{font-size:.9em}\
+ul.orphans{color:#b00020}";
 
 /// The script that makes every flip slider show its selected layer.
 const SCRIPT: &str = "for(const fig of document.querySelectorAll('figure.failure')){\
@@ -93,22 +129,37 @@ const show=()=>{for(const img of layers){img.classList.toggle('shown',img.datase
 const cur=layers[Number(slider.value)];label.textContent=cur?cur.alt:'';};\
 slider.addEventListener('input',show);show();}";
 
-/// The page for a suite: `title`, a summary line, the table and one figure
-/// per failing scene.
+/// The page for a suite: its title, a summary line, the orphans, the table
+/// (with each passing scene's hints) and one figure per failing scene.
 #[must_use]
-pub fn html_report(title: &str, summary: &str, scenes: &[ReportScene]) -> String {
+pub fn html_report(page: &ReportPage<'_>) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
          <meta name=\"viewport\" content=\"width=device-width\">\
          <title>{}</title><style>{STYLE}</style></head><body>\n<h1>{}</h1>\n<p class=\"total\">{}</p>\n",
-        escape_html(title),
-        escape_html(title),
-        escape_html(summary)
+        escape_html(page.title),
+        escape_html(page.title),
+        escape_html(page.summary)
     );
+    if !page.orphans.is_empty() {
+        let _ = write!(
+            h,
+            "<p>Golden images no scene produces ({}):</p><ul class=\"orphans\">",
+            if page.orphans_removed {
+                "removed"
+            } else {
+                "remove them with --prune"
+            }
+        );
+        for o in page.orphans {
+            let _ = write!(h, "<li class=\"orphan\">{}</li>", escape_html(o));
+        }
+        h.push_str("</ul>\n");
+    }
     h.push_str("<table class=\"summary\"><thead><tr><th>scene</th><th>verdict</th><th>details</th></tr></thead><tbody>\n");
-    for s in scenes {
+    for s in page.scenes {
         let (class, verdict) = if s.passed {
             ("pass", "PASS")
         } else {
@@ -120,14 +171,21 @@ pub fn html_report(title: &str, summary: &str, scenes: &[ReportScene]) -> String
         } else {
             format!("<a href=\"#scene-{}\">{name}</a>", anchor(&s.name))
         };
+        let mut details = escape_html(&s.message);
+        for hint in &s.hints {
+            let _ = write!(
+                details,
+                "<div class=\"hint\">hint: {} would still pass</div>",
+                escape_html(hint)
+            );
+        }
         let _ = writeln!(
             h,
-            "<tr class=\"{class}\"><td>{name_cell}</td><td class=\"verdict\">{verdict}</td><td>{}</td></tr>",
-            escape_html(&s.message)
+            "<tr class=\"{class}\"><td>{name_cell}</td><td class=\"verdict\">{verdict}</td><td>{details}</td></tr>"
         );
     }
     h.push_str("</tbody></table>\n");
-    for s in scenes.iter().filter(|s| !s.passed) {
+    for s in page.scenes.iter().filter(|s| !s.passed) {
         figure(&mut h, s);
     }
     let _ = write!(h, "<script>{SCRIPT}</script>\n</body></html>\n");
@@ -173,8 +231,10 @@ fn figure(h: &mut String, s: &ReportScene) {
             Some(p) => {
                 let _ = write!(
                     h,
-                    "<div><img class=\"{label}\" alt=\"{label}\" src=\"data:image/png;base64,{}\"><span>{label}</span></div>",
-                    base64(p)
+                    "<div><img class=\"{label}\" alt=\"{label}\" src=\"data:image/png;base64,{}\"><span>{label} \
+                     <a class=\"download\" href=\"{}\" download>PNG</a></span></div>",
+                    base64(p),
+                    escape_html(&file_name(&s.name, label))
                 );
             }
             None => {
@@ -202,20 +262,33 @@ fn figure(h: &mut String, s: &ReportScene) {
     h.push_str("</div></div>\n</figure>\n");
 }
 
-/// Writes `index.html` into `dir` (created if needed), atomically; returns
-/// its path.
-pub fn write_report(
-    dir: &Path,
-    title: &str,
-    summary: &str,
-    scenes: &[ReportScene],
-) -> Result<PathBuf> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+/// Writes `index.html` into `dir` (created if needed), atomically, and the
+/// failing scenes' PNG files into `dir/files/` (removing the ones an
+/// earlier report left there); returns the page's path.
+pub fn write_report(dir: &Path, page: &ReportPage<'_>) -> Result<PathBuf> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| Error::Io { path, source }
+    };
+    let files = dir.join(FILES_DIR);
+    std::fs::create_dir_all(&files).map_err(io(&files))?;
+    if let Ok(entries) = std::fs::read_dir(&files) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if LAYERS.iter().any(|l| name.ends_with(&format!("-{l}.png"))) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    for s in page.scenes.iter().filter(|s| !s.passed) {
+        for (label, png) in LAYERS.iter().zip([&s.expected, &s.actual, &s.diff]) {
+            if let Some(p) = png {
+                crate::output::write_atomic(&dir.join(file_name(&s.name, label)), p)?;
+            }
+        }
+    }
     let path = dir.join("index.html");
-    crate::output::write_atomic(&path, html_report(title, summary, scenes).as_bytes())?;
+    crate::output::write_atomic(&path, html_report(page).as_bytes())?;
     Ok(path)
 }
 
@@ -247,6 +320,7 @@ mod tests {
                 name: "ok".into(),
                 passed: true,
                 message: "0 failing".into(),
+                hints: vec!["max_delta = 1 (now 3)".into()],
                 ..ReportScene::default()
             },
             ReportScene {
@@ -256,15 +330,28 @@ mod tests {
                 expected: Some(vec![1, 2, 3]),
                 actual: Some(vec![4, 5, 6]),
                 diff: None,
+                hints: Vec::new(),
             },
         ];
-        let h = html_report("check", "2 scenes", &scenes);
+        let page = ReportPage {
+            title: "check",
+            summary: "2 scenes",
+            scenes: &scenes,
+            orphans: &["golden/old.png".to_string()],
+            orphans_removed: false,
+        };
+        let h = html_report(&page);
+        assert!(h.contains("<li class=\"orphan\">golden/old.png</li>") && h.contains("--prune"));
+        assert!(h.contains("href=\"files/bad__one_-actual.png\" download"));
         assert!(h.starts_with("<!DOCTYPE html>"));
         assert_eq!(h.matches("<figure class=\"failure\"").count(), 1);
         assert!(h.contains("bad &lt;one&gt;") && h.contains("12 failing &amp; more"));
         assert!(h.contains("id=\"scene-bad__one_\""));
         assert!(h.contains("max=\"1\""), "two layers: expected and actual");
         assert!(h.contains("no diff image"));
+        assert!(
+            h.contains("<div class=\"hint\">hint: max_delta = 1 (now 3) would still pass</div>")
+        );
         assert!(h.contains("data:image/png;base64,AQID"));
         assert!(
             !h.contains("http://") && !h.contains("https://"),

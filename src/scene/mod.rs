@@ -60,8 +60,9 @@ pub struct Scene {
 
 /// `[check]`: per-scene overrides of the tolerance `scanline check`
 /// compares the scene's render with its golden image under (see
-/// `scanline::golden::scene_tolerance`). Not used by the renderer.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// `scanline::golden::scene_tolerance`), and regions with their own
+/// tolerances. Not used by the renderer.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct CheckSettings {
     /// `max_delta`: a pixel fails when a channel differs by more than this
     /// many levels, 0..=65535. Default `None`: the suite's (0 unless the
@@ -69,8 +70,42 @@ pub struct CheckSettings {
     pub max_delta: Option<u16>,
     /// `fail_over`: the check fails when more than this many pixels fail.
     /// Default `None`: the suite's (0 unless the command line says
-    /// otherwise).
+    /// otherwise), or no limit when this table sets `max_density` or a
+    /// FLIP limit.
     pub fail_over: Option<u32>,
+    /// `min_cluster`: a failing pixel counts only in an 8-connected cluster
+    /// of at least this many failing pixels, ≥ 1. Default none.
+    pub min_cluster: Option<u32>,
+    /// `max_density`: fail when some `density_window`² window has more
+    /// than this percentage (0..=100) of failing pixels. Default none.
+    pub max_density: Option<f64>,
+    /// `density_window`: that window's side in pixels, ≥ 1. Default 16.
+    pub density_window: Option<u32>,
+    /// `max_flip_mean`: fail when the mean FLIP error exceeds this (FLIP
+    /// units, 0..=1). Default none.
+    pub max_flip_mean: Option<f64>,
+    /// `max_flip_p95`: fail when the 95th percentile of the FLIP error
+    /// exceeds this (FLIP units, 0..=1). Default none.
+    pub max_flip_p95: Option<f64>,
+    /// `[[check.regions]]`, in file order (a later region wins where they
+    /// overlap). Default none.
+    pub regions: Vec<CheckRegion>,
+}
+
+/// One `[[check.regions]]` entry: an area of the image with its own
+/// tolerance keys (those of `[check]` but `regions`), each overriding the
+/// scene's inside it, or ignored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckRegion {
+    /// `rect = [x, y, w, h]` (pixels from the top left) or
+    /// `mask = "file.png"` (relative to the scene file; read with the
+    /// scene, like meshes, so the scene refers to no file).
+    pub area: crate::diff::Area,
+    /// `ignore = true`: its pixels are not compared (and not painted over
+    /// in the report). Default false.
+    pub ignore: bool,
+    /// The tolerance keys it sets (its `regions` is empty).
+    pub tolerances: CheckSettings,
 }
 
 /// `[image]`: the output image.

@@ -32,6 +32,8 @@ type Value<'i> = Spanned<DeValue<'i>>;
 /// A spanned TOML key.
 type Key<'i> = Spanned<Cow<'i, str>>;
 
+/// `[check]`, in its own file (`parse/check.rs`).
+mod check;
 /// `[display]`, in its own file (`parse/display.rs`).
 mod display;
 /// `[overlay]`, in its own file (`parse/overlay.rs`).
@@ -540,7 +542,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         None => DVec3::ZERO,
     };
     let check = match root.get("check") {
-        Some(f) => decode_check(&f.table()?)?,
+        Some(f) => check::decode_check(&f.table()?)?,
         None => CheckSettings::default(),
     };
     let overlay = match root.get("overlay") {
@@ -701,23 +703,6 @@ fn decode_render(t: &Table<'_, '_>) -> Result<RenderSettings> {
 fn decode_ambient(t: &Table<'_, '_>) -> Result<DVec3> {
     t.allow(&["intensity"])?;
     t.triple_or("intensity", DVec3::ZERO)
-}
-
-/// `[check]`: the tolerances of `scanline check` for this scene.
-fn decode_check(t: &Table<'_, '_>) -> Result<CheckSettings> {
-    t.allow(&["max_delta", "fail_over"])?;
-    let max_delta = match t.get("max_delta") {
-        Some(f) => Some(u16::try_from(f.int_in(0, u16::MAX.into())?).unwrap_or(u16::MAX)),
-        None => None,
-    };
-    let fail_over = match t.get("fail_over") {
-        Some(f) => Some(f.count(0)?),
-        None => None,
-    };
-    Ok(CheckSettings {
-        max_delta,
-        fail_over,
-    })
 }
 
 /// The scene's materials while objects are decoded.
@@ -1420,7 +1405,8 @@ material = "red"
             s.check,
             CheckSettings {
                 max_delta: Some(2),
-                fail_over: Some(10)
+                fail_over: Some(10),
+                ..CheckSettings::default()
             }
         );
         assert_eq!(
@@ -1964,7 +1950,8 @@ material = "red"
             s.check,
             CheckSettings {
                 max_delta: Some(0),
-                fail_over: Some(7)
+                fail_over: Some(7),
+                ..CheckSettings::default()
             }
         );
     }
@@ -1977,7 +1964,8 @@ material = "red"
             s.check,
             CheckSettings {
                 max_delta: Some(65535),
-                fail_over: None
+                fail_over: None,
+                ..CheckSettings::default()
             }
         );
         assert_eq!(

@@ -11,11 +11,17 @@
 //! ```
 //!
 //! The suite tolerance is exact (`--max-delta 0`, `--fail-over 0`) unless
-//! flags say otherwise; a scene's `[check] max_delta` / `fail_over`
-//! override it. `--bless` writes the render of every failing or missing
-//! scene as its golden. Exit codes: 0 all pass (or were blessed), 1 some
-//! scene fails, 2 a scene cannot be read or rendered, or bad flags/folders.
-//! The progress bar is drawn only when stdout is a terminal.
+//! flags say otherwise; a scene's `[check]` keys (`max_delta`, `fail_over`,
+//! `min_cluster`, `max_density`, `density_window`, `max_flip_mean`,
+//! `max_flip_p95`) override it, and its `[[check.regions]]` override those
+//! inside each region (or ignore it). A passing scene whose `[check]` could
+//! be tighter gets a hint. `--bless` writes the render of every failing or
+//! missing scene as its golden (never a passing one) and says which it
+//! rewrote and which it created. Goldens no scene produces (orphans) are
+//! listed and fail the check unless `--allow-orphans`; `--prune` removes
+//! them. Exit codes: 0 all pass (or were blessed), 1 some scene fails or
+//! orphans remain, 2 a scene cannot be read or rendered, or bad
+//! flags/folders. The progress bar is drawn only when stdout is a terminal.
 //!
 //! The comparing and the page are the library's (`scanline::golden`); this
 //! file schedules, prints and decides the exit code.
@@ -29,8 +35,11 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use scanline::diff::{self, FailOver, Ignore, Image, Tolerance};
-use scanline::golden::report::{write_report, ReportScene};
-use scanline::golden::{compare_with_golden, scene_tolerance, GoldenStatus};
+use scanline::golden::hints::tighter_tolerances;
+use scanline::golden::report::{write_report, ReportPage, ReportScene};
+use scanline::golden::{
+    compare_parts_with_golden, scene_parts, scene_tolerance, upkeep, GoldenStatus,
+};
 use scanline::{Error, Location, Scene};
 
 #[derive(clap::Args, Debug)]
@@ -43,17 +52,24 @@ pub struct CheckArgs {
     /// Folder to write the HTML report (index.html) into.
     #[arg(long, value_name = "DIR", default_value = "report")]
     report: PathBuf,
-    /// Write the renders of failing and missing scenes as their goldens.
+    /// Write the renders of failing and missing scenes as their goldens
+    /// (passing goldens are never rewritten).
     #[arg(long)]
     bless: bool,
-    /// pixelmatch's matching threshold in [0, 1].
+    /// Do not fail on golden images that no scene produces (orphans).
+    #[arg(long)]
+    allow_orphans: bool,
+    /// Remove golden images that no scene produces (orphans).
+    #[arg(long)]
+    prune: bool,
+    /// pixelmatch's matching threshold, a YIQ colour distance in [0, 1].
     #[arg(long, default_value_t = 0.1, value_name = "T")]
     threshold: f64,
     /// Count anti-aliased pixels as different.
     #[arg(long)]
     include_aa: bool,
-    /// Levels a channel may differ by (default 0; a scene's
-    /// `[check] max_delta` overrides).
+    /// Levels (of 255, or 65535 at 16 bits) a channel may differ by
+    /// (default 0; a scene's `[check] max_delta` overrides).
     #[arg(long, value_name = "LEVELS")]
     max_delta: Option<u16>,
     /// Failing pixels allowed per scene (default 0; a scene's
@@ -73,7 +89,8 @@ pub struct CheckArgs {
 enum Status {
     Pass,
     Fail,
-    Blessed,
+    /// Blessed: `true` if a golden was there and was rewritten.
+    Blessed(bool),
     Error,
 }
 
@@ -82,7 +99,7 @@ impl Status {
         match self {
             Status::Pass => "PASS",
             Status::Fail => "FAIL",
-            Status::Blessed => "BLESS",
+            Status::Blessed(_) => "BLESS",
             Status::Error => "ERROR",
         }
     }
@@ -93,6 +110,8 @@ struct SceneResult {
     status: Status,
     message: String,
     report: ReportScene,
+    /// The golden file (for the bless summary).
+    golden: PathBuf,
 }
 
 /// Runs the command.
@@ -158,13 +177,35 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     });
     progress.finish();
     let results: Vec<SceneResult> = results.into_iter().flatten().collect();
+    let orphans = upkeep::orphans(&args.golden, &names)?;
+    for o in &orphans {
+        if args.prune {
+            println!("PRUNE {}  removed (no scene produces it)", o.display());
+        } else {
+            println!(
+                "ORPHAN {}  no scene produces it (remove it with --prune{})",
+                o.display(),
+                if args.allow_orphans {
+                    "; allowed by --allow-orphans"
+                } else {
+                    ", or pass --allow-orphans"
+                }
+            );
+        }
+    }
+    if args.prune {
+        upkeep::prune(&orphans)?;
+    }
+    if args.bless {
+        println!("{}", bless_summary(&results));
+    }
 
-    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    let count = |f: &dyn Fn(Status) -> bool| results.iter().filter(|r| f(r.status)).count();
     let (passed, failed, blessed, errors) = (
-        count(Status::Pass),
-        count(Status::Fail),
-        count(Status::Blessed),
-        count(Status::Error),
+        count(&|s| s == Status::Pass),
+        count(&|s| s == Status::Fail),
+        count(&|s| matches!(s, Status::Blessed(_))),
+        count(&|s| s == Status::Error),
     );
     let mut total = format!("{} scenes: {passed} passed, {failed} failed", results.len());
     if blessed > 0 {
@@ -173,18 +214,66 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     if errors > 0 {
         total.push_str(&format!(", {errors} could not be rendered"));
     }
+    if !orphans.is_empty() {
+        let what = if args.prune { "pruned" } else { "orphaned" };
+        total.push_str(&format!(
+            ", {} {what} golden{}",
+            orphans.len(),
+            if orphans.len() == 1 { "" } else { "s" }
+        ));
+    }
     total.push_str(&format!(" in {:.2} s", start.elapsed().as_secs_f64()));
     let report: Vec<ReportScene> = results.into_iter().map(|r| r.report).collect();
     let title = format!("scanline check: {}", args.scenes.display());
-    let page = write_report(&args.report, &title, &total, &report)?;
+    let orphan_names: Vec<String> = orphans.iter().map(|o| o.display().to_string()).collect();
+    let page = write_report(
+        &args.report,
+        &ReportPage {
+            title: &title,
+            summary: &total,
+            scenes: &report,
+            orphans: &orphan_names,
+            orphans_removed: args.prune,
+        },
+    )?;
     println!("check: {total}; report: {}", page.display());
+    let orphans_fail = !orphans.is_empty() && !args.prune && !args.allow_orphans;
     Ok(if errors > 0 {
         ExitCode::from(2)
-    } else if failed > 0 {
+    } else if failed > 0 || orphans_fail {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// `bless: rewrote a.png, b.png; created c.png; 3 passing goldens left as
+/// they were`.
+fn bless_summary(results: &[SceneResult]) -> String {
+    let files = |f: &dyn Fn(Status) -> bool| -> Vec<String> {
+        results
+            .iter()
+            .filter(|r| f(r.status))
+            .map(|r| r.golden.display().to_string())
+            .collect()
+    };
+    let rewrote = files(&|s| s == Status::Blessed(true));
+    let created = files(&|s| s == Status::Blessed(false));
+    let kept = results.iter().filter(|r| r.status == Status::Pass).count();
+    let list = |v: &[String]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    format!(
+        "bless: rewrote {}; created {}; {kept} passing golden{} left as {}",
+        list(&rewrote),
+        list(&created),
+        if kept == 1 { "" } else { "s" },
+        if kept == 1 { "it was" } else { "they were" }
+    )
 }
 
 /// Every `*.toml` in the folder, sorted by file name.
@@ -221,16 +310,19 @@ fn check_scene(
     base: &Tolerance,
     single_thread: bool,
 ) -> SceneResult {
-    let error = |message: String| SceneResult {
-        status: Status::Error,
+    let golden_path = args.golden.join(format!("{name}.png"));
+    let result = |status: Status, message: String, report: ReportScene| SceneResult {
+        status,
         report: ReportScene {
             name: name.to_string(),
-            passed: false,
+            passed: matches!(status, Status::Pass | Status::Blessed(_)),
             message: message.clone(),
-            ..ReportScene::default()
+            ..report
         },
         message,
+        golden: golden_path.clone(),
     };
+    let error = |message: String| result(Status::Error, message, ReportScene::default());
     let mut scene = match Scene::from_file(path) {
         Ok(s) => s,
         Err(e) => return error(e.to_string()),
@@ -244,75 +336,105 @@ fn check_scene(
     };
     let actual = Image::from(&frame);
     let tolerance = scene_tolerance(*base, &scene.check);
-    let golden_path = args.golden.join(format!("{name}.png"));
-    let checked = compare_with_golden(&golden_path, &actual, &tolerance);
-    let (passed, mut message, golden, comparison_ok) = match &checked {
-        Ok(c) => (
-            c.passed(),
-            c.describe(),
-            c.golden.clone(),
-            matches!(c.status, GoldenStatus::Compared(_)),
-        ),
-        Err(e) => (false, format!("cannot read the golden: {e}"), None, false),
+    let parts = scene_parts(&tolerance, &scene.check);
+    let checked = match compare_parts_with_golden(&golden_path, &actual, &tolerance, &parts) {
+        Ok(c) => c,
+        Err(e) if golden_path.exists() && matches!(e, Error::Input { .. }) => {
+            return error(format!("{}: {e}", path.display()))
+        }
+        Err(e) => {
+            return bless_or_fail(
+                args,
+                &golden_path,
+                &actual,
+                None,
+                format!("cannot read the golden: {e}"),
+                result,
+            )
+        }
     };
-    if passed {
-        return SceneResult {
-            status: Status::Pass,
-            report: ReportScene {
-                name: name.to_string(),
-                passed: true,
-                message: message.clone(),
-                ..ReportScene::default()
-            },
-            message,
+    if checked.passed() {
+        let hints = tighter_tolerances(&checked, &scene.check);
+        let mut message = checked.describe();
+        if !hints.is_empty() {
+            message.push_str(&format!(
+                " — hint: would still pass with {}",
+                hints.join(", ")
+            ));
+        }
+        let report = ReportScene {
+            hints,
+            ..ReportScene::default()
         };
+        return result(Status::Pass, message, report);
     }
+    let mut message = checked.describe();
+    let failures = checked.failures();
+    if !failures.is_empty() {
+        message.push_str(&format!(" — {}", failures.join("; ")));
+    }
+    if matches!(checked.status, GoldenStatus::Missing) && !args.bless {
+        message.push_str(" (run with --bless to create it)");
+    }
+    let diff_png = match (&checked.golden, &checked.status) {
+        (Some(g), GoldenStatus::Compared(_)) => {
+            diff::parts_diff_image(g, &actual, &tolerance, &parts, &Ignore::NONE)
+                .ok()
+                .and_then(|d| Image::from(&d).encode_png().ok())
+        }
+        _ => None,
+    };
+    let golden = checked.golden.clone();
+    bless_or_fail(
+        args,
+        &golden_path,
+        &actual,
+        Some((golden, diff_png)),
+        message,
+        result,
+    )
+}
+
+/// A scene that did not pass: blessed (its golden written) with
+/// `--bless`, else failed with its images for the report.
+fn bless_or_fail(
+    args: &CheckArgs,
+    golden_path: &Path,
+    actual: &Image,
+    images: Option<(Option<Image>, Option<Vec<u8>>)>,
+    message: String,
+    result: impl Fn(Status, String, ReportScene) -> SceneResult,
+) -> SceneResult {
     if args.bless {
+        let existed = golden_path.exists();
         let written = std::fs::create_dir_all(&args.golden)
             .map_err(|source| Error::Io {
                 path: args.golden.clone(),
                 source,
             })
-            .and_then(|()| actual.save_png(&golden_path));
+            .and_then(|()| actual.save_png(golden_path));
         return match written {
             Ok(()) => {
-                let message = format!("wrote {} (was: {message})", golden_path.display());
-                SceneResult {
-                    status: Status::Blessed,
-                    report: ReportScene {
-                        name: name.to_string(),
-                        passed: true,
-                        message: message.clone(),
-                        ..ReportScene::default()
-                    },
-                    message,
-                }
+                let verb = if existed { "rewrote" } else { "created" };
+                let message = format!("{verb} {} (was: {message})", golden_path.display());
+                result(Status::Blessed(existed), message, ReportScene::default())
             }
-            Err(e) => error(format!("cannot bless: {e}")),
+            Err(e) => result(
+                Status::Error,
+                format!("cannot bless: {e}"),
+                ReportScene::default(),
+            ),
         };
     }
-    if matches!(checked, Ok(ref c) if matches!(c.status, GoldenStatus::Missing)) {
-        message.push_str(" (run with --bless to create it)");
-    }
+    let (golden, diff) = images.unwrap_or((None, None));
     let png = |img: &Image| img.encode_png().ok();
-    let diff_png = match (&golden, comparison_ok) {
-        (Some(g), true) => diff::diff_image(g, &actual, &tolerance, &Ignore::NONE)
-            .ok()
-            .and_then(|d| png(&Image::from(&d))),
-        _ => None,
+    let report = ReportScene {
+        expected: golden.as_ref().and_then(png),
+        actual: png(actual),
+        diff,
+        ..ReportScene::default()
     };
-    SceneResult {
-        status: Status::Fail,
-        report: ReportScene {
-            name: name.to_string(),
-            passed: false,
-            message: message.clone(),
-            expected: golden.as_ref().and_then(png),
-            actual: png(&actual),
-            diff: diff_png,
-        },
-        message,
-    }
+    result(Status::Fail, message, report)
 }
 
 /// The progress bar on a terminal; plain lines otherwise.
