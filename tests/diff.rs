@@ -79,7 +79,7 @@ fn identical_images_have_exact_metrics() {
     let text = stdout(&out);
     assert!(text.contains("PSNR ∞ (identical)"), "{text}");
     assert!(
-        text.contains("SSIM 1 (luma, 11x11 Gaussian window, sigma 1.5)"),
+        text.contains("SSIM 1 (luma, 11x11 Gaussian window, sigma 1.5; unitless, 1 = identical)"),
         "{text}"
     );
     assert!(
@@ -130,7 +130,7 @@ fn one_pixel_changed_by_one_level() {
     assert_eq!(json_value(&stdout(&out), "failing_pixels"), "1");
     assert_eq!(
         stderr(&out).trim(),
-        "FAIL: 1 failing pixel (limit 0): 0 different by pixelmatch at threshold 0.1, 1 over max-delta 0"
+        "FAIL: 1 failing pixel (limit 0): 0 different by pixelmatch at threshold 0.1, 1 over max-delta 0 (decided by fail_over)"
     );
     let out = run(&dir.0, &["diff", "a.png", "b.png", "--max-delta", "1"]);
     assert_eq!(code(&out), 0, "{}", stdout(&out));
@@ -391,4 +391,307 @@ fn grey_and_sixteen_bit_inputs() {
     );
     assert_eq!(code(&out), 0, "{}", stdout(&out));
     assert_eq!(json_value(&stdout(&out), "bit_depth"), "16");
+}
+
+/// A 32×32 grey image with the pixels `at` white in a second copy.
+fn spots(dir: &TempDir, name: &str, at: &[(u32, u32)]) {
+    let a = RgbImage::from_pixel(32, 32, image::Rgb([100, 100, 100]));
+    let mut b = a.clone();
+    for &(x, y) in at {
+        *b.get_pixel_mut(x, y) = image::Rgb([255, 255, 255]);
+    }
+    save(&a, &dir.join("grey.png"));
+    save(&b, &dir.join(name));
+}
+
+/// 16 single pixels 8 apart, and a 4×4 block: the same total.
+fn scattered_and_block(dir: &TempDir) {
+    let scattered: Vec<(u32, u32)> = (0..16)
+        .map(|k| (2 + 8 * (k % 4), 2 + 8 * (k / 4)))
+        .collect();
+    let block: Vec<(u32, u32)> = (0..16).map(|k| (10 + k % 4, 12 + k / 4)).collect();
+    spots(dir, "scattered.png", &scattered);
+    spots(dir, "block.png", &block);
+}
+
+#[test]
+fn min_cluster_passes_speckle_and_fails_a_block() {
+    let dir = TempDir::new("diff", "min-cluster");
+    scattered_and_block(&dir);
+    let run_on = |b: &str, extra: &[&str]| {
+        let mut args = vec!["diff", "grey.png", b, "--json", "--no-ssim"];
+        args.extend_from_slice(extra);
+        run(&dir.0, &args)
+    };
+    // Without --min-cluster both fail: 16 failing pixels each.
+    for b in ["scattered.png", "block.png"] {
+        let out = run_on(b, &[]);
+        assert_eq!(code(&out), 1, "{b}");
+        assert_eq!(json_value(&stdout(&out), "failing_pixels"), "16");
+    }
+    let out = run_on("scattered.png", &["--min-cluster", "3"]);
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    let json = stdout(&out);
+    assert_eq!(json_value(&json, "counted_pixels"), "0");
+    assert_eq!(json_value(&json, "decided_by"), "\"min_cluster\"");
+    assert!(
+        json.contains(r#""clusters":{"count":16,"largest":1,"#),
+        "{json}"
+    );
+    let out = run_on("block.png", &["--min-cluster", "3"]);
+    assert_eq!(code(&out), 1);
+    let json = stdout(&out);
+    assert_eq!(json_value(&json, "counted_pixels"), "16");
+    assert_eq!(json_value(&json, "decided_by"), "\"min_cluster\"");
+    assert!(
+        stderr(&out).starts_with("FAIL: 16 failing pixels in clusters of at least 3 (limit 0): 16 failing in 1 cluster, the largest 16"),
+        "{}",
+        stderr(&out)
+    );
+    // The text says which rule decided; the diff image shows excused pixels pink.
+    let out = run(
+        &dir.0,
+        &[
+            "diff",
+            "grey.png",
+            "scattered.png",
+            "--min-cluster",
+            "3",
+            "--out",
+            "d.png",
+        ],
+    );
+    assert_eq!(code(&out), 0);
+    let text = stdout(&out);
+    assert!(
+        text.contains("rule min_cluster: pass, 0 failing pixels in clusters of at least 3"),
+        "{text}"
+    );
+    assert!(
+        text.trim_end().ends_with("(decided by min_cluster)"),
+        "{text}"
+    );
+    let d = image::open(dir.join("d.png")).unwrap().to_rgb8();
+    assert_eq!(d.get_pixel(2, 2).0, [255, 170, 200], "excused: pink");
+    assert_eq!(
+        code(&run(
+            &dir.0,
+            &["diff", "grey.png", "block.png", "--min-cluster", "0"]
+        )),
+        2
+    );
+}
+
+#[test]
+fn max_density_fails_a_patch_not_the_same_count_spread_out() {
+    let dir = TempDir::new("diff", "density");
+    scattered_and_block(&dir);
+    let args = |b: &'static str| {
+        [
+            "diff",
+            "grey.png",
+            b,
+            "--json",
+            "--no-ssim",
+            "--max-density",
+            "10",
+            "--window",
+            "8",
+        ]
+    };
+    let out = run(&dir.0, &args("block.png"));
+    assert_eq!(code(&out), 1, "{}", stdout(&out));
+    let json = stdout(&out);
+    assert_eq!(json_value(&json, "decided_by"), "\"max_density\"");
+    assert!(
+        json.contains(r#""density":{"window_width":8,"window_height":8,"x":6,"y":8,"failing_pixels":16,"percent":25}"#),
+        "{json}"
+    );
+    assert_eq!(
+        stderr(&out).trim(),
+        "FAIL: 25% failing in the densest 8x8 window, at 6,8 (16 pixels; limit 10%) (decided by max_density)"
+    );
+    // The same 16 pixels spread out: 1 in any 8×8 window (1.5625%); the
+    // count is not limited when only --max-density is given.
+    let out = run(&dir.0, &args("scattered.png"));
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    let json = stdout(&out);
+    assert_eq!(json_value(&json, "failing_pixels"), "16");
+    assert_eq!(json_value(&json, "fail_over_percent"), "100");
+    assert_eq!(json_value(&json, "decided_by"), "\"max_density\"");
+    // With a count limit too, the count fails it.
+    let mut both = args("scattered.png").to_vec();
+    both.extend(["--fail-over", "3"]);
+    let out = run(&dir.0, &both);
+    assert_eq!(code(&out), 1);
+    assert_eq!(json_value(&stdout(&out), "decided_by"), "\"fail_over\"");
+    // --window needs --max-density; bad percentages are bad input.
+    assert_eq!(
+        code(&run(
+            &dir.0,
+            &["diff", "grey.png", "block.png", "--window", "8"]
+        )),
+        2
+    );
+    let out = run(
+        &dir.0,
+        &["diff", "grey.png", "block.png", "--max-density", "101"],
+    );
+    assert_eq!(code(&out), 2);
+    assert!(
+        stderr(&out).contains("--max-density: must be in [0, 100] percent, got 101"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn flip_metrics_map_and_limits() {
+    let dir = TempDir::new("diff", "flip");
+    let a = pattern();
+    let mut b = a.clone();
+    for y in 2..6 {
+        for x in 3..9 {
+            *b.get_pixel_mut(x, y) = image::Rgb([30, 200, 60]);
+        }
+    }
+    save(&a, &dir.join("a.png"));
+    save(&b, &dir.join("b.png"));
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--json", "--flip"]);
+    assert_eq!(code(&out), 1);
+    let json = stdout(&out);
+    let num = |k: &str| json_value(&json, k).parse::<f64>().unwrap();
+    let (mean, p95, max) = (num("flip_mean"), num("flip_p95"), num("flip_max"));
+    assert!(
+        0.0 < mean && mean < p95 && p95 < max && max <= 1.0,
+        "{json}"
+    );
+    assert!((num("flip_ppd") - 67.0206).abs() < 1e-3);
+    // The library computes the same numbers.
+    let (ia, ib) = (
+        scanline::diff::Image::load_png(dir.join("a.png")).unwrap(),
+        scanline::diff::Image::load_png(dir.join("b.png")).unwrap(),
+    );
+    let lib = scanline::diff::flip(
+        &ia,
+        &ib,
+        scanline::diff::DEFAULT_PPD,
+        &scanline::diff::Ignore::NONE,
+    )
+    .unwrap();
+    assert_eq!(
+        (lib.stats.mean, lib.stats.p95, lib.stats.max),
+        (mean, p95, max)
+    );
+    // Without --flip: null.
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--json"]);
+    assert_eq!(json_value(&stdout(&out), "flip_mean"), "null");
+    // Text output, with its unit and which image is the reference.
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--flip", "--ppd", "30"]);
+    let text = stdout(&out);
+    assert!(
+        text.contains("FLIP (LDR, 30 pixels per degree, A is the reference): mean ")
+            && text.contains("(FLIP units in [0, 1])"),
+        "{text}"
+    );
+    // The map, drawn with magma: dark where nothing changed, bright where
+    // the colour did.
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--flip-out", "map.png"]);
+    assert_eq!(code(&out), 1);
+    let map = image::open(dir.join("map.png")).unwrap().to_rgb8();
+    assert_eq!(map.dimensions(), (16, 12));
+    let far = map.get_pixel(15, 11).0;
+    assert!(far[0] < 60, "far from the change: dark {far:?}");
+    let bright = map.get_pixel(5, 3).0;
+    assert!(bright[0] > 200, "{bright:?}");
+    let unchanged = run(
+        &dir.0,
+        &["diff", "a.png", "a.png", "--flip-out", "zero.png"],
+    );
+    assert_eq!(code(&unchanged), 0);
+    let zero = image::open(dir.join("zero.png")).unwrap().to_rgb8();
+    assert!(zero.pixels().all(|p| p.0 == [0, 0, 4]));
+    // FLIP limits decide on their own (no count limit unless given).
+    let limit = |flag: &str, v: f64| {
+        let s = v.to_string();
+        code(&run(
+            &dir.0,
+            &["diff", "a.png", "b.png", "--no-ssim", flag, &s],
+        ))
+    };
+    assert_eq!(limit("--max-flip-mean", mean), 0);
+    assert_eq!(limit("--max-flip-mean", mean * 0.99), 1);
+    assert_eq!(limit("--max-flip-p95", p95), 0);
+    assert_eq!(limit("--max-flip-p95", p95 * 0.99), 1);
+    let out = run(
+        &dir.0,
+        &[
+            "diff",
+            "a.png",
+            "b.png",
+            "--json",
+            "--max-flip-p95",
+            "0.001",
+        ],
+    );
+    assert_eq!(json_value(&stdout(&out), "decided_by"), "\"max_flip_p95\"");
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--flip", "--ppd", "0"]);
+    assert_eq!(code(&out), 2);
+    assert!(
+        stderr(&out).contains("--ppd: must be a positive number of pixels per degree"),
+        "{}",
+        stderr(&out)
+    );
+    let out = run(&dir.0, &["diff", "a.png", "b.png", "--max-flip-mean", "2"]);
+    assert_eq!(code(&out), 2);
+    assert!(stderr(&out).contains("--max-flip-mean: must be in [0, 1] (FLIP units), got 2"));
+}
+
+#[test]
+fn every_number_has_its_unit() {
+    let dir = TempDir::new("diff", "units");
+    save(&pattern(), &dir.join("a.png"));
+    let out = run(&dir.0, &["diff", "--help"]);
+    let help = stdout(&out);
+    for unit in [
+        "levels of 255, or of 65535",
+        "in [0, 1]",
+        "PIXELS",
+        "percent",
+        "pixels per degree",
+        "FLIP units in [0, 1]",
+        "FLIP's reference",
+    ] {
+        assert!(help.contains(unit), "{unit:?} not in the help:\n{help}");
+    }
+    let out = run(&dir.0, &["diff", "a.png", "a.png", "--json", "--flip"]);
+    let json = stdout(&out);
+    let units = &json[json.find(r#""units":{"#).expect("a units object")..];
+    for (key, unit) in [
+        ("mae", "levels of 255"),
+        ("rmse", "levels of 255"),
+        ("psnr_db", "dB"),
+        ("ssim", "unitless, 1 = identical"),
+        ("failing_pixels", "pixels"),
+        ("flip_mean", "FLIP units in [0, 1]"),
+        ("flip_p95", "FLIP units in [0, 1]"),
+        ("tolerance.threshold", "pixelmatch YIQ threshold in [0, 1]"),
+        ("tolerance.fail_over_percent", "percent of compared pixels"),
+        ("density.percent", "percent of the window's pixels"),
+    ] {
+        assert!(
+            units.contains(&format!("\"{key}\":\"{unit}\"")),
+            "{key}: {units}"
+        );
+    }
+    let text = stdout(&run(&dir.0, &["diff", "a.png", "a.png", "--flip"]));
+    for phrase in [
+        "pixels compared",
+        "levels of 255",
+        "PSNR ∞",
+        "unitless",
+        "FLIP units in [0, 1]",
+    ] {
+        assert!(text.contains(phrase), "{phrase:?} not in:\n{text}");
+    }
 }

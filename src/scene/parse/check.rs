@@ -173,7 +173,8 @@ mod tests {
     use crate::scene::{CheckSettings, Scene};
     use std::path::Path;
 
-    const MIN: &str = "[image]\nwidth = 4\nheight = 4\n[camera]\neye = [0, 0, 5]\ntarget = [0, 0, 0]\nfov_y = 40\n[[objects]]\nsphere = { radius = 1 }\n";
+    const MIN: &str = "[image]\nwidth = 4\nheight = 4\n[camera]\neye = [0, 0, 5]\ntarget = [0, 0, 0]\nfov_y = 40\n\
+                       [materials.m]\nkd = 1\n[[objects]]\nsphere = { radius = 1 }\nmaterial = \"m\"\n";
 
     fn parse(extra: &str) -> crate::error::Result<Scene> {
         Scene::from_toml_str(
@@ -226,17 +227,35 @@ mod tests {
     }
 
     #[test]
+    fn masks_are_read_relative_to_the_scene() {
+        let dir = std::env::temp_dir().join(format!("scanline-check-mask-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mask = crate::diff::Image::from_rgb8(2, 1, &[255, 255, 255, 0, 0, 0]).unwrap();
+        mask.save_png(dir.join("m.png")).unwrap();
+        let text = format!("{MIN}[[check.regions]]\nmask = \"m.png\"\nignore = true\n");
+        let s = Scene::from_toml_str(&text, &dir, None).unwrap();
+        match &s.check.regions[0].area {
+            Area::Mask(m) => {
+                assert_eq!(m.dimensions(), (2, 1));
+                assert!(m.compares(0, 0) && !m.compares(1, 0));
+            }
+            other => panic!("{other:?}"),
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn bad_values_are_located() {
         let l = MIN.lines().count();
         for (extra, message) in [
-            ("[check]\nmin_cluster = 0\n", format!("s.toml:{}:15: check.min_cluster: must be in 1..=", l + 2)),
+            ("[check]\nmin_cluster = 0\n", format!("s.toml:{}:15: check.min_cluster: must be >= 1, got 0", l + 2)),
             ("[check]\nmax_density = 101\n", format!("s.toml:{}:15: check.max_density: must be in 0..=100 (percent), got 101", l + 2)),
             ("[check]\nmax_flip_mean = 2.0\n", format!("s.toml:{}:17: check.max_flip_mean: must be in 0..=1 (FLIP units), got 2", l + 2)),
             ("[[check.regions]]\nmax_delta = 1\n", format!("s.toml:{}:1: check.regions[0].rect: a region needs rect", l + 1)),
             ("[[check.regions]]\nrect = [1, 2, 3]\n", format!("s.toml:{}:8: check.regions[0].rect: expected four integers [x, y, w, h], found 3", l + 2)),
             ("[[check.regions]]\nrect = [1, 2, 0, 3]\n", format!("s.toml:{}:15: check.regions[0].rect[2]: must be", l + 2)),
             ("[[check.regions]]\nrect = [0, 0, 1, 1]\nmask = \"m.png\"\n", format!("s.toml:{}:8: check.regions[0].mask: a region has either rect or mask, not both", l + 3)),
-            ("[[check.regions]]\nmask = \"no-such-mask.png\"\n", format!("s.toml:{}:8: check.regions[0].mask: cannot read the mask: no-such-mask.png", l + 2)),
+            ("[[check.regions]]\nmask = \"no-such-mask.png\"\n", format!("s.toml:{}:8: check.regions[0].mask: cannot read the mask: ./no-such-mask.png", l + 2)),
             ("[[check.regions]]\nrect = [0, 0, 1, 1]\nregions = 1\n", format!("s.toml:{}:1: check.regions[0].regions: unknown key", l + 3)),
             ("[check]\nregions = 3\n", format!("s.toml:{}:11: check.regions: expected an array of tables", l + 2)),
         ] {
