@@ -22,9 +22,12 @@
 //!   instead (only if it differs at all, so blessing twice changes no
 //!   file) and the test passes.
 //!
-//! `scanline check` uses [`compare_with_golden`] and [`scene_tolerance`]
-//! for whole folders of scenes, and module `report` for its HTML page.
-//! This module does not render: it compares images it is given.
+//! `scanline check` uses [`compare_parts_with_golden`], [`scene_tolerance`]
+//! and [`scene_parts`] (a scene's `[check]` keys and `[[check.regions]]`)
+//! for whole folders of scenes, module `hints` for the tolerances that
+//! could be tighter, module `upkeep` for goldens no scene produces, and
+//! module `report` for its HTML page. This module does not render: it
+//! compares images it is given.
 
 pub mod hints;
 pub mod report;
@@ -120,7 +123,7 @@ pub enum GoldenStatus {
         actual: (u32, u32),
     },
     /// Same size: the comparison, passed or not.
-    Compared(Comparison),
+    Compared(Box<Comparison>),
 }
 
 /// An image compared with its golden file.
@@ -225,7 +228,7 @@ pub fn compare_parts_with_golden(
     let golden = Image::load_png(path)?;
     let (status, parts) = if golden.dimensions() == actual.dimensions() {
         let c = diff::compare_parts(&golden, actual, tolerance, parts, &Ignore::NONE, true)?;
-        (GoldenStatus::Compared(c.rest), c.parts)
+        (GoldenStatus::Compared(Box::new(c.rest)), c.parts)
     } else {
         (
             GoldenStatus::SizeMismatch {

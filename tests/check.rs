@@ -327,3 +327,328 @@ fn report_opens_in_headless_chromium() {
     let expected = r#"RESULT {"figures":1,"scenes":["fail"],"images":6,"broken":0,"moves":[{"before":"expected","after":"diff","value":"2","label":"diff"}]}"#;
     assert_eq!(result, expected);
 }
+
+/// The render with the pixels in `at` changed by `delta` levels (each
+/// channel, clamped).
+fn changed(img: &Image, at: &[(u32, u32)], delta: i32) -> Image {
+    let w = img.width();
+    let mut px: Vec<u8> = img
+        .rgba8()
+        .iter()
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    for &(x, y) in at {
+        for c in 0..3 {
+            let i = ((y * w + x) * 3 + c) as usize;
+            px[i] = (i32::from(px[i]) + delta).clamp(0, 255) as u8;
+        }
+    }
+    Image::from_rgb8(w, img.height(), &px).unwrap()
+}
+
+#[test]
+fn regions_override_the_scene_tolerance_and_ignored_ones_are_not_painted() {
+    let dir = TempDir::new("regions");
+    // A lax scene (max_delta 10) with a strict region (exact) at 8,8,8,8.
+    let lax = scene_text(
+        "[0.5, 0.5, 0.5]",
+        "\n[check]\nmax_delta = 10\n\n[[check.regions]]\nrect = [8, 8, 8, 8]\nmax_delta = 0\n",
+    );
+    let img = render(&lax);
+    add_scene(
+        &dir,
+        "outside",
+        &lax,
+        Some(&changed(&img, &[(30, 20), (31, 20)], 5)),
+    );
+    add_scene(&dir, "inside", &lax, Some(&changed(&img, &[(10, 10)], 5)));
+    // An exact scene that ignores a region holding a large change, and
+    // fails elsewhere (so its figure is in the report).
+    let ignoring = scene_text(
+        "[0.5, 0.5, 0.5]",
+        "\n[check]\nmax_delta = 0\n\n[[check.regions]]\nrect = [20, 10, 8, 8]\nignore = true\n",
+    );
+    let spots: Vec<(u32, u32)> = (20..28)
+        .flat_map(|x| (10..18).map(move |y| (x, y)))
+        .collect();
+    let mut golden = changed(&render(&ignoring), &spots, 80);
+    golden = changed(&golden, &[(2, 2)], 80);
+    add_scene(&dir, "ignoring", &ignoring, Some(&golden));
+
+    let out = check(&dir, &[]);
+    assert_eq!(code(&out), 1, "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(
+        line(&text, "PASS  outside").contains("; regions[0] (rect 8,8,8,8) pass: 0 failing"),
+        "{text}"
+    );
+    let inside = line(&text, "FAIL  inside");
+    assert!(
+        inside.contains("regions[0] (rect 8,8,8,8) FAIL: 1 failing (limit 0)"),
+        "{text}"
+    );
+    assert!(
+        inside.contains("regions[0] (rect 8,8,8,8): FAIL: 1 failing pixel (limit 0)")
+            && inside.contains("(decided by fail_over)"),
+        "{text}"
+    );
+    let ignoring_line = line(&text, "FAIL  ignoring");
+    assert!(
+        ignoring_line.contains("1 failing (limit 0)")
+            && ignoring_line.contains("regions[0] (rect 20,10,8,8) ignored (64 pixels)"),
+        "{text}"
+    );
+    // The report: the received and expected images as they are (not
+    // painted over), and in the diff image the ignored region is neither
+    // marked nor tinted, only the faded grey every unchanged pixel has.
+    let files = dir.join("report/files");
+    let actual = Image::load_png(files.join("ignoring-actual.png")).unwrap();
+    assert_eq!(
+        actual,
+        render(&ignoring),
+        "the received image, downloadable"
+    );
+    assert_eq!(
+        Image::load_png(files.join("ignoring-expected.png")).unwrap(),
+        golden
+    );
+    let diff = Image::load_png(files.join("ignoring-diff.png")).unwrap();
+    let px = |x: u32, y: u32| diff.rgba8()[(y * diff.width() + x) as usize];
+    assert_eq!(px(2, 2), [255, 0, 0, 255], "the failing pixel is red");
+    for &(x, y) in &spots {
+        let p = px(x, y);
+        assert!(
+            p[0] == p[1] && p[1] == p[2],
+            "ignored {x},{y} painted: {p:?}"
+        );
+    }
+    let html = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
+    assert!(html.contains("href=\"files/ignoring-actual.png\" download"));
+    assert!(html.contains("href=\"files/inside-diff.png\" download"));
+}
+
+#[test]
+fn orphans_fail_unless_allowed_and_prune_removes_them() {
+    let dir = pass_and_fail("orphans");
+    std::fs::remove_file(dir.join("scenes/fail.toml")).unwrap();
+    std::fs::write(dir.join("golden/notes.txt"), "not a golden").unwrap();
+    // fail.png is now produced by no scene, nor is old.png.
+    let old = render(&scene_text("0.3", ""));
+    old.save_png(dir.join("golden/old.png")).unwrap();
+    let out = check(&dir, &[]);
+    assert_eq!(code(&out), 1, "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(line(&text, "PASS  pass").contains("0 failing"), "{text}");
+    assert!(
+        line(&text, "ORPHAN golden/fail.png")
+            .contains("no scene produces it (remove it with --prune, or pass --allow-orphans)"),
+        "{text}"
+    );
+    assert!(text.contains("ORPHAN golden/old.png"), "{text}");
+    assert!(!text.contains("notes.txt"), "only PNGs are goldens: {text}");
+    assert!(
+        text.contains("check: 1 scenes: 1 passed, 0 failed, 2 orphaned goldens in "),
+        "{text}"
+    );
+    let html = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
+    assert!(
+        html.contains("<li class=\"orphan\">golden/old.png</li>"),
+        "{html}"
+    );
+
+    let out = check(&dir, &["--allow-orphans"]);
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    assert!(stdout(&out).contains("allowed by --allow-orphans"));
+    assert!(dir.join("golden/old.png").exists());
+
+    let out = check(&dir, &["--prune"]);
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("PRUNE golden/fail.png  removed (no scene produces it)"),
+        "{text}"
+    );
+    assert!(text.contains("PRUNE golden/old.png  removed"), "{text}");
+    assert!(text.contains(", 2 pruned goldens in "), "{text}");
+    assert!(!dir.join("golden/old.png").exists() && !dir.join("golden/fail.png").exists());
+    assert!(dir.join("golden/pass.png").exists() && dir.join("golden/notes.txt").exists());
+    let out = check(&dir, &[]);
+    assert_eq!(code(&out), 0);
+    assert!(!stdout(&out).contains("ORPHAN"));
+}
+
+#[test]
+fn bless_says_what_it_rewrote_and_never_rewrites_a_passing_golden() {
+    let dir = pass_and_fail("bless-messages");
+    add_scene(&dir, "new", &scene_text("0.5", ""), None);
+    // Passing with a tolerance: the golden differs by one level.
+    let tolerant = scene_text("[0.4, 0.5, 0.6]", "\n[check]\nmax_delta = 1\n");
+    add_scene(
+        &dir,
+        "tolerant",
+        &tolerant,
+        Some(&changed(&render(&tolerant), &[(5, 5)], 1)),
+    );
+    let before: Vec<Vec<u8>> = ["pass", "tolerant"]
+        .iter()
+        .map(|n| std::fs::read(dir.join(&format!("golden/{n}.png"))).unwrap())
+        .collect();
+    let out = check(&dir, &["--bless"]);
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(
+        line(&text, "BLESS fail").contains("rewrote golden/fail.png (was: "),
+        "{text}"
+    );
+    assert!(
+        line(&text, "BLESS new")
+            .contains("created golden/new.png (was: no golden image golden/new.png)"),
+        "{text}"
+    );
+    assert!(
+        line(&text, "PASS  tolerant").contains("max Δ 1 (limit 1)"),
+        "{text}"
+    );
+    assert_eq!(
+        line(&text, "bless: "),
+        "bless: rewrote golden/fail.png; created golden/new.png; 2 passing goldens left as they were"
+    );
+    for (n, bytes) in ["pass", "tolerant"].iter().zip(&before) {
+        assert_eq!(
+            &std::fs::read(dir.join(&format!("golden/{n}.png"))).unwrap(),
+            bytes,
+            "{n} passed: its golden is not rewritten"
+        );
+    }
+    // Blessing again rewrites nothing.
+    let out = check(&dir, &["--bless"]);
+    assert_eq!(
+        line(&stdout(&out), "bless: "),
+        "bless: rewrote none; created none; 4 passing goldens left as they were"
+    );
+}
+
+#[test]
+fn passing_scenes_get_hints_for_tighter_tolerances() {
+    let dir = TempDir::new("hints");
+    let loose = scene_text(
+        "[0.5, 0.5, 0.5]",
+        "\n[check]\nmax_delta = 3\nfail_over = 10\nmax_flip_mean = 0.5\n",
+    );
+    let img = render(&loose);
+    add_scene(
+        &dir,
+        "loose",
+        &loose,
+        Some(&changed(&img, &[(3, 3), (40, 30)], 1)),
+    );
+    let tight = scene_text("[0.5, 0.5, 0.5]", "\n[check]\nmax_delta = 1\n");
+    add_scene(
+        &dir,
+        "tight",
+        &tight,
+        Some(&changed(&render(&tight), &[(3, 3)], 1)),
+    );
+    // A region's own key gets its own hint.
+    let region = scene_text(
+        "[0.5, 0.5, 0.5]",
+        "\n[[check.regions]]\nrect = [0, 0, 8, 8]\nmax_delta = 9\n",
+    );
+    add_scene(
+        &dir,
+        "region",
+        &region,
+        Some(&changed(&render(&region), &[(3, 3)], 2)),
+    );
+    let out = check(&dir, &[]);
+    assert_eq!(code(&out), 0, "{}", stdout(&out));
+    let text = stdout(&out);
+    let loose_line = line(&text, "PASS  loose");
+    assert!(
+        loose_line.contains(
+            "— hint: would still pass with max_delta = 1 (now 3; the largest difference is 1 of 255 levels), fail_over = 0 (now 10; 0 failing pixels count), max_flip_mean = 0.000"
+        ),
+        "{text}"
+    );
+    assert!(!line(&text, "PASS  tight").contains("hint"), "{text}");
+    assert!(
+        line(&text, "PASS  region")
+            .contains("hint: would still pass with regions[0].max_delta = 2 (now 9"),
+        "{text}"
+    );
+    let html = std::fs::read_to_string(dir.join("report/index.html")).unwrap();
+    assert!(
+        html.contains("<div class=\"hint\">hint: max_delta = 1 (now 3; the largest difference is 1 of 255 levels) would still pass</div>"),
+        "{html}"
+    );
+}
+
+#[test]
+fn check_keys_for_speckle_density_and_flip() {
+    let dir = TempDir::new("keys");
+    let base = |extra: &str| scene_text("[0.5, 0.5, 0.5]", extra);
+    let speckle: Vec<(u32, u32)> = vec![(3, 3), (20, 5), (40, 28)];
+    let patch: Vec<(u32, u32)> = (10..14)
+        .flat_map(|x| (10..14).map(move |y| (x, y)))
+        .collect();
+    let cases = [
+        (
+            "cluster-speckle",
+            "\n[check]\nmin_cluster = 2\n",
+            &speckle,
+            0,
+        ),
+        ("cluster-patch", "\n[check]\nmin_cluster = 2\n", &patch, 1),
+        (
+            "density-speckle",
+            "\n[check]\nmax_density = 5\ndensity_window = 8\n",
+            &speckle,
+            0,
+        ),
+        (
+            "density-patch",
+            "\n[check]\nmax_density = 5\ndensity_window = 8\n",
+            &patch,
+            1,
+        ),
+        (
+            "flip-speckle",
+            "\n[check]\nmax_flip_p95 = 0.05\n",
+            &speckle,
+            0,
+        ),
+        (
+            "flip-patch",
+            "\n[check]\nmax_flip_mean = 0.001\n",
+            &patch,
+            1,
+        ),
+    ];
+    for (name, extra, at, _) in &cases {
+        let text = base(extra);
+        add_scene(&dir, name, &text, Some(&changed(&render(&text), at, 120)));
+    }
+    let out = check(&dir, &[]);
+    assert_eq!(code(&out), 1, "{}", stdout(&out));
+    let text = stdout(&out);
+    for (name, _, _, fails) in &cases {
+        let prefix = if *fails == 1 { "FAIL  " } else { "PASS  " };
+        line(&text, &format!("{prefix}{name}"));
+    }
+    assert!(
+        line(&text, "FAIL  cluster-patch").contains("(decided by min_cluster)"),
+        "{text}"
+    );
+    assert!(
+        line(&text, "FAIL  density-patch").contains("(decided by max_density)"),
+        "{text}"
+    );
+    assert!(
+        line(&text, "FAIL  flip-patch").contains("(decided by max_flip_mean)"),
+        "{text}"
+    );
+    assert!(
+        line(&text, "PASS  flip-speckle").contains("FLIP mean "),
+        "{text}"
+    );
+}

@@ -41,6 +41,10 @@
 //! ranks (NumPy's default `percentile`). What this module does not do: HDR
 //! FLIP (exposures, tone mapping), or drawing the map (module `magma`).
 
+// The colour constants are the reference's literals, digit for digit; the
+// compiler rounds them to `f32` as the reference's compiler does.
+#![allow(clippy::excessive_precision)]
+
 use super::pass::Sample;
 use super::Image;
 
@@ -50,8 +54,9 @@ use super::Image;
 /// (0.7 · 3840/0.7 · π/180 ≈ 67.0206).
 pub const DEFAULT_PPD: f64 = (0.7f32 * (3840.0f32 / 0.7f32) * (PI / 180.0f32)) as f64;
 
-/// π as the reference writes it (`FLIP::PI`, an `f32`).
-const PI: f32 = 3.14159265358979;
+/// π as an `f32`: the reference's `FLIP::PI = 3.14159265358979f` rounds to
+/// this same value.
+const PI: f32 = std::f32::consts::PI;
 /// The power ΔE is raised to (`gqc`).
 const GQC: f32 = 0.7;
 /// The fraction of cmax below which ΔE maps linearly (`gpc`).

@@ -152,7 +152,7 @@ pub fn tighter_tolerances(check: &GoldenCheck, settings: &CheckSettings) -> Vec<
         if !sets(settings, key) {
             continue;
         }
-        let mut governed = vec![rest];
+        let mut governed: Vec<&Comparison> = vec![rest];
         for (part, region) in check.parts.iter().zip(&settings.regions) {
             if let Some(c) = &part.comparison {
                 if !sets(&region.tolerances, key) {
@@ -201,7 +201,7 @@ mod tests {
         GoldenCheck {
             path: PathBuf::from("g.png"),
             golden: Some(a.clone()),
-            status: GoldenStatus::Compared(diff::compare(a, b, t, &Ignore::NONE).unwrap()),
+            status: GoldenStatus::Compared(Box::new(diff::compare(a, b, t, &Ignore::NONE).unwrap())),
             parts: Vec::new(),
         }
     }

@@ -33,7 +33,7 @@ enum Command {
     /// Render a scene (or the built-in default scene) to a PNG.
     Render(render::RenderArgs),
     /// Compare two PNG images: pixelmatch-compatible count, max delta,
-    /// MAE, RMSE, PSNR, SSIM; exit 0 within tolerance, 1 different.
+    /// MAE, RMSE, PSNR, SSIM, FLIP; exit 0 within tolerance, 1 different.
     Diff(diff::DiffArgs),
     /// Render every scene of a folder and compare each with its golden
     /// PNG; writes an HTML report; exit 1 if any fails.
