@@ -222,23 +222,58 @@ fn linear_to_hunt_lab(rgb: [f32; 3]) -> [f32; 3] {
     hunt(xyz_to_lab(linear_to_xyz(rgb)))
 }
 
-/// An image as YCxCz: its colour over black (rounded to `f32`, as the
-/// reference is given it), linearised and clamped to [0, 1].
-fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Vec<[f32; 3]> {
-    px.iter()
-        .map(|p| {
-            let alpha = f64::from(p[3].level()) / max;
-            let lin = [0, 1, 2].map(|c| {
-                let s = (f64::from(p[c].level()) / max * alpha) as f32;
-                srgb_to_linear(s).clamp(0.0, 1.0)
-            });
-            xyz_to_ycxcz(linear_to_xyz(lin))
-        })
-        .collect()
+/// An image in YCxCz, one plane per channel, row-major.
+struct Planes {
+    y: Vec<f32>,
+    cx: Vec<f32>,
+    cz: Vec<f32>,
+}
+
+/// sRGB over black, linearised and clamped to [0, 1], of a sample and its
+/// alpha: the value rounded to `f32` (as the reference is given it).
+fn linear_over_black(c: u32, alpha: u32, max: f64) -> f32 {
+    let s = (f64::from(c) / max * (f64::from(alpha) / max)) as f32;
+    srgb_to_linear(s).clamp(0.0, 1.0)
+}
+
+/// An image as YCxCz planes: its colour over black, linearised. 8-bit
+/// samples go through a table of the (sample, alpha) pairs met (the same
+/// function of the same inputs, computed once).
+fn to_ycxcz<S: Sample>(px: &[[S; 4]], max: f64) -> Planes {
+    let mut table = if max <= 255.0 {
+        vec![f32::NAN; 256 * 256]
+    } else {
+        Vec::new()
+    };
+    let mut linear = |c: u32, alpha: u32| -> f32 {
+        match table.get_mut((alpha * 256 + c) as usize) {
+            Some(v) if !v.is_nan() => *v,
+            Some(v) => {
+                *v = linear_over_black(c, alpha, max);
+                *v
+            }
+            None => linear_over_black(c, alpha, max),
+        }
+    };
+    let n = px.len();
+    let mut out = Planes {
+        y: Vec::with_capacity(n),
+        cx: Vec::with_capacity(n),
+        cz: Vec::with_capacity(n),
+    };
+    for p in px {
+        let alpha = p[3].level();
+        let lin = [0, 1, 2].map(|c| linear(p[c].level(), alpha));
+        let [y, cx, cz] = xyz_to_ycxcz(linear_to_xyz(lin));
+        out.y.push(y);
+        out.cx.push(cx);
+        out.cz.push(cz);
+    }
+    out
 }
 
 /// Both images in YCxCz, B's ignored pixels replaced by A's.
-fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
+fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Planes, Planes) {
     let (pa, mut pb) = match (a.rgba16(), b.rgba16()) {
         (None, None) => (to_ycxcz(a.rgba8(), 255.0), to_ycxcz(b.rgba8(), 255.0)),
         _ => (
@@ -247,10 +282,10 @@ fn planes(a: &Image, b: &Image, considered: Option<&[bool]>) -> (Vec<[f32; 3]>, 
         ),
     };
     if let Some(c) = considered {
-        for ((vb, va), keep) in pb.iter_mut().zip(&pa).zip(c) {
-            if !keep {
-                *vb = *va;
-            }
+        for (i, _) in c.iter().enumerate().filter(|(_, &keep)| !keep) {
+            pb.y[i] = pa.y[i];
+            pb.cx[i] = pa.cx[i];
+            pb.cz[i] = pa.cz[i];
         }
     }
     (pa, pb)
@@ -335,30 +370,67 @@ fn clamped(i: usize, k: usize, r: usize, n: usize) -> usize {
     (i + k).saturating_sub(r).min(n - 1)
 }
 
-/// The colour difference per pixel, in [0, 1] (before the feature term).
-fn colour_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Vec<f32> {
-    let h = pa.len() / w;
-    let (ycx, cz) = spatial_filters(ppd);
-    let r = ycx.len() / 2;
-    // Horizontal pass: per image (Y·wY, Cx·wCx, Cz·wCz1, Cz·wCz2).
-    let horizontal = |p: &[[f32; 3]]| {
-        let mut out = vec![[0.0f32; 4]; p.len()];
-        for_rows(&mut out, w, |y, row| {
-            for (x, o) in row.iter_mut().enumerate() {
-                let mut s = [0.0f32; 4];
-                for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
-                    let c = p[y * w + clamped(x, k, r, w)];
-                    s[0] += wy[0] * c[0];
-                    s[1] += wy[1] * c[1];
-                    s[2] += wz[0] * c[2];
-                    s[3] += wz[1] * c[2];
-                }
-                *o = s;
+/// `plane` (rows of `w`) convolved along its rows with `taps` (centred),
+/// the edge pixel repeated: each output Σₖ tapₖ·in[x + k − r], summed
+/// in tap order from 0.
+fn horizontal(plane: &[f32], w: usize, taps: &[f32]) -> Vec<f32> {
+    let r = taps.len() / 2;
+    let mut out = vec![0.0f32; plane.len()];
+    for_rows(&mut out, w, |y, row| {
+        let src = &plane[y * w..(y + 1) * w];
+        let padded: Vec<f32> = (0..w + 2 * r).map(|j| src[clamped(j, 0, r, w)]).collect();
+        for (k, &t) in taps.iter().enumerate() {
+            for (o, &v) in row.iter_mut().zip(&padded[k..k + w]) {
+                *o += t * v;
             }
-        });
-        out
+        }
+    });
+    out
+}
+
+/// Row `y` of `plane` (`w × h`) convolved along its columns with `taps`
+/// into `out`, the edge row repeated, summed in tap order from 0.
+fn vertical_row(plane: &[f32], w: usize, h: usize, y: usize, taps: &[f32], out: &mut [f32]) {
+    let r = taps.len() / 2;
+    out.fill(0.0);
+    for (k, &t) in taps.iter().enumerate() {
+        let yy = clamped(y, k, r, h);
+        for (o, &v) in out.iter_mut().zip(&plane[yy * w..(yy + 1) * w]) {
+            *o += t * v;
+        }
+    }
+}
+
+/// One image's planes filtered along the rows by the contrast sensitivity
+/// filters: Y·wY, Cx·wCx, Cz·wCz1, Cz·wCz2.
+fn csf_horizontal(p: &Planes, w: usize, taps: &Csf) -> [Vec<f32>; 4] {
+    [
+        horizontal(&p.y, w, &taps.y),
+        horizontal(&p.cx, w, &taps.cx),
+        horizontal(&p.cz, w, &taps.cz1),
+        horizontal(&p.cz, w, &taps.cz2),
+    ]
+}
+
+/// The contrast sensitivity filters' taps, one vector per Gaussian.
+struct Csf {
+    y: Vec<f32>,
+    cx: Vec<f32>,
+    cz1: Vec<f32>,
+    cz2: Vec<f32>,
+}
+
+/// The colour difference per pixel, in [0, 1] (before the feature term).
+fn colour_difference(pa: &Planes, pb: &Planes, w: usize, ppd: f32) -> Vec<f32> {
+    let h = pa.y.len() / w;
+    let (ycx, cz) = spatial_filters(ppd);
+    let taps = Csf {
+        y: ycx.iter().map(|t| t[0]).collect(),
+        cx: ycx.iter().map(|t| t[1]).collect(),
+        cz1: cz.iter().map(|t| t[0]).collect(),
+        cz2: cz.iter().map(|t| t[1]).collect(),
     };
-    let (ha, hb) = (horizontal(pa), horizontal(pb));
+    let (ha, hb) = (csf_horizontal(pa, w, &taps), csf_horizontal(pb, w, &taps));
     let cmax = libm::powf(
         hyab(
             linear_to_hunt_lab([0.0, 1.0, 0.0]),
@@ -367,22 +439,32 @@ fn colour_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Ve
         GQC,
     );
     let pccmax = GPC * cmax;
-    let mut out = vec![0.0f32; pa.len()];
+    let mut out = vec![0.0f32; pa.y.len()];
     for_rows(&mut out, w, |y, row| {
+        // Per image, the four filtered rows.
+        let filtered = |hp: &[Vec<f32>; 4]| {
+            let mut rows = [
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+            ];
+            for ((plane, t), out) in hp
+                .iter()
+                .zip([&taps.y, &taps.cx, &taps.cz1, &taps.cz2])
+                .zip(&mut rows)
+            {
+                vertical_row(plane, w, h, y, t, out);
+            }
+            rows
+        };
+        let (fa, fb) = (filtered(&ha), filtered(&hb));
+        let lab = |f: &[Vec<f32>; 4], x: usize| {
+            let rgb = xyz_to_linear(ycxcz_to_xyz([f[0][x], f[1][x], f[2][x] + f[3][x]]));
+            linear_to_hunt_lab(rgb.map(|v| v.clamp(0.0, 1.0)))
+        };
         for (x, o) in row.iter_mut().enumerate() {
-            let filtered = |hp: &[[f32; 4]]| {
-                let mut s = [0.0f32; 4];
-                for (k, (wy, wz)) in ycx.iter().zip(&cz).enumerate() {
-                    let c = hp[clamped(y, k, r, h) * w + x];
-                    s[0] += wy[0] * c[0];
-                    s[1] += wy[1] * c[1];
-                    s[2] += wz[0] * c[2];
-                    s[3] += wz[1] * c[3];
-                }
-                let rgb = xyz_to_linear(ycxcz_to_xyz([s[0], s[1], s[2] + s[3]]));
-                linear_to_hunt_lab(rgb.map(|v| v.clamp(0.0, 1.0)))
-            };
-            let de = libm::powf(hyab(filtered(&ha), filtered(&hb)), GQC);
+            let de = libm::powf(hyab(lab(&fa, x), lab(&fb, x)), GQC);
             *o = if de < pccmax {
                 de * (GPT / pccmax)
             } else {
@@ -394,48 +476,53 @@ fn colour_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Ve
 }
 
 /// The feature difference per pixel, in [0, 1].
-fn feature_difference(pa: &[[f32; 3]], pb: &[[f32; 3]], w: usize, ppd: f32) -> Vec<f32> {
-    let h = pa.len() / w;
-    let taps = feature_filter(ppd);
-    let r = taps.len() / 2;
+fn feature_difference(pa: &Planes, pb: &Planes, w: usize, ppd: f32) -> Vec<f32> {
+    let h = pa.y.len() / w;
+    let filter = feature_filter(ppd);
+    let tap = |k: usize| filter.iter().map(|t| t[k]).collect::<Vec<f32>>();
+    let (g, dg, ddg) = (tap(0), tap(1), tap(2));
     let (one_over_116, sixteen_over_116) = (1.0f32 / 116.0, 16.0f32 / 116.0);
-    // Horizontal pass on the normalised Y: (dx, ddx, gauss).
-    let horizontal = |p: &[[f32; 3]]| {
-        let mut out = vec![[0.0f32; 3]; p.len()];
-        for_rows(&mut out, w, |y, row| {
-            for (x, o) in row.iter_mut().enumerate() {
-                let mut s = [0.0f32; 3];
-                for (k, t) in taps.iter().enumerate() {
-                    let v = p[y * w + clamped(x, k, r, w)][0] * one_over_116 + sixteen_over_116;
-                    s[0] += t[1] * v;
-                    s[1] += t[2] * v;
-                    s[2] += t[0] * v;
-                }
-                *o = s;
-            }
-        });
-        out
+    // Along the rows, on Y normalised to [0, 1]: (dx, ddx, gauss).
+    let along_rows = |p: &Planes| {
+        let yn: Vec<f32> =
+            p.y.iter()
+                .map(|&v| v * one_over_116 + sixteen_over_116)
+                .collect();
+        [
+            horizontal(&yn, w, &dg),
+            horizontal(&yn, w, &ddg),
+            horizontal(&yn, w, &g),
+        ]
     };
-    let (ha, hb) = (horizontal(pa), horizontal(pb));
+    let (ha, hb) = (along_rows(pa), along_rows(pb));
     let normalisation = 1.0 / f32::sqrt(2.0);
-    let mut out = vec![0.0f32; pa.len()];
+    let mut out = vec![0.0f32; pa.y.len()];
     for_rows(&mut out, w, |y, row| {
+        // Along the columns: dx, ddx (by the Gaussian), dy, ddy.
+        let features = |hp: &[Vec<f32>; 3]| {
+            let mut rows = [
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+                vec![0.0f32; w],
+            ];
+            let [dx, ddx, dy, ddy] = &mut rows;
+            vertical_row(&hp[0], w, h, y, &g, dx);
+            vertical_row(&hp[1], w, h, y, &g, ddx);
+            vertical_row(&hp[2], w, h, y, &dg, dy);
+            vertical_row(&hp[2], w, h, y, &ddg, ddy);
+            rows
+        };
+        let (fa, fb) = (features(&ha), features(&hb));
+        let edge_point = |f: &[Vec<f32>; 4], x: usize| {
+            let (dx, ddx, dy, ddy) = (f[0][x], f[1][x], f[2][x], f[3][x]);
+            (
+                f32::sqrt(dx * dx + dy * dy),
+                f32::sqrt(ddx * ddx + ddy * ddy),
+            )
+        };
         for (x, o) in row.iter_mut().enumerate() {
-            let features = |hp: &[[f32; 3]]| {
-                let (mut dx, mut ddx, mut dy, mut ddy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-                for (k, t) in taps.iter().enumerate() {
-                    let c = hp[clamped(y, k, r, h) * w + x];
-                    dx += t[0] * c[0];
-                    ddx += t[0] * c[1];
-                    dy += t[1] * c[2];
-                    ddy += t[2] * c[2];
-                }
-                (
-                    f32::sqrt(dx * dx + dy * dy),
-                    f32::sqrt(ddx * ddx + ddy * ddy),
-                )
-            };
-            let ((edge_a, point_a), (edge_b, point_b)) = (features(&ha), features(&hb));
+            let ((edge_a, point_a), (edge_b, point_b)) = (edge_point(&fa, x), edge_point(&fb, x));
             let (de, dp) = ((edge_a - edge_b).abs(), (point_a - point_b).abs());
             *o = libm::powf(normalisation * if de > dp { de } else { dp }, GQF);
         }

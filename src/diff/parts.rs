@@ -277,13 +277,29 @@ mod tests {
         };
         // Five levels outside the region: the lax rest passes.
         let outside = grey(16, 16, |x, y| if (x, y) == (12, 12) { 105 } else { 100 });
-        let c = compare_parts(&a, &outside, &lax, std::slice::from_ref(&strict), &Ignore::NONE, false).unwrap();
+        let c = compare_parts(
+            &a,
+            &outside,
+            &lax,
+            std::slice::from_ref(&strict),
+            &Ignore::NONE,
+            false,
+        )
+        .unwrap();
         assert!(c.passed, "{:?}", c.rest.verdict());
         assert_eq!(c.parts[0].pixels, 16);
         assert_eq!(c.rest.metrics.compared_pixels, 256 - 16);
         // The same change inside it fails, and only the part does.
         let inside = grey(16, 16, |x, y| if (x, y) == (5, 5) { 105 } else { 100 });
-        let c = compare_parts(&a, &inside, &lax, std::slice::from_ref(&strict), &Ignore::NONE, true).unwrap();
+        let c = compare_parts(
+            &a,
+            &inside,
+            &lax,
+            std::slice::from_ref(&strict),
+            &Ignore::NONE,
+            true,
+        )
+        .unwrap();
         assert!(!c.passed && c.rest.passed);
         let part = c.parts[0].comparison.as_ref().unwrap();
         assert_eq!(part.metrics.failing_pixels, 1);

@@ -201,7 +201,9 @@ mod tests {
         GoldenCheck {
             path: PathBuf::from("g.png"),
             golden: Some(a.clone()),
-            status: GoldenStatus::Compared(Box::new(diff::compare(a, b, t, &Ignore::NONE).unwrap())),
+            status: GoldenStatus::Compared(Box::new(
+                diff::compare(a, b, t, &Ignore::NONE).unwrap(),
+            )),
             parts: Vec::new(),
         }
     }
