@@ -42,20 +42,19 @@
 //!   clamps (at the vertices for Gouraud shading); its frames stay in
 //!   [0, 1].
 //!
-//! For teaching, [`lut_figure`] draws the monitor response, correction
-//! curve and level staircase (module `plot`), and [`lut_table`] /
-//! [`lut_csv`] print the table (module `table`); `scanline lut` is their
-//! command line.
+//! For teaching, [`lut_table`] / [`lut_csv`] print the table (module
+//! `table`); the figure of the curves is `crate::plot::lut_figure`, drawn
+//! above this stage. `scanline lut` is their command line.
 //!
-//! What it does not do: render, tone-map beyond a linear exposure, or
-//! manage colour spaces other than the monitor's own primaries.
+//! What it does not do: render, draw (module `plot`, which may use the
+//! overlay canvas this stage sits below), tone-map beyond a linear
+//! exposure, or manage colour spaces other than the monitor's own
+//! primaries.
 
 mod dither;
 mod gamma;
 mod levels;
 mod lut;
-mod plot;
-mod settings;
 mod table;
 
 use std::path::Path;
@@ -65,17 +64,12 @@ use image::{ImageBuffer, Rgb, RgbImage};
 
 use crate::error::{Error, Result};
 
+pub use crate::scene::{DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER};
 pub use dither::{bayer_matrix, Bayer, BAYER_SIZES};
 pub use gamma::{srgb_decode, srgb_encode, Transfer, SRGB_BREAK_ENCODED, SRGB_BREAK_LINEAR};
 pub use levels::{Levels, Spacing};
 pub use lut::{LutRow, VideoLut};
-pub use plot::{lut_figure, FigureOptions};
-pub use settings::{DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER};
 pub use table::{decimal, lut_csv, lut_table};
-
-pub(crate) use settings::{
-    check_bayer, check_bit_depth, check_levels, check_min_intensity, check_positive,
-};
 
 /// A checked display stage, ready to map images: its settings, per-channel
 /// levels and video lookup table. Cheap to clone (shared).
@@ -90,6 +84,11 @@ struct Inner {
     transfer: [Transfer; 3],
     lut: VideoLut,
     bayer: Option<Bayer>,
+    /// Whether the whole stage is byte = round(255·clamp(I, 0, 1)): 8 bits,
+    /// no dithering, linear levels whose stored value is the level itself
+    /// (γ = 1, a = 1, 256 levels). Decided once from the built table, so
+    /// the fast path gives exactly the stage's own bytes.
+    plain: bool,
 }
 
 impl std::fmt::Debug for Display {
@@ -139,6 +138,12 @@ impl Display {
             Dither::Ordered { size } => Bayer::new(size),
             _ => None,
         };
+        let plain = settings.bit_depth == 8
+            && matches!(settings.dither, Dither::None)
+            && levels
+                .iter()
+                .all(|l| l.spacing() == Spacing::Linear && l.count() == 256)
+            && (0..3).all(|c| (0..256).all(|k| lut.code(c, k) == k as u16));
         Display {
             inner: Arc::new(Inner {
                 settings,
@@ -146,6 +151,7 @@ impl Display {
                 transfer,
                 lut,
                 bayer,
+                plain,
             }),
         }
     }
@@ -193,6 +199,11 @@ impl Display {
         // Whole rows only for the 2-D walks; a ragged tail cannot occur
         // for a well-formed frame.
         match (i.settings.dither, &i.bayer) {
+            _ if i.plain => {
+                for (o, &v) in out.iter_mut().zip(color.as_flattened()) {
+                    *o = u16::from(crate::output::to_byte(v));
+                }
+            }
             (Dither::Ordered { .. }, Some(bayer)) => {
                 dither::ordered(w, color, &i.levels, &i.lut, bayer, &mut out);
             }
@@ -208,6 +219,9 @@ impl Display {
     /// (8 or 16 bits per channel).
     #[must_use]
     pub fn apply(&self, width: u32, height: u32, color: &[[f32; 3]]) -> DisplayImage {
+        if self.inner.plain {
+            return DisplayImage::Rgb8(plain_rgb8(width, height, color));
+        }
         let values = self.stored_values(width, height, color);
         if self.bit_depth() == 16 {
             DisplayImage::Rgb16(
@@ -222,6 +236,20 @@ impl Display {
             )
         }
     }
+}
+
+/// The plain display stage, byte = round(255·clamp(I, 0, 1)) per channel
+/// ([`to_byte`](crate::to_byte)), straight into the image's buffer: no level
+/// search, no table, no intermediate values.
+fn plain_rgb8(width: u32, height: u32, color: &[[f32; 3]]) -> RgbImage {
+    let npix = width as usize * height as usize;
+    let mut bytes = vec![0u8; npix * 3];
+    for (o, px) in bytes.chunks_exact_mut(3).zip(color) {
+        o[0] = crate::output::to_byte(px[0]);
+        o[1] = crate::output::to_byte(px[1]);
+        o[2] = crate::output::to_byte(px[2]);
+    }
+    RgbImage::from_raw(width, height, bytes).unwrap_or_else(|| RgbImage::new(width, height))
 }
 
 /// The scene as its display's exposure makes it: for
@@ -332,9 +360,77 @@ impl DisplayImage {
     }
 }
 
+impl From<&DisplayImage> for crate::diff::Image {
+    /// An opaque 8- or 16-bit RGB image.
+    fn from(img: &DisplayImage) -> crate::diff::Image {
+        match img {
+            DisplayImage::Rgb8(i) => crate::diff::Image::from(i),
+            DisplayImage::Rgb16(i) => {
+                let px = i
+                    .as_raw()
+                    .chunks_exact(3)
+                    .map(|p| [p[0], p[1], p[2], u16::MAX])
+                    .collect();
+                crate::diff::Image::from_pixels16(i.width(), i.height(), px)
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_plain_fast_path_is_the_stage_itself() {
+        // Every boundary of byte rounding, a step either side, and the
+        // values outside [0, 1]: the plain path's bytes equal the general
+        // quantiser's through the same levels and table.
+        let d = Display::default();
+        assert!(d.inner.plain);
+        let mut values = vec![f32::NAN, -1.0, -0.0, 0.0, 1.0, 1.5, f32::INFINITY, 1e-30];
+        for k in 0..=510u32 {
+            let v = k as f32 / 510.0;
+            values.extend([
+                v,
+                f32::from_bits(v.to_bits() + 1),
+                f32::from_bits(v.to_bits().max(1) - 1),
+            ]);
+        }
+        let color: Vec<[f32; 3]> = values
+            .chunks(3)
+            .filter(|c| c.len() == 3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        let i = &*d.inner;
+        let mut general = vec![0u16; color.len() * 3];
+        dither::quantize(&color, &i.levels, &i.lut, &mut general);
+        assert_eq!(d.stored_values(color.len() as u32, 1, &color), general);
+        let img = d.apply(color.len() as u32, 1, &color).to_rgb8();
+        let bytes: Vec<u16> = img.as_raw().iter().map(|&b| u16::from(b)).collect();
+        assert_eq!(bytes, general);
+        // Not plain: any level, gamma, bit depth or dither setting.
+        for s in [
+            DisplaySettings {
+                levels: Some(64),
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                gamma: Gamma::Srgb,
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                bit_depth: 16,
+                ..DisplaySettings::default()
+            },
+            DisplaySettings {
+                dither: Dither::FloydSteinberg,
+                ..DisplaySettings::default()
+            },
+        ] {
+            assert!(!Display::new(&s).unwrap().inner.plain, "{s:?}");
+        }
+    }
 
     fn display(f: impl FnOnce(&mut DisplaySettings)) -> Display {
         let mut s = DisplaySettings::default();

@@ -21,14 +21,14 @@
 //!  (only for a scene with shadow-casting lights:) the shading is split
 //!   into a base and per-light terms; each light's depth passes run
 //!   through the same raster stage, the masks are looked up per pixel and
-//!   the terms resolved                                     [shadows]
+//!   the terms resolved                                 [shadow_pass]
 //!  (only for a scene with transparent materials, module `transparency`:)
 //!   opaque objects in the raster stage as above; then the transparent
 //!   ones through the same stage in mode `Fragments`, which appends the
 //!   fragments in front of the opaque depth to per-band lists instead of
 //!   writing colour; the lists are sorted, and composited per pixel after
 //!   the shadow masks
-//!  (only when asked for:) the shading layers              [layers]
+//!  (only when asked for:) the shading layers      [shading_layers]
 //! ```
 //!
 //! Determinism: every pixel's value depends only on the triangles that
@@ -52,142 +52,28 @@ use crate::error::{Error, Location, Result};
 use crate::light::ShadingLight;
 use crate::scene::{Interpolation, Scene, Shading};
 use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
-use crate::shadow::{self, LightPlan, LightView};
-use crate::transparency::{self, BandLayers, Composite, Fragment, Layers, Optics};
+use crate::shadow_map::{self, LightPlan};
+use crate::transparency::{self, BandLists, Composite, Fragment, FragmentLists, Optics};
 
 mod bin;
 mod fill;
-mod layers;
+mod frame;
 mod prepare;
-mod shadows;
+mod shading_layers;
+mod shadow_pass;
 mod span;
+mod supersample;
 mod vertex;
 
 use bin::Bins;
-use fill::{raster_stage, Mode, Sinks, Targets, Which};
+use fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
+pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
 use prepare::{prepare, Prepared};
-use shadows::{resolve_fragments, world_bounds, ShadowScratch};
+use shadow_pass::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
 
 /// Rows per band of the raster stage's fixed partition.
 pub const BAND_ROWS: i32 = 32;
-
-/// A rendered image: linear colour and depth, row-major from the top left.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Linear RGB per pixel, each channel in [0, 1] (after the display's
-    /// exposure, which the renderer applies to the lights).
-    pub color: Vec<[f32; 3]>,
-    /// 1/w per pixel (larger is nearer) of the nearest opaque surface (the
-    /// z-buffer; transparent surfaces do not write it); 0 where no opaque
-    /// surface was drawn.
-    pub depth: Vec<f32>,
-    /// The shadow mask of every light that casts shadows, in scene order.
-    pub masks: Vec<LightMask>,
-    /// What the render did and how long it took.
-    pub stats: Stats,
-    /// How the colour is shown and stored: the scene's `[display]`,
-    /// checked, with its video lookup table (see [`Frame::to_rgb8`]).
-    pub display: crate::display::Display,
-    /// The shading split into its terms, when asked for
-    /// ([`Renderer::with_layers`]); `None` otherwise.
-    pub layers: Option<ShadingLayers>,
-}
-
-/// The illumination model's terms per pixel, each a layer over the image:
-/// what the renderer adds up into [`Frame::color`]. Where nothing clips
-/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1) and
-/// no transparent surface is in front, `ambient + Σ (diffuse + specular)`
-/// is the colour. The layers are of the opaque surfaces the z-buffer keeps.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ShadingLayers {
-    /// k_a·I_a per pixel; 0 on the background.
-    pub ambient: Vec<[f32; 3]>,
-    /// Every light that lights anything, in scene order.
-    pub lights: Vec<LightLayer>,
-    /// The visible surface's unit normal, facing the viewer, as the
-    /// shading used it; 0 on the background.
-    pub normal: Vec<[f32; 3]>,
-}
-
-/// One light's terms per pixel, its shadow mask (and tint) applied.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct LightLayer {
-    /// The light's index in the scene's `[[lights]]`.
-    pub light: usize,
-    /// f(d)·I_L·k_d·(N·L).
-    pub diffuse: Vec<[f32; 3]>,
-    /// f(d)·I_L·k_s·(N·H)^s.
-    pub specular: Vec<[f32; 3]>,
-}
-
-/// One light's shadow mask (a pattern array over the image) and, when
-/// asked for ([`Renderer::keep_light_depth`]), the depth maps of its passes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LightMask {
-    /// The light's index in the scene's `[[lights]]`.
-    pub light: usize,
-    /// Per pixel, how much of the light reaches the visible opaque point: 0
-    /// fully shadowed (or facing away, N·L ≤ 0), 1 lit; behind transparent
-    /// occluders the product of their k_t. 0 on the background.
-    pub mask: Vec<f32>,
-    /// Per pixel, the colour transparent occluders filter the light with
-    /// (the product of their tints, see `transparency::tint`), multiplied
-    /// into the light's term with the mask; 1 where no tinted surface is
-    /// in the way. Empty (meaning 1 everywhere) unless the scene has a
-    /// transparent material with a coloured diffuse term.
-    pub tint: Vec<[f32; 3]>,
-    /// Each view's depth map, `size`² values: distance along the view in
-    /// [0, 1] of its depth range (0 near, 1 far or empty).
-    pub depth_maps: Vec<DepthMap>,
-}
-
-/// A light view's depth map, normalised for display, and as stored.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DepthMap {
-    /// The view it was rendered from.
-    pub view: LightView,
-    /// The map as the pass stored it: 1/w (perspective) or 2 − d/far
-    /// (orthographic), larger nearer, 0 where nothing was drawn; what
-    /// [`LightView::visibility`] reads.
-    pub q: Vec<f32>,
-    /// Texels per side.
-    pub size: u32,
-    /// Row-major, top row first: 0 at the near plane, 1 at the far plane or
-    /// where nothing was drawn.
-    pub depth: Vec<f32>,
-}
-
-/// Counters and timings of one render. Timings are wall-clock and never
-/// reach a pixel.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Stats {
-    /// Triangles submitted (after tessellation).
-    pub triangles: u64,
-    /// Fragments that passed the depth test.
-    pub fragments: u64,
-    /// Threads used.
-    pub threads: usize,
-    /// Milliseconds spent tessellating and preparing.
-    pub prepare_ms: f64,
-    /// Milliseconds in the vertex stage.
-    pub vertex_ms: f64,
-    /// Milliseconds in the raster stage.
-    pub raster_ms: f64,
-    /// Milliseconds making shadow masks (light passes and look-ups).
-    pub shadow_ms: f64,
-    /// Transparent fragments kept in the per-pixel lists (in front of the
-    /// opaque depth, at most `transparency::MAX_LAYERS` per pixel).
-    pub transparent_fragments: u64,
-    /// Milliseconds in the transparency pass (fragment lists, sorting,
-    /// refraction and blending; the fragments' shadow look-ups are in
-    /// `shadow_ms`).
-    pub transparency_ms: f64,
-}
 
 /// Renders a scene.
 ///
@@ -236,6 +122,11 @@ pub struct Renderer {
     medium_ior: f64,
     /// The camera's far distance.
     far: f64,
+    /// Samples per pixel side (`[render] supersample`); `width` and
+    /// `height` are the sample image's, n times the frame's.
+    supersample: u32,
+    /// The sample frame of a supersampled render, kept between frames.
+    samples: std::sync::Mutex<Option<Frame>>,
 }
 
 /// Buffers kept between frames.
@@ -260,7 +151,9 @@ impl Renderer {
         let exposed = crate::display::expose(scene);
         let scene = &*exposed;
         let t0 = Instant::now();
-        let (w, h) = (scene.image.width, scene.image.height);
+        // Every pass runs on the sample image: n times the frame each way.
+        let n = scene.render.supersample.max(1);
+        let (w, h) = (scene.image.width * n, scene.image.height * n);
         let mut lights = Vec::new();
         let mut light_index = Vec::new();
         let mut shadow_slot = Vec::new();
@@ -329,7 +222,7 @@ impl Renderer {
             casting
                 .iter()
                 .map(|&i| {
-                    shadow::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
+                    shadow_map::plan(&scene.lights[i], i, &scene.camera, (w, h), bounds).unwrap_or(
                         LightPlan {
                             light: i,
                             pcf: 0,
@@ -370,6 +263,8 @@ impl Renderer {
             tinted,
             medium_ior: scene.render.medium_ior,
             far: scene.camera.far,
+            supersample: n,
+            samples: std::sync::Mutex::new(None),
         })
     }
 
@@ -395,16 +290,7 @@ impl Renderer {
     /// Renders one frame.
     #[must_use]
     pub fn render(&self) -> Frame {
-        let mut frame = Frame {
-            width: 0,
-            height: 0,
-            color: Vec::new(),
-            depth: Vec::new(),
-            masks: Vec::new(),
-            stats: Stats::default(),
-            display: self.display.clone(),
-            layers: None,
-        };
+        let mut frame = Frame::empty(self.display.clone());
         self.render_into(&mut frame);
         frame
     }
@@ -412,6 +298,22 @@ impl Renderer {
     /// Renders one frame into `frame`, reusing its buffers (and the
     /// renderer's own per-vertex buffers) from earlier frames.
     pub fn render_into(&self, frame: &mut Frame) {
+        if self.supersample == 1 {
+            self.render_samples(frame);
+            return;
+        }
+        let kept = self.samples.lock().ok().and_then(|mut g| g.take());
+        let mut samples = kept.unwrap_or_else(|| Frame::empty(self.display.clone()));
+        self.render_samples(&mut samples);
+        supersample::resolve(&mut samples, self.supersample, frame, self.threads);
+        if let Ok(mut g) = self.samples.lock() {
+            *g = Some(samples);
+        }
+    }
+
+    /// Renders every sample of the frame into `frame` (the sample image,
+    /// n·W × n·H).
+    fn render_samples(&self, frame: &mut Frame) {
         let (w, h) = (self.width, self.height);
         let threads = self.threads;
         let t1 = Instant::now();
@@ -461,21 +363,23 @@ impl Renderer {
             Which::All
         };
         let fragments = raster_stage(
-            &self.objects,
-            &scratch.verts,
-            &self.ctx,
-            &self.geo,
-            threads,
-            (w, h),
-            mode,
-            which,
+            &Pass {
+                objects: &self.objects,
+                verts: &scratch.verts,
+                ctx: &self.ctx,
+                geo: &self.geo,
+                threads,
+                size: (w, h),
+                mode,
+                which,
+                background: self.background,
+            },
             targets,
             Sinks::None,
             &mut scratch.bins,
-            self.background,
         );
         let t3 = Instant::now();
-        let mut layers = self
+        let mut lists = self
             .transparent
             .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
         let t4 = Instant::now();
@@ -483,16 +387,16 @@ impl Renderer {
         scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
         if split {
             let fragment_masks =
-                self.shadow_pass(frame, &scratch.normal, layers.as_ref(), &mut scratch.shadow);
+                self.shadow_pass(frame, &scratch.normal, lists.as_ref(), &mut scratch.shadow);
             self.resolve(frame, &scratch.terms);
-            if let Some(layers) = &mut layers {
-                resolve_fragments(layers, &fragment_masks);
+            if let Some(lists) = &mut lists {
+                resolve_fragments(lists, &fragment_masks);
             }
         }
         let t5 = Instant::now();
-        if let Some(layers) = &layers {
+        if let Some(lists) = &lists {
             let composite = Composite {
-                layers,
+                lists,
                 optics: &self.optics,
                 rays: &self.rays,
                 far: self.far,
@@ -520,7 +424,7 @@ impl Renderer {
             vertex_ms: ms(t1, t2),
             raster_ms: ms(t2, t3),
             shadow_ms: if split { ms(t4, t5) } else { 0.0 },
-            transparent_fragments: layers.as_ref().map_or(0, |l| l.len() as u64),
+            transparent_fragments: lists.as_ref().map_or(0, |l| l.len() as u64),
             transparency_ms: if self.transparent {
                 ms(t3, t4) + ms(t5, t6)
             } else {
@@ -537,22 +441,25 @@ impl Renderer {
         depth: &mut [f32],
         verts: &[Verts],
         bins: &mut Vec<Bins>,
-    ) -> Layers<Fragment> {
+    ) -> FragmentLists<Fragment> {
         let (w, h) = (self.width, self.height);
         let band_px = BAND_ROWS as usize * w as usize;
         let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
-        let mut bands: Vec<BandLayers<Fragment>> = (0..nbands)
-            .map(|_| BandLayers::new(band_px, self.ctx.shadowed))
+        let mut bands: Vec<BandLists<Fragment>> = (0..nbands)
+            .map(|_| BandLists::new(band_px, self.ctx.shadowed))
             .collect();
         raster_stage(
-            &self.objects,
-            verts,
-            &self.ctx,
-            &self.geo,
-            self.threads,
-            (w, h),
-            Mode::Fragments,
-            Which::Transparent,
+            &Pass {
+                objects: &self.objects,
+                verts,
+                ctx: &self.ctx,
+                geo: &self.geo,
+                threads: self.threads,
+                size: (w, h),
+                mode: Mode::Fragments,
+                which: Which::Transparent,
+                background: self.background,
+            },
             Targets {
                 color: &mut [],
                 depth,
@@ -561,9 +468,8 @@ impl Renderer {
             },
             Sinks::Camera(&mut bands),
             bins,
-            self.background,
         );
-        Layers::finish(bands, (w as usize, h as usize), self.threads)
+        FragmentLists::finish(bands, (w as usize, h as usize), self.threads)
     }
 }
 

@@ -23,7 +23,7 @@
 //! region fits the image (the images are compared later) or compare
 //! anything.
 
-use super::{Field, Table};
+use super::located::{Field, Table};
 use crate::diff::{Area, Mask, Region};
 use crate::error::Result;
 use crate::scene::{CheckRegion, CheckSettings};

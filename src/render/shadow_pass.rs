@@ -1,0 +1,510 @@
+//! The shadow pass: each shadow-casting light's hidden-surface passes
+//! through the same raster stage in depth mode, the per-pixel mask
+//! look-ups (module `shadow` does the geometry and filtering), the
+//! transparent occluders' transmission, and the resolve of the split
+//! shading with the masks.
+//!
+//! What it does not do: plan the light views (module `shadow_map`).
+
+use glam::DVec3;
+
+use crate::clip::ClipVolume;
+use crate::parallel;
+use crate::scene::Shading;
+use crate::shade::{clamp_rgb, ShadeContext};
+use crate::shadow_map::LightView;
+use crate::transparency::{BandLists, Fragment, FragmentLists, ShadowFragment};
+use crate::{shadow_map, transparency};
+
+use super::bin::Bins;
+use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
+use super::prepare::Prepared;
+use super::vertex::{vertex_stage, Geometry, Verts};
+use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
+
+/// Who receives light: the visible opaque point and normal of every
+/// pixel, and the transparent fragments with their own points and
+/// normals; and, per emitter, N·L at each and which view it is looked up
+/// in (reused between emitters and frames).
+struct Receivers<'a> {
+    points: &'a [Option<DVec3>],
+    normal: &'a [[f32; 3]],
+    frags: Vec<(DVec3, DVec3)>,
+    lit: &'a mut Vec<(f64, u8)>,
+    frag_lit: Vec<(f64, u8)>,
+}
+
+/// One light's mask over the pixels and the fragments as it is summed
+/// over its emitters and views.
+struct MaskSums {
+    mask: Vec<f32>,
+    light: Light,
+    frag_mask: Vec<f32>,
+    frag_light: Light,
+    depth_maps: Vec<DepthMap>,
+}
+
+impl Renderer {
+    /// Makes every shadow-casting light's mask: the light's depth passes,
+    /// then a look-up per visible pixel, and per transparent fragment of
+    /// `lists` (returned, in the same order as `frame.masks`).
+    pub(super) fn shadow_pass(
+        &self,
+        frame: &mut Frame,
+        normal: &[[f32; 3]],
+        lists: Option<&FragmentLists<Fragment>>,
+        scratch: &mut ShadowScratch,
+    ) -> Vec<FragmentMask> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let ShadowScratch {
+            points,
+            lit,
+            map,
+            verts,
+            bins,
+            spare_masks,
+        } = scratch;
+        self.visible_points(&frame.depth, points);
+        let frags = self.fragment_receivers(lists);
+        lit.resize(w * h, (0.0, 0));
+        let mut rx = Receivers {
+            points,
+            normal,
+            frag_lit: vec![(0.0, 0); frags.len()],
+            frags,
+            lit,
+        };
+        let mut fragment_masks = Vec::new();
+        for plan in &self.shadows {
+            let mut mask = spare_masks.pop().unwrap_or_default();
+            mask.clear();
+            mask.resize(w * h, 0.0);
+            let nf = rx.frags.len();
+            let mut sums = MaskSums {
+                mask,
+                // Tinted scenes: Σ weight·(light through) and Σ
+                // weight·(RGB through), per pixel and per fragment; the
+                // tint is the ratio.
+                light: Light::new(if self.tinted { w * h } else { 0 }),
+                frag_mask: vec![0.0f32; nf],
+                frag_light: Light::new(if self.tinted { nf } else { 0 }),
+                depth_maps: Vec::new(),
+            };
+            let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            for emitter in &plan.emitters {
+                self.incidence(emitter, &mut rx);
+                for (vi, view) in emitter.views.iter().enumerate() {
+                    let deep = depth_pass(
+                        &self.objects,
+                        view,
+                        self.threads,
+                        self.transparent,
+                        (map, verts, bins),
+                    );
+                    let deep = deep.filter(|d| !d.is_empty());
+                    let at = ViewLookup {
+                        plan,
+                        view,
+                        index: vi,
+                        map,
+                        deep: deep.as_ref(),
+                        weight,
+                    };
+                    self.look_up_view(&at, &rx, &mut sums);
+                }
+            }
+            frame.masks.push(LightMask {
+                light: plan.light,
+                mask: sums.mask,
+                depth_maps: sums.depth_maps,
+                tint: sums.light.tint(),
+            });
+            fragment_masks.push(FragmentMask {
+                mask: sums.frag_mask,
+                tint: sums.frag_light.tint(),
+            });
+        }
+        fragment_masks
+    }
+
+    /// The visible point of every covered pixel (from its 1/w), once, in
+    /// parallel rows; `None` on the background.
+    fn visible_points(&self, depth: &[f32], points: &mut Vec<Option<DVec3>>) {
+        let w = self.width as usize;
+        points.resize(w * self.height as usize, None);
+        parallel::rows(points, w, self.threads, |y0, out| {
+            for (k, p) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                let q = depth[i];
+                *p = (q > 0.0).then(|| self.rays.point(i % w, i / w, q));
+            }
+        });
+    }
+
+    /// The transparent fragments' points and normals: they are receivers
+    /// too.
+    fn fragment_receivers(&self, lists: Option<&FragmentLists<Fragment>>) -> Vec<(DVec3, DVec3)> {
+        let w = self.width as usize;
+        lists.map_or_else(Vec::new, |l| {
+            l.fragments()
+                .iter()
+                .map(|f| {
+                    let i = f.pixel as usize;
+                    (
+                        self.rays.point(i % w, i / w, f.q),
+                        DVec3::from(f.normal.map(f64::from)),
+                    )
+                })
+                .collect()
+        })
+    }
+
+    /// N·L at each receiver (0 where the emitter cannot light the point)
+    /// and which of the emitter's views it is looked up in.
+    fn incidence(&self, emitter: &shadow_map::EmitterPlan, rx: &mut Receivers<'_>) {
+        let w = self.width as usize;
+        let lit_at = |p: DVec3, n: DVec3| {
+            emitter
+                .toward(p)
+                .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
+        };
+        let (points, normal) = (rx.points, rx.normal);
+        parallel::rows(rx.lit, w, self.threads, |y0, out| {
+            for (k, o) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                *o = points[i].map_or((0.0, 0), |p| {
+                    lit_at(p, DVec3::from(normal[i].map(f64::from)))
+                });
+            }
+        });
+        for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(&rx.frags) {
+            *o = lit_at(p, n);
+        }
+    }
+
+    /// One view's look-ups, added with the emitter's weight to the light's
+    /// sums: every pixel and fragment whose point this view covers.
+    fn look_up_view(&self, at: &ViewLookup<'_>, rx: &Receivers<'_>, sums: &mut MaskSums) {
+        let w = self.width as usize;
+        let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
+        // Light through at p: the scalar and the RGB fraction.
+        let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+            match at.deep {
+                Some(deep) => {
+                    view.transmission(map, p, ndotl, plan.pcf, plan.bias, |texel, d, b| {
+                        transparency::transmittance(deep, &self.optics, view, texel, d, b)
+                    })
+                }
+                None => {
+                    let v = f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
+                    (v, DVec3::splat(v))
+                }
+            }
+        };
+        let (points, lit) = (rx.points, &**rx.lit);
+        if at.deep.is_none() && !self.tinted {
+            // Nothing transparent in this view: the plain masks.
+            let weight = at.weight;
+            let rows = |y0: usize, out: &mut [f32]| {
+                for (k, m) in out.iter_mut().enumerate() {
+                    let i = y0 * w + k;
+                    let (ndotl, face) = lit[i];
+                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
+                        continue;
+                    };
+                    if usize::from(face) == vi {
+                        *m += weight * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
+                    }
+                }
+            };
+            parallel::rows(&mut sums.mask, w, self.threads, rows);
+        } else {
+            let mut got = vec![(0.0f64, DVec3::ZERO); lit.len()];
+            let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
+                for (k, g) in out.iter_mut().enumerate() {
+                    let i = y0 * w + k;
+                    let (ndotl, face) = lit[i];
+                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
+                        continue;
+                    };
+                    if usize::from(face) == vi {
+                        *g = look(p, ndotl);
+                    }
+                }
+            };
+            parallel::rows(&mut got, w, self.threads, rows);
+            sums.light.add(&mut sums.mask, &got, at.weight);
+        }
+        if !rx.frags.is_empty() {
+            let mut got = vec![(0.0f64, DVec3::ZERO); rx.frags.len()];
+            let each = |start: usize, out: &mut [(f64, DVec3)]| {
+                for (k, g) in out.iter_mut().enumerate() {
+                    let i = start + k;
+                    let (ndotl, face) = rx.frag_lit[i];
+                    if ndotl > 0.0 && usize::from(face) == vi {
+                        *g = look(rx.frags[i].0, ndotl);
+                    }
+                }
+            };
+            parallel::rows(&mut got, 1, self.threads, each);
+            sums.frag_light.add(&mut sums.frag_mask, &got, at.weight);
+        }
+        if self.keep_depth {
+            sums.depth_maps.push(display_depth(view, map));
+        }
+    }
+
+    /// colour = clamp(base + Σ mask · tint · term) per pixel.
+    pub(super) fn resolve(&self, frame: &mut Frame, terms: &[Vec<[f32; 3]>]) {
+        for (i, c) in frame.color.iter_mut().enumerate() {
+            if frame.depth[i] <= 0.0 {
+                continue;
+            }
+            let mut sum = DVec3::from(c.map(f64::from));
+            for (m, t) in frame.masks.iter().zip(terms) {
+                let term = DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+                sum += match m.tint.get(i) {
+                    Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                    None => term,
+                };
+            }
+            *c = clamp_rgb(sum);
+        }
+    }
+}
+
+/// What one view's look-ups need: the light's plan, the view, its index
+/// among the emitter's views, its depth map and transparent occluders'
+/// lists, and the emitter's weight.
+struct ViewLookup<'a> {
+    plan: &'a shadow_map::LightPlan,
+    view: &'a LightView,
+    index: usize,
+    map: &'a [f32],
+    deep: Option<&'a FragmentLists<ShadowFragment>>,
+    weight: f32,
+}
+
+/// One shadow-casting light's mask and tint over the transparent
+/// fragments (in the order of their lists).
+pub(super) struct FragmentMask {
+    pub(super) mask: Vec<f32>,
+    /// Empty when the scene has no tinted transparency.
+    pub(super) tint: Vec<[f32; 3]>,
+}
+
+/// The accumulated light through transparent occluders of a tinted scene:
+/// Σ weight·(scalar) and Σ weight·(RGB) per receiver. Empty otherwise.
+pub(super) struct Light {
+    pub(super) plain: Vec<f64>,
+    pub(super) rgb: Vec<DVec3>,
+}
+
+impl Light {
+    pub(super) fn new(n: usize) -> Self {
+        Light {
+            plain: vec![0.0; n],
+            rgb: vec![DVec3::ZERO; n],
+        }
+    }
+
+    /// Adds one view's look-ups `got` with `weight` to `mask` (rounded as
+    /// the plain masks are) and, when tinted, to the sums.
+    pub(super) fn add(&mut self, mask: &mut [f32], got: &[(f64, DVec3)], weight: f32) {
+        let w64 = f64::from(weight);
+        for (i, (m, (t, rgb))) in mask.iter_mut().zip(got).enumerate() {
+            *m += weight * (*t as f32);
+            if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
+                *p += w64 * t;
+                *c += *rgb * w64;
+            }
+        }
+    }
+
+    /// The tint layer: RGB over scalar (1 where no light got through);
+    /// exactly 1 wherever no tinted surface was in the way.
+    pub(super) fn tint(&self) -> Vec<[f32; 3]> {
+        self.plain
+            .iter()
+            .zip(&self.rgb)
+            .map(|(p, c)| {
+                if *p > 0.0 {
+                    (*c / *p)
+                        .clamp(DVec3::ZERO, DVec3::ONE)
+                        .as_vec3()
+                        .to_array()
+                } else {
+                    [1.0; 3]
+                }
+            })
+            .collect()
+    }
+}
+
+/// The shadow mode's I_reflect of every transparent fragment:
+/// clamp(base + Σ mask · tint · term), replacing the stored base.
+pub(super) fn resolve_fragments(lists: &mut FragmentLists<Fragment>, masks: &[FragmentMask]) {
+    for i in 0..lists.len() {
+        let mut sum = DVec3::from(lists.fragments()[i].color.map(f64::from));
+        for (m, t) in masks.iter().zip(lists.extra(i)) {
+            let term = DVec3::from(t.map(f64::from)) * f64::from(m.mask[i]);
+            sum += match m.tint.get(i) {
+                Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                None => term,
+            };
+        }
+        lists.fragments_mut()[i].color = clamp_rgb(sum);
+    }
+}
+
+/// A light view's depth map with depths as 0 (near) .. 1 (far or empty).
+pub(super) fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
+    let depth = map
+        .iter()
+        .map(|&q| {
+            if q <= 0.0 {
+                return 1.0;
+            }
+            let d = match view.ortho_far {
+                Some(far) => (2.0 - f64::from(q)) * far,
+                None => 1.0 / f64::from(q),
+            };
+            ((d - view.near) / (view.far - view.near)).clamp(0.0, 1.0) as f32
+        })
+        .collect();
+    DepthMap {
+        view: view.clone(),
+        q: map.to_vec(),
+        size: view.size,
+        depth,
+    }
+}
+
+/// A light's hidden-surface pass: the scene rasterized from `view` into a
+/// depth map with the camera pass's rasterizer (depth only, both faces).
+/// With `transparent` objects in the scene, only the opaque ones are
+/// written to the map; the transparent ones' fragments in front of it are
+/// returned as per-texel lists.
+pub(super) fn depth_pass(
+    objects: &[Prepared],
+    view: &LightView,
+    threads: usize,
+    transparent: bool,
+    (map, verts, bins): (&mut Vec<f32>, &mut Vec<Verts>, &mut Vec<Bins>),
+) -> Option<FragmentLists<ShadowFragment>> {
+    let size = view.size;
+    let mut vol = ClipVolume::new(view.near, view.far, size, size);
+    vol.ortho = view.ortho_far.is_some();
+    let geo = Geometry {
+        vol,
+        half_w: f64::from(size) * 0.5,
+        half_h: f64::from(size) * 0.5,
+        perspective: true,
+        ortho_far: view.ortho_far,
+    };
+    let ctx = ShadeContext {
+        lights: Vec::new(),
+        eye: DVec3::ZERO,
+        shading: Shading::Flat,
+        shadow_slot: Vec::new(),
+        shadowed: 0,
+    };
+    verts.resize_with(objects.len(), Verts::default);
+    for (o, v) in objects.iter().zip(verts.iter_mut()) {
+        vertex_stage(o, 0, &view.matrix, &geo, threads, v);
+    }
+    // Cleared band by band by the raster stage.
+    map.resize(size as usize * size as usize, 0.0);
+    raster_stage(
+        &Pass {
+            objects,
+            verts,
+            ctx: &ctx,
+            geo: &geo,
+            threads,
+            size: (size, size),
+            mode: Mode::Depth,
+            which: if transparent {
+                Which::Opaque
+            } else {
+                Which::All
+            },
+            background: [0.0; 3],
+        },
+        Targets {
+            color: &mut [],
+            depth: map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        Sinks::None,
+        bins,
+    );
+    if !transparent {
+        return None;
+    }
+    let band_px = BAND_ROWS as usize * size as usize;
+    let mut bands: Vec<BandLists<ShadowFragment>> = (0..(size as usize)
+        .div_ceil(BAND_ROWS as usize))
+        .map(|_| BandLists::new(band_px, 0))
+        .collect();
+    raster_stage(
+        &Pass {
+            objects,
+            verts,
+            ctx: &ctx,
+            geo: &geo,
+            threads,
+            size: (size, size),
+            mode: Mode::DepthFragments,
+            which: Which::Transparent,
+            background: [0.0; 3],
+        },
+        Targets {
+            color: &mut [],
+            depth: map,
+            normal: &mut [],
+            terms: Vec::new(),
+        },
+        Sinks::Light(&mut bands),
+        bins,
+    );
+    Some(FragmentLists::finish(
+        bands,
+        (size as usize, size as usize),
+        threads,
+    ))
+}
+
+/// Buffers of the shadow pass kept between frames (in the renderer's
+/// scratch), so that a frame does not fault in fresh pages for them: the
+/// visible points, N·L and view per pixel, one light view's depth map
+/// and its pass's vertices and bins, and the masks' buffers.
+#[derive(Default)]
+pub(super) struct ShadowScratch {
+    points: Vec<Option<DVec3>>,
+    lit: Vec<(f64, u8)>,
+    map: Vec<f32>,
+    verts: Vec<Verts>,
+    bins: Vec<Bins>,
+    /// The previous frame's mask buffers, to be filled again.
+    pub(super) spare_masks: Vec<Vec<f32>>,
+}
+
+/// The world-space bounds of every object's vertices.
+pub(super) fn world_bounds(objects: &[Prepared]) -> shadow_map::Bounds {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for o in objects {
+        for p in &o.mesh.positions {
+            let w = o.model.transform_point3(*p);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    if lo.x > hi.x {
+        (DVec3::ZERO, DVec3::ZERO)
+    } else {
+        (lo, hi)
+    }
+}
