@@ -15,7 +15,8 @@
 //! This file is the entry point and the top level of the document; the
 //! located-TOML reader is `located`, and each table (or group of small
 //! tables) has its own decoder: `settings` (`[image]`, `[render]`,
-//! `[ambient]`, `[check]`), `camera`, `lights`, `materials`, `objects`,
+//! `[ambient]`), `check` (`[check]` and its regions), `camera`, `lights`,
+//! `materials`, `objects`,
 //! `display`, `overlay`. The tests are under `parse/tests/`.
 
 use std::path::Path;
@@ -30,6 +31,8 @@ use located::{not_utf8, required_table, Ctx, Table};
 
 /// `[camera]`.
 mod camera;
+/// `[check]` and `[[check.regions]]`.
+mod check;
 /// `[display]`.
 mod display;
 /// `[[lights]]`.
@@ -42,7 +45,7 @@ mod materials;
 mod objects;
 /// `[overlay]`.
 mod overlay;
-/// `[image]`, `[render]`, `[ambient]`, `[check]`.
+/// `[image]`, `[render]`, `[ambient]`.
 mod settings;
 #[cfg(test)]
 mod tests;
@@ -135,7 +138,7 @@ fn decode_scene(ctx: &Ctx<'_>, root: &Spanned<DeTable<'_>>) -> Result<Scene> {
         None => DVec3::ZERO,
     };
     let check = match root.get("check") {
-        Some(f) => settings::decode_check(&f.table()?)?,
+        Some(f) => check::decode_check(&f.table()?)?,
         None => CheckSettings::default(),
     };
     let overlay = match root.get("overlay") {

@@ -1,5 +1,5 @@
-//! The small flat tables: `[image]`, `[render]`, `[ambient]` and
-//! `[check]`.
+//! The small flat tables: `[image]`, `[render]` and `[ambient]`
+//! (`[check]` is module `check`).
 //!
 //! Each key is read with its type and range at its line and column.
 //! What it does not do: the camera (module `camera`), or anything the
@@ -9,7 +9,7 @@ use glam::DVec3;
 
 use super::located::Table;
 use crate::error::Result;
-use crate::scene::{rules, CheckSettings, ImageSettings, Interpolation, RenderSettings, Shading};
+use crate::scene::{rules, ImageSettings, Interpolation, RenderSettings, Shading};
 
 /// The keys of `[image]`.
 pub(super) const IMAGE_KEYS: &[&str] = &["width", "height", "background"];
@@ -79,21 +79,4 @@ pub(super) fn decode_render(t: &Table<'_, '_>, image: &ImageSettings) -> Result<
 pub(super) fn decode_ambient(t: &Table<'_, '_>) -> Result<DVec3> {
     t.allow(&["intensity"])?;
     t.triple_or("intensity", DVec3::ZERO)
-}
-
-/// `[check]`: the tolerances of `scanline check` for this scene.
-pub(super) fn decode_check(t: &Table<'_, '_>) -> Result<CheckSettings> {
-    t.allow(&["max_delta", "fail_over"])?;
-    let max_delta = match t.get("max_delta") {
-        Some(f) => Some(u16::try_from(f.int_in(0, u16::MAX.into())?).unwrap_or(u16::MAX)),
-        None => None,
-    };
-    let fail_over = match t.get("fail_over") {
-        Some(f) => Some(f.count(0)?),
-        None => None,
-    };
-    Ok(CheckSettings {
-        max_delta,
-        fail_over,
-    })
 }

@@ -99,7 +99,8 @@ fn full_scene_settings_and_lights() {
         s.check,
         CheckSettings {
             max_delta: Some(2),
-            fail_over: Some(10)
+            fail_over: Some(10),
+            ..CheckSettings::default()
         }
     );
     assert_eq!(

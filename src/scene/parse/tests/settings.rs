@@ -26,7 +26,8 @@ fn render_choices() {
         s.check,
         CheckSettings {
             max_delta: Some(0),
-            fail_over: Some(7)
+            fail_over: Some(7),
+            ..CheckSettings::default()
         }
     );
 }
@@ -39,7 +40,8 @@ fn check_tolerances() {
         s.check,
         CheckSettings {
             max_delta: Some(65535),
-            fail_over: None
+            fail_over: None,
+            ..CheckSettings::default()
         }
     );
     assert_eq!(
