@@ -158,6 +158,9 @@ fn shape_name(shape: &Shape) -> &'static str {
         Shape::Cube { .. } => "cube",
         Shape::Cylinder { .. } => "cylinder",
         Shape::Torus { .. } => "torus",
+        Shape::Adaptive(a) => shape_name(&a.surface),
+        Shape::Terrain { .. } => "terrain",
+        Shape::Polygon { .. } => "polygon",
     }
 }
 

@@ -10,7 +10,10 @@
 
 use glam::DVec3;
 
-use super::{Camera, ImageSettings, Light, Material, Object, Scene, Shape};
+use super::{
+    Adaptive, Camera, ImageSettings, Light, Material, Object, Scene, Shape, Tessellation,
+    DEFAULT_MAX_NORMAL_ERROR,
+};
 
 impl Default for ImageSettings {
     /// 640 × 480 on a black background.
@@ -155,6 +158,41 @@ impl Shape {
         Shape::Cube {
             size: DVec3::splat(size),
         }
+    }
+
+    /// This primitive (a sphere, cylinder or torus: its counts are the
+    /// starting grid) tessellated adaptively to at most `max_error` pixels,
+    /// with the default `max_normal_error` (2°).
+    #[must_use]
+    pub fn adaptive(self, max_error: f64) -> Self {
+        Shape::Adaptive(Adaptive {
+            surface: Box::new(self),
+            max_error,
+            max_normal_error: DEFAULT_MAX_NORMAL_ERROR,
+        })
+    }
+
+    /// How the shape is tessellated: [`Tessellation::Adaptive`] for
+    /// [`Shape::Adaptive`], else [`Tessellation::Uniform`].
+    #[must_use]
+    pub fn tessellation(&self) -> Tessellation {
+        match self {
+            Shape::Adaptive(a) => Tessellation::Adaptive {
+                max_error: a.max_error,
+                max_normal_error: a.max_normal_error,
+            },
+            _ => Tessellation::Uniform,
+        }
+    }
+
+    /// Whether the shape needs the `triangulate` feature (spade): an
+    /// adaptive primitive, a terrain or a polygon.
+    #[must_use]
+    pub fn needs_triangulate(&self) -> bool {
+        matches!(
+            self,
+            Shape::Adaptive(_) | Shape::Terrain { .. } | Shape::Polygon { .. }
+        )
     }
 }
 

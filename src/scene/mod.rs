@@ -29,6 +29,7 @@ pub use mesh::Mesh;
 pub use obj::load_obj;
 pub use overlay_settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use primitives::tessellate;
+pub use primitives::PRIMITIVE_KEYS;
 
 pub(crate) use parse::TABLE_KEYS;
 
@@ -426,7 +427,72 @@ pub enum Shape {
         /// Segments around the tube, ≥ 3. Default 32.
         rings: u32,
     },
+    /// A sphere, cylinder or torus tessellated adaptively for the scene's
+    /// camera (module `tessellate`, feature `triangulate`): its
+    /// `segments`/`rings` are the starting grid, refined where the flat
+    /// triangles are farther than `max_error` pixels from the true surface
+    /// or their interpolated normals turn more than `max_normal_error`
+    /// degrees from the true ones. The file format's
+    /// `tessellation = "adaptive"`.
+    Adaptive(Adaptive),
+    /// A height field through scattered samples: the Delaunay triangulation
+    /// of the points in the X–Z plane, each vertex at its sample, with
+    /// angle-weighted normals (feature `triangulate`). Front face +Y.
+    Terrain {
+        /// The samples, at least 3, finite, no two with the same (x, z),
+        /// not all on one line in X–Z.
+        points: Vec<DVec3>,
+    },
+    /// A planar polygon with holes, triangulated by constrained Delaunay
+    /// triangulation (feature `triangulate`); its front is the side from
+    /// which `outer` runs counter-clockwise.
+    Polygon {
+        /// The outer boundary, at least 3 points, planar within 10⁻⁶ of
+        /// the polygon's size, not self-intersecting.
+        outer: Vec<DVec3>,
+        /// Holes, each at least 3 points in the plane of `outer`, strictly
+        /// inside it, not touching each other (either orientation).
+        holes: Vec<Vec<DVec3>>,
+        /// `extrude`: a prism this tall (> 0) along the front normal, with
+        /// side walls. Default `None`: the flat polygon, one-sided.
+        extrude: Option<f64>,
+    },
 }
+
+/// An adaptively tessellated primitive ([`Shape::Adaptive`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adaptive {
+    /// The primitive: a [`Shape::Sphere`], [`Shape::Cylinder`] or
+    /// [`Shape::Torus`], its counts the starting grid (the file format's
+    /// default for adaptive is 8 segments × 4 rings).
+    pub surface: Box<Shape>,
+    /// `max_error`, > 0: the largest error of a triangle, in pixels of the
+    /// rendered image. Default 0.5.
+    pub max_error: f64,
+    /// `max_normal_error`, in (0, 90) degrees: the normal angle that
+    /// counts as `max_error`. Default 2.
+    pub max_normal_error: f64,
+}
+
+/// How a primitive is cut into triangles (the file format's
+/// `tessellation` key), as [`Shape::tessellation`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tessellation {
+    /// The regular grid of `segments` × `rings` (the default).
+    Uniform,
+    /// Refined for the scene's camera ([`Shape::Adaptive`]).
+    Adaptive {
+        /// Largest error in pixels.
+        max_error: f64,
+        /// The normal angle, in degrees, that counts as `max_error`.
+        max_normal_error: f64,
+    },
+}
+
+/// Default `max_error` of an adaptive tessellation, in pixels.
+pub const DEFAULT_MAX_ERROR: f64 = 0.5;
+/// Default `max_normal_error` of an adaptive tessellation, in degrees.
+pub const DEFAULT_MAX_NORMAL_ERROR: f64 = 2.0;
 
 /// An object: a shape, a material and a placement.
 #[derive(Debug, Clone, PartialEq)]

@@ -44,6 +44,8 @@ mod objects;
 mod overlay;
 /// `[image]`, `[render]`, `[ambient]`, `[check]`.
 mod settings;
+/// Terrains, polygons and adaptive tessellation.
+mod shapes;
 #[cfg(test)]
 mod tests;
 

@@ -61,6 +61,9 @@
 //!   for each `k`, with `a = (i, k)`, `b = (i+1, k)`, `c = (i+1, k+1)`,
 //!   `d = (i, k+1)` (indices wrapping), `[a, b, c]` then `[a, c, d]`.
 //! * **Mesh**: the mesh itself (the same `Arc`), in its own order.
+//!
+//! Adaptive primitives, terrains and polygons are triangulated by module
+//! `tessellate` (whose documentation gives their order).
 
 use std::f64::consts::{PI, TAU};
 use std::sync::Arc;
@@ -72,6 +75,12 @@ use super::{Mesh, Shape};
 /// Tessellates a shape into a mesh in object space, in the vertex and
 /// triangle order documented in the module documentation.
 /// `Shape::Mesh(m)` returns `m` itself (no copy).
+///
+/// This is the camera-free tessellation: a [`Shape::Adaptive`] gives its
+/// uniform starting grid, and a [`Shape::Terrain`] or [`Shape::Polygon`]
+/// (triangulated by spade) an empty mesh. What the renderer, the overlays
+/// and `explain` draw is `scanline::tessellate::object_mesh`, which
+/// calls this for every other shape.
 #[must_use]
 pub fn tessellate(shape: &Shape) -> Arc<Mesh> {
     match shape {
@@ -94,8 +103,23 @@ pub fn tessellate(shape: &Shape) -> Arc<Mesh> {
             segments,
             rings,
         } => Arc::new(torus(major_radius, minor_radius, segments, rings)),
+        // Without a camera: the starting grid.
+        Shape::Adaptive(a) => tessellate(&a.surface),
+        // Triangulated by spade in module `tessellate`, not here.
+        Shape::Terrain { .. } | Shape::Polygon { .. } => Arc::new(Mesh::default()),
     }
 }
+
+/// The keys of a primitive's table that `scanline compare --vary` takes
+/// bare (they apply to every sphere, cylinder and torus of the scene), as
+/// `(key, the primitives that have it)`.
+pub const PRIMITIVE_KEYS: &[(&str, &[&str])] = &[
+    ("segments", &["sphere", "cylinder", "torus"]),
+    ("rings", &["sphere", "torus"]),
+    ("tessellation", &["sphere", "cylinder", "torus"]),
+    ("max_error", &["sphere", "cylinder", "torus"]),
+    ("max_normal_error", &["sphere", "cylinder", "torus"]),
+];
 
 /// The largest `segments` or `rings` count used; larger values are lowered
 /// to it. With it every vertex index fits a `u32`.

@@ -290,8 +290,339 @@ fn check_object(i: usize, o: &Object, materials: usize) -> Result<()> {
         return Err(bad(&format!("objects[{i}]"), "transform must be finite"));
     }
     each(&format!("objects[{i}].scale"), o.scale.to_array(), non_zero)?;
-    if let Shape::Mesh(m) = &o.shape {
-        check(&format!("objects[{i}].mesh"), m.validate_in_scene().err())?;
+    check_shape(&format!("objects[{i}]"), &o.shape)
+}
+
+/// The file format's key of a shape.
+pub(crate) fn shape_key(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Mesh(_) => "mesh",
+        Shape::Sphere { .. } => "sphere",
+        Shape::Plane { .. } => "plane",
+        Shape::Cube { .. } => "cube",
+        Shape::Cylinder { .. } => "cylinder",
+        Shape::Torus { .. } => "torus",
+        Shape::Adaptive(a) => shape_key(&a.surface),
+        Shape::Terrain { .. } => "terrain",
+        Shape::Polygon { .. } => "polygon",
     }
-    Ok(())
+}
+
+/// An object's shape; `object` is its field path (`objects[2]`).
+fn check_shape(object: &str, shape: &Shape) -> Result<()> {
+    let key = |k: &str| format!("{object}.{}{k}", shape_key(shape));
+    match shape {
+        Shape::Mesh(m) => check(&key(""), m.validate_in_scene().err()),
+        Shape::Adaptive(a) => {
+            check(
+                &key(".tessellation"),
+                triangulate_feature("tessellation = \"adaptive\""),
+            )?;
+            check(&key(".tessellation"), adaptive_surface(&a.surface))?;
+            check(&key(".max_error"), positive(a.max_error))?;
+            check(
+                &key(".max_normal_error"),
+                max_normal_error(a.max_normal_error),
+            )
+        }
+        Shape::Terrain { points } => {
+            check(&key(""), triangulate_feature("a terrain"))?;
+            match terrain_points(points) {
+                Some((Some(p), m)) => Err(bad(&key(&format!(".points[{p}]")), m)),
+                Some((None, m)) => Err(bad(&key(".points"), m)),
+                None => Ok(()),
+            }
+        }
+        Shape::Polygon {
+            outer,
+            holes,
+            extrude,
+        } => {
+            check(&key(""), triangulate_feature("a polygon"))?;
+            if let Some(h) = extrude {
+                check(&key(".extrude"), positive(*h))?;
+            }
+            match polygon(outer, holes) {
+                Some((ring, point, m)) => {
+                    let ring =
+                        ring.map_or_else(|| ".outer".to_string(), |h| format!(".holes[{h}]"));
+                    let point = point.map_or_else(String::new, |p| format!("[{p}]"));
+                    Err(bad(&key(&format!("{ring}{point}")), m))
+                }
+                None => Ok(()),
+            }
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The message for a shape this build cannot triangulate: the
+/// `triangulate` feature (spade) is left out. `None` in a build with it.
+pub(crate) fn triangulate_feature(what: &str) -> Option<String> {
+    (!cfg!(feature = "triangulate")).then(|| {
+        format!("{what} needs the `triangulate` feature (spade), which this build of scanline leaves out")
+    })
+}
+
+/// `max_normal_error`: in (0, 90) degrees.
+pub(crate) fn max_normal_error(v: f64) -> Option<String> {
+    (!(v > 0.0 && v < 90.0)).then(|| format!("must be in (0, 90) degrees, got {v}"))
+}
+
+/// The surface of an adaptive tessellation: a sphere, cylinder or torus.
+pub(crate) fn adaptive_surface(shape: &Shape) -> Option<&'static str> {
+    (!matches!(
+        shape,
+        Shape::Sphere { .. } | Shape::Cylinder { .. } | Shape::Torus { .. }
+    ))
+    .then_some("adaptive tessellation is for a sphere, cylinder or torus")
+}
+
+/// A rule broken by one point of a list: its index (`None` for the whole
+/// list) and the message.
+pub(crate) type PointFault = (Option<usize>, String);
+
+/// `(x, z)` of a point as exact bits, −0 and +0 the same.
+fn xz_key(p: DVec3) -> (u64, u64) {
+    ((p.x + 0.0).to_bits(), (p.z + 0.0).to_bits())
+}
+
+/// A terrain's `points`: at least 3, finite, no two at the same (x, z),
+/// not all on one line in X–Z.
+pub(crate) fn terrain_points(points: &[DVec3]) -> Option<PointFault> {
+    if points.len() < 3 {
+        return Some((
+            None,
+            format!("needs at least 3 points, got {}", points.len()),
+        ));
+    }
+    if let Some(i) = points.iter().position(|p| !p.is_finite()) {
+        return Some((Some(i), "must be finite".into()));
+    }
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by_key(|&i| (xz_key(points[i]), i));
+    for w in order.windows(2) {
+        if xz_key(points[w[0]]) == xz_key(points[w[1]]) {
+            let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+            return Some((
+                Some(b),
+                format!("has the same (x, z) as point {a}: a terrain has one height per place"),
+            ));
+        }
+    }
+    let flat: Vec<glam::DVec2> = points.iter().map(|p| glam::DVec2::new(p.x, p.z)).collect();
+    if collinear(&flat) {
+        return Some((
+            None,
+            "all points lie on one line in x–z: no triangle".into(),
+        ));
+    }
+    None
+}
+
+/// Whether 2-D points all lie on one line (within 10⁻¹² of the squared
+/// extent, relative).
+fn collinear(p: &[glam::DVec2]) -> bool {
+    let a = p[0];
+    let Some(b) = p
+        .iter()
+        .copied()
+        .max_by(|x, y| x.distance_squared(a).total_cmp(&y.distance_squared(a)))
+    else {
+        return true;
+    };
+    let d = b - a;
+    let len2 = d.length_squared();
+    len2 == 0.0 || p.iter().all(|&q| d.perp_dot(q - a).abs() <= 1e-12 * len2)
+}
+
+/// A rule broken by a polygon: the ring (`None` for `outer`, `Some(h)`
+/// for hole `h`), the point in it (if one is at fault) and the message.
+pub(crate) type RingFault = (Option<usize>, Option<usize>, String);
+
+/// The unit front normal (Newell's) of a closed ring, `None` for one of
+/// zero area.
+pub(crate) fn ring_normal(ring: &[DVec3]) -> Option<DVec3> {
+    let mut n = DVec3::ZERO;
+    let c = ring.iter().sum::<DVec3>() / ring.len().max(1) as f64;
+    for (k, &a) in ring.iter().enumerate() {
+        let b = ring[(k + 1) % ring.len()];
+        n += (a - c).cross(b - c);
+    }
+    n.try_normalize()
+}
+
+/// A planar polygon's `outer` and `holes`: rings of at least 3 finite
+/// points, all within 10⁻⁶ of the polygon's size of the plane of `outer`;
+/// no ring crosses or touches itself or another; every hole strictly
+/// inside `outer` and outside every other hole.
+pub(crate) fn polygon(outer: &[DVec3], holes: &[Vec<DVec3>]) -> Option<RingFault> {
+    let rings: Vec<(Option<usize>, &[DVec3])> = std::iter::once((None, outer))
+        .chain(
+            holes
+                .iter()
+                .enumerate()
+                .map(|(h, r)| (Some(h), r.as_slice())),
+        )
+        .collect();
+    for &(r, ring) in &rings {
+        if ring.len() < 3 {
+            return Some((
+                r,
+                None,
+                format!("needs at least 3 points, got {}", ring.len()),
+            ));
+        }
+        if let Some(i) = ring.iter().position(|p| !p.is_finite()) {
+            return Some((r, Some(i), "must be finite".into()));
+        }
+    }
+    let Some(n) = ring_normal(outer) else {
+        return Some((None, None, "has zero area (no front)".into()));
+    };
+    let (lo, hi) = outer
+        .iter()
+        .fold((outer[0], outer[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let size = (hi - lo).length();
+    let d = n.dot(outer[0]);
+    for &(r, ring) in &rings {
+        if let Some(i) = ring
+            .iter()
+            .position(|p| (n.dot(*p) - d).abs() > 1e-6 * size)
+        {
+            let off = (n.dot(ring[i]) - d).abs();
+            return Some((
+                r,
+                Some(i),
+                format!("is {off:e} off the plane of outer (more than 1e-6 of its size {size})"),
+            ));
+        }
+    }
+    let (e1, e2) = plane_basis(n);
+    let flat: Vec<Vec<glam::DVec2>> = rings
+        .iter()
+        .map(|(_, ring)| {
+            ring.iter()
+                .map(|&p| glam::DVec2::new(p.dot(e1), p.dot(e2)))
+                .collect()
+        })
+        .collect();
+    polygon_topology(&flat).map(|(k, i, m)| (rings[k].0, i, m))
+}
+
+/// An orthonormal basis (e1, e2) of the plane with unit normal `n`, with
+/// e1 × e2 = n: a ring counter-clockwise seen from the front is
+/// counter-clockwise in (p·e1, p·e2).
+pub(crate) fn plane_basis(n: DVec3) -> (DVec3, DVec3) {
+    let axis = if n.x.abs() <= n.y.abs() && n.x.abs() <= n.z.abs() {
+        DVec3::X
+    } else if n.y.abs() <= n.z.abs() {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let e2 = n.cross(axis).normalize_or(DVec3::Y);
+    let e1 = e2.cross(n);
+    (e1, e2)
+}
+
+/// Orientation of c against the line a→b: > 0 left, < 0 right, 0 on it.
+fn orient(a: glam::DVec2, b: glam::DVec2, c: glam::DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+/// Whether segments a–b and c–d meet (cross, touch or overlap).
+fn segments_meet(a: glam::DVec2, b: glam::DVec2, c: glam::DVec2, d: glam::DVec2) -> bool {
+    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+    let within = |p: glam::DVec2, q: glam::DVec2, x: glam::DVec2| {
+        x.x >= p.x.min(q.x) && x.x <= p.x.max(q.x) && x.y >= p.y.min(q.y) && x.y <= p.y.max(q.y)
+    };
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return true;
+    }
+    (o1 == 0.0 && within(a, b, c))
+        || (o2 == 0.0 && within(a, b, d))
+        || (o3 == 0.0 && within(c, d, a))
+        || (o4 == 0.0 && within(c, d, b))
+}
+
+/// Even-odd point-in-ring test.
+pub(crate) fn inside_ring(p: glam::DVec2, ring: &[glam::DVec2]) -> bool {
+    let mut inside = false;
+    for (k, &a) in ring.iter().enumerate() {
+        let b = ring[(k + 1) % ring.len()];
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The topology rules of [`polygon`] on the rings in the plane (ring 0
+/// the outer one): `(ring, point, message)`.
+fn polygon_topology(rings: &[Vec<glam::DVec2>]) -> Option<(usize, Option<usize>, String)> {
+    let edges: Vec<(usize, usize, glam::DVec2, glam::DVec2)> = rings
+        .iter()
+        .enumerate()
+        .flat_map(|(r, ring)| {
+            (0..ring.len()).map(move |k| (r, k, ring[k], ring[(k + 1) % ring.len()]))
+        })
+        .collect();
+    for &(r, k, a, b) in &edges {
+        if a == b {
+            return Some((
+                r,
+                Some((k + 1) % rings[r].len()),
+                "repeats the point before it".into(),
+            ));
+        }
+    }
+    for (x, &(r, k, a, b)) in edges.iter().enumerate() {
+        for &(s, m, c, d) in &edges[x + 1..] {
+            let n = rings[r].len();
+            let next = r == s && (m == (k + 1) % n || k == (m + 1) % n);
+            let meet = if next {
+                // Neighbours share one end: they may only fold back onto
+                // each other along one line.
+                let (p, q, far) = if m == (k + 1) % n {
+                    (a, b, d)
+                } else {
+                    (c, d, b)
+                };
+                orient(p, q, far) == 0.0 && (q - p).dot(far - q) < 0.0
+            } else {
+                segments_meet(a, b, c, d)
+            };
+            if meet {
+                let name = |r: usize| {
+                    if r == 0 {
+                        "outer".to_string()
+                    } else {
+                        format!("hole {}", r - 1)
+                    }
+                };
+                return Some((
+                    s,
+                    Some(m),
+                    format!(
+                        "the edge from point {m} of {} meets the edge from point {k} of {}",
+                        name(s),
+                        name(r)
+                    ),
+                ));
+            }
+        }
+    }
+    for h in 1..rings.len() {
+        if !inside_ring(rings[h][0], &rings[0]) {
+            return Some((h, None, "reaches outside outer".into()));
+        }
+        for g in 1..rings.len() {
+            if g != h && inside_ring(rings[h][0], &rings[g]) {
+                return Some((h, None, format!("lies inside hole {}", g - 1)));
+            }
+        }
+    }
+    None
 }

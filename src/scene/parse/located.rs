@@ -61,7 +61,6 @@ pub(super) struct Ctx<'s> {
     src: &'s str,
     label: Option<PathBuf>,
     /// The directory relative `mesh` paths are resolved against.
-    #[cfg_attr(not(feature = "obj"), allow(dead_code))]
     pub(super) base_dir: &'s Path,
 }
 

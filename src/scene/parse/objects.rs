@@ -4,8 +4,9 @@
 //! A primitive's parameters are read from its inline table; a `mesh` path
 //! is resolved against the scene file's directory and loaded through
 //! module `obj`, one object per part, each part with its MTL material
-//! unless the entry names one. What it does not do: tessellate (module
-//! `primitives`).
+//! unless the entry names one. Terrains, polygons and the `tessellation`
+//! keys are decoded by module `shapes`. What it does not do: tessellate
+//! (modules `primitives` and `tessellate`).
 
 #[cfg(feature = "obj")]
 use std::path::Path;
@@ -14,13 +15,16 @@ use glam::DVec3;
 
 use super::located::{table_array, Ctx, Field, Table};
 use super::materials::Materials;
+use super::shapes::{self, default_counts, is_adaptive, with_tessellation, TESSELLATION_KEYS};
 use crate::error::Result;
 #[cfg(feature = "obj")]
 use crate::error::{Error, Location};
 use crate::scene::{rules, Object, Shape};
 
 /// The shape keys: an object has exactly one.
-const SHAPES: &[&str] = &["mesh", "sphere", "plane", "cube", "cylinder", "torus"];
+const SHAPES: &[&str] = &[
+    "mesh", "sphere", "plane", "cube", "cylinder", "torus", "terrain", "polygon",
+];
 /// The keys of an `[[objects]]` entry.
 const OBJECT_KEYS: &[&str] = &[
     "mesh",
@@ -29,6 +33,8 @@ const OBJECT_KEYS: &[&str] = &[
     "cube",
     "cylinder",
     "torus",
+    "terrain",
+    "polygon",
     "material",
     "translate",
     "rotate",
@@ -101,7 +107,11 @@ fn decode_object(
             objects,
         );
     }
-    let shape = decode_primitive(shape_name, &shape_field.table()?)?;
+    let shape = match shape_name {
+        "terrain" => shapes::decode_terrain(&shape_field)?,
+        "polygon" => shapes::decode_polygon(&shape_field)?,
+        _ => decode_primitive(shape_name, &shape_field.table()?)?,
+    };
     let material = material.ok_or_else(|| t.missing("material", "missing required key"))?;
     objects.push(placement.object(shape, material));
     Ok(())
@@ -151,14 +161,18 @@ fn decode_placement(t: &Table<'_, '_>) -> Result<Placement> {
 
 /// A built-in primitive's parameter table.
 fn decode_primitive(name: &str, t: &Table<'_, '_>) -> Result<Shape> {
+    let allow = |keys: &[&str]| t.allow(&[keys, &TESSELLATION_KEYS[..]].concat());
     match name {
         "sphere" => {
-            t.allow(&["radius", "segments", "rings"])?;
-            Ok(Shape::Sphere {
+            allow(&["radius", "segments", "rings"])?;
+            let adaptive = is_adaptive(t)?;
+            let (segments, rings) = default_counts(adaptive, (64, 32));
+            let sphere = Shape::Sphere {
                 radius: t.positive("radius")?,
-                segments: t.count_or("segments", 3, 64)?,
-                rings: t.count_or("rings", 2, 32)?,
-            })
+                segments: t.count_or("segments", 3, segments)?,
+                rings: t.count_or("rings", 2, rings)?,
+            };
+            with_tessellation(t, adaptive, sphere)
         }
         "plane" => {
             t.allow(&["size"])?;
@@ -176,21 +190,27 @@ fn decode_primitive(name: &str, t: &Table<'_, '_>) -> Result<Shape> {
             })
         }
         "cylinder" => {
-            t.allow(&["radius", "height", "segments"])?;
-            Ok(Shape::Cylinder {
+            allow(&["radius", "height", "segments"])?;
+            let adaptive = is_adaptive(t)?;
+            let (segments, _) = default_counts(adaptive, (64, 0));
+            let cylinder = Shape::Cylinder {
                 radius: t.positive("radius")?,
                 height: t.positive("height")?,
-                segments: t.count_or("segments", 3, 64)?,
-            })
+                segments: t.count_or("segments", 3, segments)?,
+            };
+            with_tessellation(t, adaptive, cylinder)
         }
         _ => {
-            t.allow(&["major_radius", "minor_radius", "segments", "rings"])?;
-            Ok(Shape::Torus {
+            allow(&["major_radius", "minor_radius", "segments", "rings"])?;
+            let adaptive = is_adaptive(t)?;
+            let (segments, rings) = default_counts(adaptive, (64, 32));
+            let torus = Shape::Torus {
                 major_radius: t.positive("major_radius")?,
                 minor_radius: t.positive("minor_radius")?,
-                segments: t.count_or("segments", 3, 64)?,
-                rings: t.count_or("rings", 3, 32)?,
-            })
+                segments: t.count_or("segments", 3, segments)?,
+                rings: t.count_or("rings", 3, rings)?,
+            };
+            with_tessellation(t, adaptive, torus)
         }
     }
 }
