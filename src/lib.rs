@@ -48,8 +48,10 @@
 //!
 //! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
 //!
-//! Cargo features: `obj` (OBJ/MTL loading through tobj) and `cli` (the
-//! `scanline` command), both on by default.
+//! Cargo features: `obj` (OBJ/MTL loading through tobj), `cli` (the
+//! `scanline` command) and `triangulate` (spade: adaptive tessellation,
+//! terrains, polygons with holes; module [`tessellate`]), all on by
+//! default.
 
 pub use glam;
 
@@ -72,6 +74,7 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+pub mod tessellate;
 mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};

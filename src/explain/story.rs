@@ -25,7 +25,7 @@ use crate::overlay::Projector;
 use crate::raster::interp::{Basis, Plane};
 use crate::raster::{is_front, signed_area2, trace_polygon, Point, Trace};
 use crate::render::{Frame, Renderer};
-use crate::scene::{tessellate, Interpolation, Mesh, Scene, Shading, Shape};
+use crate::scene::{Interpolation, Mesh, Scene, Shading, Shape};
 use crate::shade::{clamp_rgb, face_normal, ShadeContext};
 
 /// What the clipping stage did with the triangle.
@@ -117,8 +117,7 @@ pub struct Story {
 
 /// The renderer's normal repair, mirrored: missing or zero normals are
 /// replaced by angle-weighted ones.
-fn prepared_mesh(shape: &Shape) -> Arc<Mesh> {
-    let mesh = tessellate(shape);
+fn prepared_mesh(mesh: Arc<Mesh>) -> Arc<Mesh> {
     if mesh.normals.len() == mesh.positions.len() && !mesh.normals.contains(&DVec3::ZERO) {
         return mesh;
     }
@@ -153,7 +152,7 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
             ),
         ));
     };
-    let mesh = prepared_mesh(&obj.shape);
+    let mesh = prepared_mesh(crate::tessellate::object_mesh(scene, object));
     let Some(&tri) = mesh.triangles.get(triangle) else {
         return Err(Error::input(
             Location::default().field("--triangle"),

@@ -17,7 +17,8 @@ use super::project::Projector;
 use super::wire::{split_by_depth, DepthTest};
 use super::{light_color, object_color, text_scale, OverlaySettings};
 use crate::camera::view_matrix;
-use crate::scene::{tessellate, LightKind, Scene};
+use crate::scene::{LightKind, Scene};
+use crate::tessellate::object_mesh;
 
 /// Vertex-normal arrows.
 pub const VERTEX_NORMAL: Rgba = [60, 220, 255, 230];
@@ -34,9 +35,9 @@ fn pt(s: DVec2) -> (f32, f32) {
 pub fn scene_bounds(scene: &Scene) -> Option<(DVec3, DVec3)> {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for o in &scene.objects {
+    for (i, o) in scene.objects.iter().enumerate() {
         let m = o.model_matrix();
-        for p in &tessellate(&o.shape).positions {
+        for p in &object_mesh(scene, i).positions {
             let w = m.transform_point3(*p);
             lo = lo.min(w);
             hi = hi.max(w);
@@ -94,8 +95,8 @@ pub fn draw_normals(
 ) {
     let len = normal_length(scene, s);
     let width = s.line_width as f32;
-    for o in &scene.objects {
-        let mesh = tessellate(&o.shape);
+    for (i, o) in scene.objects.iter().enumerate() {
+        let mesh = object_mesh(scene, i);
         let model = o.model_matrix();
         let nm = DMat3::from_mat4(model).inverse().transpose();
         let mirrored = DMat3::from_mat4(model).determinant() < 0.0;
@@ -473,7 +474,7 @@ pub fn short(v: f64) -> String {
 pub fn draw_bounds(c: &mut Canvas, scene: &Scene, proj: &Projector, s: &OverlaySettings) {
     let scale = text_scale(proj.width);
     for (i, o) in scene.objects.iter().enumerate() {
-        let mesh = tessellate(&o.shape);
+        let mesh = object_mesh(scene, i);
         if mesh.positions.is_empty() {
             continue;
         }

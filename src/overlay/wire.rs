@@ -26,7 +26,8 @@ use glam::{DVec2, DVec3};
 
 use super::project::{clip_to_rect, Projector};
 use crate::scene::Edges;
-use crate::scene::{tessellate, Scene};
+use crate::scene::Scene;
+use crate::tessellate::object_mesh;
 
 /// One drawn piece of an edge, in pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,7 +123,7 @@ fn key(p: DVec3) -> [u64; 3] {
 /// a two-sided object).
 fn object_edges(scene: &Scene, o: usize, which: Edges) -> Vec<(DVec3, DVec3, bool)> {
     let object = &scene.objects[o];
-    let mesh = tessellate(&object.shape);
+    let mesh = object_mesh(scene, o);
     let model = object.model_matrix();
     let mirrored = glam::DMat3::from_mat4(model).determinant() < 0.0;
     let eye = scene.camera.eye;

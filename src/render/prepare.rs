@@ -9,7 +9,8 @@ use std::sync::Arc;
 use glam::{DMat3, DMat4, DVec3};
 
 use crate::light::Coefficients;
-use crate::scene::{tessellate, Mesh, Scene};
+use crate::scene::{Mesh, Scene};
+use crate::tessellate::object_mesh;
 
 /// An object ready for the pipeline.
 #[derive(Clone)]
@@ -38,7 +39,7 @@ pub(super) fn prepare(scene: &Scene) -> Vec<Prepared> {
         .iter()
         .enumerate()
         .map(|(id, o)| {
-            let mut mesh = tessellate(&o.shape);
+            let mut mesh = object_mesh(scene, id);
             if mesh.normals.len() != mesh.positions.len() || mesh.normals.contains(&DVec3::ZERO) {
                 mesh = Arc::new(repair_normals(&mesh));
             }

@@ -20,7 +20,7 @@ mod obj;
 pub(crate) mod overlay_settings;
 mod parse;
 pub mod primitives;
-mod rules;
+pub(crate) mod rules;
 mod transform;
 
 pub use display_settings::{DisplaySettings, Dither, Exposure, Gamma, BAYER_SIZES, DEFAULT_BAYER};
