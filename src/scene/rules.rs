@@ -494,7 +494,9 @@ pub(crate) fn polygon(outer: &[DVec3], holes: &[Vec<DVec3>]) -> Option<RingFault
             return Some((
                 r,
                 Some(i),
-                format!("is {off:e} off the plane of outer (more than 1e-6 of its size {size})"),
+                format!(
+                    "is {off:.3e} off the plane of outer (more than 1e-6 × its size {size:.4})"
+                ),
             ));
         }
     }

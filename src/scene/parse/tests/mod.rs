@@ -34,6 +34,8 @@ mod rules;
 mod scene;
 /// `[render]` and `[check]`.
 mod settings;
+/// Adaptive tessellation, terrains, polygons (and without `triangulate`).
+mod shapes;
 
 /// A minimal valid scene; `fov_y` is on line 9, its value at column 9.
 const MIN: &str = "[image]

@@ -16,7 +16,7 @@ fn objects_required() {
     assert_eq!(
         err(&min_plus("objects = []\n")),
         "s.toml:15:1: objects[0].objects: unknown key \"objects\" (expected one of: mesh, sphere, plane, \
-         cube, cylinder, torus, material, translate, rotate, scale, two_sided)"
+         cube, cylinder, torus, terrain, polygon, material, translate, rotate, scale, two_sided)"
     );
     let empty = format!("objects = []\n{none}");
     assert_eq!(
@@ -88,7 +88,7 @@ fn shapes() {
     );
     assert_eq!(
         err(&shape("")),
-        "s.toml:12:1: objects[0]: no shape (expected exactly one of: mesh, sphere, plane, cube, cylinder, torus)"
+        "s.toml:12:1: objects[0]: no shape (expected exactly one of: mesh, sphere, plane, cube, cylinder, torus, terrain, polygon)"
     );
     assert_eq!(
         err(&min_with(

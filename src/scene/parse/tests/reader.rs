@@ -20,7 +20,7 @@ fn unknown_keys() {
     let e = err(&min_with("radius = 1 }", "radius = 1, radiu = 2 }"));
     assert_eq!(
         e,
-        "s.toml:13:24: objects[0].sphere.radiu: unknown key \"radiu\" (expected one of: radius, segments, rings)"
+        "s.toml:13:24: objects[0].sphere.radiu: unknown key \"radiu\" (expected one of: radius, segments, rings, tessellation, max_error, max_normal_error)"
     );
     let e = err(&min_with("kd = 1", "kd = 1\nshinyness = 3"));
     assert!(
