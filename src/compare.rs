@@ -15,7 +15,9 @@
 //! `materials.red.shininess`, `lights[*].pcf` for every light), or a bare
 //! key that names its table unambiguously (`shading`, `fov_y`, `gamma`,
 //! `wireframe`; the light keys `shadow_map`, `pcf`, `shadows`, … apply to
-//! every light). Values are TOML values; a bare word is a string, so
+//! every light; the primitive keys `segments`, `rings`, `tessellation`,
+//! `max_error`, `max_normal_error` to every sphere, cylinder and torus that
+//! has them, [`crate::scene::PRIMITIVE_KEYS`]). Values are TOML values; a bare word is a string, so
 //! `shading=flat,phong` works unquoted. A varied value is checked by the
 //! scene parser like any other: a bad one is an [`crate::Error::Input`]
 //! naming the `--vary` and the field.
@@ -105,6 +107,14 @@ impl Vary {
     /// a bare key is resolved through its table.
     fn path(&self, flag: &str) -> Result<Vec<Step>> {
         let key = self.key.as_str();
+        if let Some((_, shapes)) = crate::scene::PRIMITIVE_KEYS.iter().find(|(k, _)| *k == key) {
+            return Ok(vec![
+                Step::Key("objects".into()),
+                Step::Every,
+                Step::Primitive(shapes),
+                Step::Key(key.into()),
+            ]);
+        }
         let full = if key.contains('.') || key.contains('[') {
             key.to_string()
         } else {
@@ -135,6 +145,9 @@ enum Step {
     Key(String),
     Index(usize),
     Every,
+    /// The primitive table of an object, whichever of these shapes it
+    /// is (an object of another shape is left alone).
+    Primitive(&'static [&'static str]),
 }
 
 fn parse_path(s: &str) -> Option<Vec<Step>> {
@@ -231,8 +244,30 @@ fn set_at(
             if a.is_empty() {
                 return Err(format!("{shown}: the scene has none"));
             }
+            if let Some(Step::Primitive(shapes)) = rest.first() {
+                let has = |child: &toml::Value| {
+                    shapes
+                        .iter()
+                        .any(|s| child.get(s).is_some_and(toml::Value::is_table))
+                };
+                if !a.iter().any(has) {
+                    return Err(format!("{shown}: the scene has no {}", shapes.join(", ")));
+                }
+            }
             a.iter_mut()
                 .try_for_each(|child| set_at(child, rest, value, shown, depth + 1))
+        }
+        Step::Primitive(shapes) => {
+            let toml::Value::Table(t) = node else {
+                return Err(format!("{shown}: not a table"));
+            };
+            let found = shapes
+                .iter()
+                .find(|s| t.get(**s).is_some_and(toml::Value::is_table));
+            match found.and_then(|s| t.get_mut(*s)) {
+                Some(child) => set_at(child, rest, value, shown, depth + 1),
+                None => Ok(()),
+            }
         }
     }
 }
@@ -557,6 +592,55 @@ mod tests {
             e.starts_with("--vary shading=glossy: render.shading: unknown shading \"glossy\""),
             "{e}"
         );
+    }
+
+    #[test]
+    fn primitive_keys_apply_to_every_primitive_that_has_them() {
+        let text = crate::scene::DEFAULT_SCENE_TOML;
+        let dir = Path::new("examples/scenes");
+        let v = [
+            Vary::parse("tessellation=uniform,adaptive", "--vary").unwrap(),
+            Vary::parse("segments=12", "--vary").unwrap(),
+        ];
+        let rows = variants(text, dir, None, &v, "--vary").unwrap();
+        let spheres = |r: &Variant| -> Vec<crate::Shape> {
+            r.scene
+                .objects
+                .iter()
+                .filter(|o| crate::scene::rules::shape_key(&o.shape) == "sphere")
+                .map(|o| o.shape.clone())
+                .collect()
+        };
+        let uniform = spheres(&rows[0][0]);
+        assert!(!uniform.is_empty());
+        assert!(uniform
+            .iter()
+            .all(|s| matches!(s, crate::Shape::Sphere { segments: 12, .. })));
+        // The default scene gives its sphere 32 rings: the starting grid.
+        let adaptive = spheres(&rows[0][1]);
+        assert!(adaptive
+            .iter()
+            .all(|s| matches!(s, crate::Shape::Adaptive(a)
+            if matches!(*a.surface, crate::Shape::Sphere { segments: 12, rings: 32, .. }))));
+        assert_eq!(rows[0][1].label, "tessellation = adaptive, segments = 12");
+        // The planes and cubes are left alone.
+        assert_eq!(
+            rows[0][1].scene.objects.len(),
+            crate::Scene::default_scene().objects.len()
+        );
+        let bad = [Vary::parse("max_error=0", "--vary").unwrap()];
+        let e = variants(text, dir, None, &bad, "--vary")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("max_error: must be > 0, got 0"), "{e}");
+        let no =
+            "[image]\nwidth = 4\nheight = 4\n[camera]\neye = [0, 0, 5]\ntarget = 0\nfov_y = 40\n\
+                  [materials.m]\nkd = 1\n[[objects]]\ncube = {}\nmaterial = \"m\"\n";
+        let v = [Vary::parse("rings=4,8", "--vary").unwrap()];
+        let e = variants(no, dir, None, &v, "--vary")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "--vary rings=4: rings: the scene has no sphere, torus");
     }
 
     #[test]

@@ -22,7 +22,9 @@ pub struct CompareArgs {
     /// scene format (render.shading, lights[0].shadow_map, lights[*].pcf,
     /// materials.NAME.ks) or a bare key of [image], [camera], [render],
     /// [display], [[lights]] (every light) or [overlay] (shadow_map,
-    /// fov_y, gamma, …). Twice for a grid.
+    /// fov_y, gamma, …), or of a primitive (segments, rings, tessellation,
+    /// max_error, max_normal_error: every sphere, cylinder and torus).
+    /// Twice for a grid.
     #[arg(long, value_name = "KEY=V1,V2,...")]
     vary: Vec<String>,
     /// Measure every cell against a reference variant: KEY=VALUE (a key as
