@@ -1,6 +1,7 @@
 //! Tests of the spade tessellations: adaptive primitives against uniform
 //! grids (error measured here, independently of module `view`), cracks
-//! by the renderer's own scan conversion, determinism; terrains; polygons.
+//! by the renderer's own scan conversion (`raster::fill_polygon`),
+//! determinism; terrains; polygons.
 
 use std::collections::BTreeMap;
 
@@ -286,21 +287,17 @@ fn adaptive_seams_share_vertices_and_back_stays_coarse() {
 }
 
 #[test]
-fn adaptive_output_is_the_same_every_time_and_for_every_thread_count() {
-    let mut scene = scene_of(
+fn adaptive_output_is_the_same_every_time() {
+    // (Identical renders for 1 and 2 threads: tests/triangulate.rs.)
+    let scene = scene_of(
         torus(8, 4).adaptive(0.5),
         DVec3::new(0.0, 1.5, 3.0),
         DVec3::ZERO,
     );
     let a = object_mesh(&scene, 0);
-    let b = object_mesh(&scene, 0);
+    let b = object_mesh(&scene.clone(), 0);
     assert_eq!(a, b);
-    scene.render.threads = 1;
-    let one = crate::render(&scene).unwrap();
-    scene.render.threads = 2;
-    let two = crate::render(&scene).unwrap();
-    assert_eq!(one.to_rgb8().as_raw(), two.to_rgb8().as_raw());
-    assert_eq!(one.depth, two.depth);
+    assert!(a.triangles.len() > 500);
 }
 
 #[test]
