@@ -46,7 +46,7 @@ use spade::{
 };
 
 use super::surface::{Key, Surface};
-use super::view::{View, SAMPLES};
+use super::view::{Measure, View, SAMPLES};
 use crate::scene::{Adaptive, Mesh, Object, Scene};
 
 /// At most this many rounds of insertion.
@@ -71,6 +71,9 @@ pub(super) fn tessellate(scene: &Scene, o: &Object, a: &Adaptive) -> Option<Mesh
     let view = View::new(scene, o, a.max_error, a.max_normal_error, bounds);
     let mut cdt = start_grid(&surface, segments, rings);
     let mut cache: Vec<(DVec3, DVec3)> = Vec::new();
+    // A triangle's measure depends only on its three corners: each one is
+    // measured once, however many rounds it survives.
+    let mut measured: BTreeMap<[usize; 3], Measure> = BTreeMap::new();
     for _ in 0..MAX_ROUNDS {
         for v in cdt.vertices().skip(cache.len()) {
             let p = v.position();
@@ -79,7 +82,7 @@ pub(super) fn tessellate(scene: &Scene, o: &Object, a: &Adaptive) -> Option<Mesh
         if cdt.num_inner_faces() > MAX_TRIANGLES {
             break;
         }
-        let points = bad_points(&cdt, &surface, &view, &cache, a.max_error);
+        let points = bad_points(&cdt, &surface, &view, &cache, &mut measured, a.max_error);
         if points.is_empty() {
             break;
         }
@@ -150,6 +153,7 @@ fn bad_points(
     surface: &Surface,
     view: &View,
     cache: &[(DVec3, DVec3)],
+    measured: &mut BTreeMap<[usize; 3], Measure>,
     max_error: f64,
 ) -> Vec<(f64, f64)> {
     let (w, h) = surface.domain();
@@ -157,8 +161,11 @@ fn bad_points(
     for face in cdt.inner_faces() {
         let vs = face.vertices();
         let uv = vs.map(|v| v.position());
-        let at = vs.map(|v| cache[v.fix().index()]);
-        let m = view.measure(surface, at.map(|x| x.0), at.map(|x| x.1));
+        let ids = vs.map(|v| v.fix().index());
+        let m = *measured.entry(ids).or_insert_with(|| {
+            let at = ids.map(|i| cache[i]);
+            view.measure(surface, at.map(|x| x.0), at.map(|x| x.1))
+        });
         if m.error <= max_error {
             continue;
         }

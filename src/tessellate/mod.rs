@@ -14,7 +14,34 @@
 //! * [`Shape::Polygon`]: a constrained Delaunay triangulation with holes,
 //!   optionally extruded (`polygon`).
 //!
-//! Each module documents its vertex and triangle order. Without the
+//! # Vertex and triangle order
+//!
+//! The order `scanline explain --object N --triangle M` indexes:
+//!
+//! * **Adaptive** sphere, cylinder, torus: vertices sorted by their point
+//!   of the parameter domain, row (`y`) first, then column (`x`): the
+//!   sphere's north pole first (a pole is one vertex, the seam column one
+//!   column), then rows of increasing θ, then the south pole; the torus's
+//!   rows of increasing tube angle ψ from the outer equator; the
+//!   cylinder's side from the bottom rim up, then the top cap (its centre,
+//!   then its rim in increasing φ), then the bottom cap likewise. Each
+//!   triangle starts at its smallest vertex index (winding kept:
+//!   counter-clockwise seen from outside) and the triangles are sorted by
+//!   their three indices (for the cylinder: the side, then the top fan
+//!   `[centre, rim[j], rim[j+1]]`, then the bottom fan
+//!   `[centre, rim[j+1], rim[j]]`). Normals are the exact surface normals.
+//! * **Terrain**: vertex `i` is sample `i`; triangles face +Y, each from
+//!   its smallest index, sorted.
+//! * **Polygon**: vertex `k` is the k-th point of `outer`, then of
+//!   `holes[0]`, `holes[1]`, …; triangles face the front, each from its
+//!   smallest index, sorted. Extruded: the bottom (those vertices and
+//!   triangles, reversed, normal −n), the top (the same moved by h·n, the
+//!   triangles offset by the vertex count), then for each ring (outer,
+//!   then the holes, turned clockwise seen from the front) and each edge
+//!   a→b a wall of four vertices `a, b, b + h·n, a + h·n` and two
+//!   triangles `[0, 1, 2]`, `[0, 2, 3]`.
+//!
+//! Without the
 //! feature those shapes cannot be in a scene (the parser and
 //! [`Scene::validate`] refuse them, naming the feature); given one anyway,
 //! an adaptive primitive is its uniform starting grid and a terrain or

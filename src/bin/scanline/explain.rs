@@ -30,7 +30,9 @@ pub struct ExplainArgs {
     #[arg(long)]
     object: Option<usize>,
     /// The triangle, 0-based in the documented order of the object's
-    /// triangles after tessellation (--stage fill).
+    /// triangles after tessellation (scanline::scene::primitives; adaptive
+    /// primitives, terrains and polygons: scanline::tessellate) (--stage
+    /// fill).
     #[arg(long)]
     triangle: Option<usize>,
     /// The shadow-casting light, 0-based in [[lights]] (--stage shadows;
