@@ -5,7 +5,7 @@
 //! cargo run --release --example adaptive_table [OUT_DIR]
 //! ```
 //!
-//! For each shape, a scene with the shape alone (320 × 240, Phong, one
+//! For each shape, a scene with the shape alone (640 × 480, Phong, one
 //! light) is rendered with uniform grids of several sizes and with
 //! adaptive tessellation at several `max_error`s. Each row gives:
 //!
@@ -18,9 +18,10 @@
 //!   1024 × 512 for the sphere, 1024 × 384 for the torus: its geometric
 //!   error is below 0.003 px), in 8-bit levels (`compare --reference`'s
 //!   metrics);
-//! * `tessellate ms`: `tessellate::object_mesh` alone, and `total ms`:
-//!   tessellation and render (`Renderer::new` and `render`), each the
-//!   median of 5 runs on this machine.
+//! * `tessellate ms`: `tessellate::object_mesh` alone; `frame ms`: one
+//!   `render` of a prepared `Renderer` (what each further frame costs);
+//!   `total ms`: `Renderer::new` (tessellation included) and `render`;
+//!   each the median of 5 runs on this machine.
 //!
 //! With OUT_DIR, it also writes each shape's wireframe pictures
 //! (`<shape>-uniform.png` at the uniform grid that first reaches the
@@ -34,8 +35,8 @@ use scanline::{Camera, Light, Material, Mesh, Object, Renderer, Scene, Shape};
 
 fn scene_of(shape: Shape, eye: DVec3, rotate: DVec3) -> Scene {
     let mut s = Scene::default();
-    s.image.width = 320;
-    s.image.height = 240;
+    s.image.width = 640;
+    s.image.height = 480;
     s.image.background = DVec3::new(0.06, 0.07, 0.1);
     s.camera = Camera::looking_at(eye, DVec3::ZERO, 40.0);
     s.render.shading = scanline::Shading::Phong;
@@ -110,18 +111,23 @@ fn geometric_error(scene: &Scene, mesh: &Mesh) -> f64 {
     worst
 }
 
-/// Tessellation and render, median milliseconds of 5, and the image.
-fn timed(scene: &Scene) -> (f64, image::RgbImage) {
-    let mut times = Vec::new();
+/// Median milliseconds of 5 runs of preparation (tessellation included)
+/// plus render, and of the render alone; and the image.
+fn timed(scene: &Scene) -> (f64, f64, image::RgbImage) {
+    let (mut total, mut frame_ms) = (Vec::new(), Vec::new());
     let mut img = None;
     for _ in 0..5 {
         let t = Instant::now();
-        let frame = Renderer::new(scene).expect("valid scene").render();
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        let renderer = Renderer::new(scene).expect("valid scene");
+        let t1 = Instant::now();
+        let frame = renderer.render();
+        total.push(t.elapsed().as_secs_f64() * 1e3);
+        frame_ms.push(t1.elapsed().as_secs_f64() * 1e3);
         img = Some(frame.to_rgb8());
     }
-    times.sort_by(f64::total_cmp);
-    (times[2], img.expect("rendered"))
+    total.sort_by(f64::total_cmp);
+    frame_ms.sort_by(f64::total_cmp);
+    (total[2], frame_ms[2], img.expect("rendered"))
 }
 
 struct Case {
@@ -171,16 +177,16 @@ fn main() -> scanline::Result<()> {
         },
     ];
     println!(
-        "| shape | tessellation | triangles | geom px | RMSE | max | tessellate ms | total ms |"
+        "| shape | tessellation | triangles | geom px | RMSE | max | tessellate ms | frame ms | total ms |"
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
     for c in &cases {
         let reference = scene_of(
             (c.make)(c.per_ring * c.reference_rings, c.reference_rings),
             c.eye,
             c.rotate,
         );
-        let (_, ref_img) = timed(&reference);
+        let (_, _, ref_img) = timed(&reference);
         let ref_geom = geometric_error(
             &reference,
             &scanline::tessellate::object_mesh(&reference, 0),
@@ -194,7 +200,7 @@ fn main() -> scanline::Result<()> {
                 scene_of((c.make)(8, 4).adaptive(e), c.eye, c.rotate),
             ));
         }
-        for r in [8, 16, 24, 32, 48, 64, 96] {
+        for r in [16, 24, 32, 48, 64, 96, 128] {
             let s = c.per_ring * r;
             rows.push((
                 format!("uniform {s} × {r}"),
@@ -212,7 +218,7 @@ fn main() -> scanline::Result<()> {
             tess.sort_by(f64::total_cmp);
             let mesh = scanline::tessellate::object_mesh(scene, 0);
             let geom = geometric_error(scene, &mesh);
-            let (ms, img) = timed(scene);
+            let (ms, frame_ms, img) = timed(scene);
             let m = scanline::compare::error_against(&ref_img, &img)?;
             if label == "adaptive, max_error 0.5" {
                 adaptive_half = geom;
@@ -221,7 +227,7 @@ fn main() -> scanline::Result<()> {
                 uniform_pick = Some(scene.clone());
             }
             println!(
-                "| {} | {label} | {} | {geom:.3} | {:.3} | {} | {:.1} | {ms:.1} |",
+                "| {} | {label} | {} | {geom:.3} | {:.3} | {} | {:.1} | {frame_ms:.1} | {ms:.1} |",
                 c.name,
                 mesh.triangles.len(),
                 m.rmse,

@@ -204,24 +204,31 @@ fn bad_points(
 /// point and sorted, degenerate (pole) triangles dropped, triangles
 /// sorted; a cylinder gets its caps.
 fn assemble(cdt: &Cdt, surface: &Surface) -> Mesh {
-    let mut keys: BTreeMap<Key, (f64, f64)> = BTreeMap::new();
-    for v in cdt.vertices() {
-        let p = v.position();
-        keys.entry(surface.key(p.x, p.y))
-            .or_insert_with(|| surface.canonical(p.x, p.y));
-    }
-    let index: BTreeMap<Key, u32> = keys.keys().zip(0u32..).map(|(k, i)| (*k, i)).collect();
+    // Each domain vertex's canonical key; the sorted distinct keys are
+    // the mesh's vertices.
+    let vertex_keys: Vec<Key> = cdt
+        .vertices()
+        .map(|v| surface.key(v.position().x, v.position().y))
+        .collect();
+    let mut keys = vertex_keys.clone();
+    keys.sort_unstable();
+    keys.dedup();
+    let index: Vec<u32> = vertex_keys
+        .iter()
+        .map(|k| keys.binary_search(k).map_or(0, |i| i as u32))
+        .collect();
+    let points: Vec<(f64, f64)> = keys
+        .iter()
+        .map(|&(y, x)| (f64::from_bits(x), f64::from_bits(y)))
+        .collect();
     let mut mesh = Mesh::default();
-    for &(x, y) in keys.values() {
+    for &(x, y) in &points {
         let (p, n) = surface.eval(x, y);
         mesh.positions.push(p);
         mesh.normals.push(n);
     }
     for face in cdt.inner_faces() {
-        let t = face.vertices().map(|v| {
-            let p = v.position();
-            index[&surface.key(p.x, p.y)]
-        });
+        let t = face.vertices().map(|v| index[v.fix().index()]);
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
             continue;
         }
@@ -234,7 +241,7 @@ fn assemble(cdt: &Cdt, surface: &Surface) -> Mesh {
     }
     mesh.triangles.sort_unstable();
     if let Surface::Cylinder { h, .. } = *surface {
-        add_caps(&mut mesh, &keys, h);
+        add_caps(&mut mesh, &points, h);
     }
     mesh
 }
@@ -247,10 +254,10 @@ pub(super) fn rotate_smallest_first(t: [u32; 3]) -> [u32; 3] {
 
 /// A cylinder's flat caps, fans over the side's rim vertices (the same
 /// positions, normals ±Y).
-fn add_caps(mesh: &mut Mesh, keys: &BTreeMap<Key, (f64, f64)>, h: f64) {
+fn add_caps(mesh: &mut Mesh, points: &[(f64, f64)], h: f64) {
     for (rim_y, normal) in [(h, DVec3::Y), (0.0, DVec3::NEG_Y)] {
-        let rim: Vec<u32> = keys
-            .values()
+        let rim: Vec<u32> = points
+            .iter()
             .zip(0u32..)
             .filter(|((_, y), _)| *y == rim_y)
             .map(|(_, i)| i)

@@ -10,8 +10,10 @@
 //! normal there, over `max_normal_error` degrees times `max_error`. Its
 //! error is the largest of these.
 //!
-//! A part needs refining when the camera sees it (some sample faces the
-//! eye, with a margin for the normals' spread, and not every sample is
+//! A part needs refining when the camera sees it (some sample of the true
+//! surface faces the eye, within a margin for the normals' spread, and
+//! where the flat triangle itself faces the eye also for the angle between
+//! its normal and the true ones; and not every sample is
 //! outside one plane of the view volume by more than the triangle's
 //! deviation), or a shadow-casting light faces it, or the object is
 //! transparent or two-sided (every part may show). What it does not do:
@@ -163,7 +165,9 @@ impl View {
             let nk = self.world_normal(n[k]).unwrap_or(DVec3::Y);
             points[7 + k] = (self.model.transform_point3(a[k]), nk);
         }
-        if !self.needs(&points, deviation) {
+        let w = a.map(|p| self.model.transform_point3(p));
+        let flat = (w[1] - w[0]).cross(w[2] - w[0]) * self.m3.determinant().signum();
+        if !self.needs(&points, deviation, (w[0], flat)) {
             return Measure {
                 error: 0.0,
                 worst: 3,
@@ -177,8 +181,9 @@ impl View {
     }
 
     /// Whether a part with these world samples (points, unit normals) and
-    /// this largest deviation from its flat triangle can show.
-    fn needs(&self, samples: &[(DVec3, DVec3)], deviation: f64) -> bool {
+    /// this largest deviation from its flat triangle (a corner and its
+    /// outward normal, not unit) can show.
+    fn needs(&self, samples: &[(DVec3, DVec3)], deviation: f64, flat: (DVec3, DVec3)) -> bool {
         if self.everywhere {
             return true;
         }
@@ -190,13 +195,27 @@ impl View {
             .fold(0.0, f64::max);
         // sin of the normals' spread: 1 − cos δ = spread.
         let margin = (2.0 * spread).min(1.0).sqrt() + 1e-9;
+        let to = |seer: Seer, p: DVec3| match seer {
+            Seer::Point(q) => q - p,
+            Seer::Towards(d) => d,
+        };
+        // How far the flat triangle's normal turns from the true ones (its
+        // sine): where the flat triangle faces the seer (the renderer draws
+        // it), the surface counts as facing within that much more.
+        let tilt = flat.1.try_normalize().map_or(1.0, |g| {
+            let c = samples.iter().map(|s| s.1.dot(g)).fold(1.0, f64::min);
+            (1.0 - c.clamp(-1.0, 1.0) * c.clamp(-1.0, 1.0)).sqrt()
+        });
         let faces = |seer: Seer| {
+            let slack = if flat.1.dot(to(seer, flat.0)) > 0.0 {
+                margin + tilt
+            } else {
+                margin
+            };
             samples.iter().any(|&(p, n)| {
-                let to = match seer {
-                    Seer::Point(q) => q - p,
-                    Seer::Towards(d) => d,
-                };
-                to.try_normalize().is_none_or(|t| n.dot(t) > -margin)
+                to(seer, p)
+                    .try_normalize()
+                    .is_none_or(|t| n.dot(t) > -slack)
             })
         };
         let in_view = !self.planes.iter().any(|&(n, d)| {
