@@ -15,7 +15,7 @@
 //!   from 45 points of each (a barycentric lattice, step 1/8) to the
 //!   analytic surface, in pixels at that point's depth;
 //! * `RMSE`, `max`: the image against the reference (a uniform grid of
-//!   1024 × 512 for the sphere, 1024 × 384 for the torus: its geometric
+//!   1024 × 512 for the sphere, 1152 × 384 for the torus: its geometric
 //!   error is below 0.003 px), in 8-bit levels (`compare --reference`'s
 //!   metrics);
 //! * `tessellate ms`: `tessellate::object_mesh` alone; `frame ms`: one
@@ -23,10 +23,11 @@
 //!   `total ms`: `Renderer::new` (tessellation included) and `render`;
 //!   each the median of 5 runs on this machine.
 //!
-//! With OUT_DIR, it also writes each shape's wireframe pictures
-//! (`<shape>-uniform.png` at the uniform grid that first reaches the
-//! adaptive 0.5 px row's geometric error, `<shape>-adaptive.png`), hidden
-//! lines dashed, so the coarse far side shows.
+//! With OUT_DIR, it also writes each shape's wireframe pictures at
+//! 400 × 300 of the meshes of two rows: `<shape>-adaptive.png` (max_error
+//! 0.5) and `<shape>-uniform.png` (the first uniform grid whose measured
+//! error is at most that row's), each also from the side
+//! (`…-side.png`), where the half the camera does not see shows.
 
 use std::time::Instant;
 
@@ -156,6 +157,28 @@ fn torus(s: u32, r: u32) -> Shape {
     }
 }
 
+/// The wireframe of `scene`'s mesh (tessellated for its 640 × 480
+/// camera) drawn at 400 × 300 from the camera (`NAME.png`) and from the
+/// side (`NAME-side.png`: the eye turned 90° about the Y axis, so the
+/// half the camera does not see shows), hidden lines removed.
+fn pictures(scene: &Scene, dir: &std::path::Path, name: &str) -> scanline::Result<()> {
+    let mesh = scanline::tessellate::object_mesh(scene, 0);
+    let mut s = scene.clone();
+    s.objects[0].shape = Shape::Mesh(mesh);
+    s.image.width = 400;
+    s.image.height = 300;
+    s.overlay.wireframe = true;
+    let eye = scene.camera.eye;
+    let side = DVec3::new(-eye.z, eye.y, eye.x);
+    for (suffix, eye) in [("", eye), ("-side", side)] {
+        s.camera.eye = eye;
+        let frame = scanline::render(&s)?;
+        let img = scanline::overlay::draw(&s, &frame, &s.overlay)?;
+        scanline::save_rgb8_png(&img, &dir.join(format!("{name}{suffix}.png")))?;
+    }
+    Ok(())
+}
+
 fn main() -> scanline::Result<()> {
     let out_dir = std::env::args().nth(1).map(std::path::PathBuf::from);
     let cases = [
@@ -239,12 +262,7 @@ fn main() -> scanline::Result<()> {
             let adaptive = &rows[2].1;
             let pick = uniform_pick.unwrap_or_else(|| rows[rows.len() - 1].1.clone());
             for (suffix, scene) in [("adaptive", adaptive), ("uniform", &pick)] {
-                let mut scene = scene.clone();
-                scene.overlay.wireframe = true;
-                scene.overlay.hidden_lines = scanline::overlay::HiddenLines::Dashed;
-                let frame = scanline::render(&scene)?;
-                let img = scanline::overlay::draw(&scene, &frame, &scene.overlay)?;
-                scanline::save_rgb8_png(&img, &dir.join(format!("{}-{suffix}.png", c.name)))?;
+                pictures(scene, dir, &format!("{}-{suffix}", c.name))?;
             }
         }
     }
