@@ -16,7 +16,7 @@
 //!   analytic surface, in pixels at that point's depth;
 //! * `RMSE`, `max`: the image against the reference (a uniform grid of
 //!   1024 × 512 for the sphere, 1152 × 384 for the torus: its geometric
-//!   error is below 0.003 px), in 8-bit levels (`compare --reference`'s
+//!   error is below 0.006 px), in 8-bit levels (`compare --reference`'s
 //!   metrics);
 //! * `tessellate ms`: `tessellate::object_mesh` alone; `frame ms`: one
 //!   `render` of a prepared `Renderer` (what each further frame costs);

@@ -195,7 +195,7 @@ fn bad_points(
             out.push((point.0, if point.1 <= 0.0 { h } else { 0.0 }));
         }
     }
-    out.sort_by(|a, b| (a.0.to_bits(), a.1.to_bits()).cmp(&(b.0.to_bits(), b.1.to_bits())));
+    out.sort_by_key(|p| (p.0.to_bits(), p.1.to_bits()));
     out.dedup();
     out
 }

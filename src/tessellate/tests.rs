@@ -120,7 +120,9 @@ fn uniform_triangles_for(
 
 #[test]
 fn adaptive_sphere_and_torus_need_fewer_triangles_than_uniform() {
-    let cases: [(Shape, fn(u32, u32) -> Shape, u32, DVec3, DVec3); 2] = [
+    // (adaptive shape, its uniform grid, segments per ring, eye, rotation)
+    type Case = (Shape, fn(u32, u32) -> Shape, u32, DVec3, DVec3);
+    let cases: [Case; 2] = [
         (
             sphere(8, 4).adaptive(0.5),
             sphere,
