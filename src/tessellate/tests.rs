@@ -303,12 +303,22 @@ fn adaptive_output_is_the_same_every_time() {
 }
 
 #[test]
-fn a_shadow_casting_light_behind_refines_the_back() {
+fn a_shadow_casting_light_behind_or_transparency_refines_the_back() {
     let eye = DVec3::new(0.0, 0.0, 3.0);
     let plain = scene_of(sphere(8, 4).adaptive(0.5), eye, DVec3::ZERO);
     let mut lit = plain.clone();
     lit.lights = vec![Light::point(DVec3::new(0.0, 0.0, -4.0)).with_shadows()];
+    let mut glass = plain.clone();
+    glass.materials[0].kt = 0.5;
     let (a, b) = (object_mesh(&plain, 0), object_mesh(&lit, 0));
+    // Transparent: the far side shows through, so it is refined too.
+    let c = object_mesh(&glass, 0);
+    assert!(
+        c.triangles.len() > a.triangles.len() * 3 / 2,
+        "{} {}",
+        a.triangles.len(),
+        c.triangles.len()
+    );
     assert!(
         b.triangles.len() > a.triangles.len() * 3 / 2,
         "{} {}",
