@@ -49,8 +49,10 @@
 //!
 //! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
 //!
-//! Cargo features: `obj` (OBJ/MTL loading through tobj) and `cli` (the
-//! `scanline` command), both on by default.
+//! Cargo features: `obj` (OBJ/MTL loading through tobj), `cli` (the
+//! `scanline` command) and `triangulate` (spade: adaptive tessellation,
+//! terrains, polygons with holes; module [`tessellate`]), all on by
+//! default.
 
 pub use glam;
 
@@ -75,6 +77,7 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+pub mod tessellate;
 mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};

@@ -41,6 +41,13 @@ fn code_of(src: &str) -> String {
             i = src[i..].find("*/").map_or(b.len(), |j| i + j + 2);
         } else if b[i..].starts_with(b"//") {
             i = src[i..].find('\n').map_or(b.len(), |j| i + j);
+        } else if b[i] == b'\'' && b.get(i + 2) == Some(&b'\'') {
+            // A character literal such as '"' or '{': no string, no brace.
+            out.push_str("' '");
+            i += 3;
+        } else if b[i] == b'\'' && b.get(i + 1) == Some(&b'\\') && b.get(i + 3) == Some(&b'\'') {
+            out.push_str("' '");
+            i += 4;
         } else if b[i] == b'"' {
             // Skip string literals: a path inside a message is no edge.
             out.push('"');

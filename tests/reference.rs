@@ -567,6 +567,12 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
             70.0,
             "Gouraud over two triangles",
         ),
+        (
+            "polygon-holes",
+            4,
+            7.5,
+            "edges of the extruded letter at 80 × 60",
+        ),
         ("screen-interpolation", 4, 98.0, "Gouraud, screen-linear"),
         ("shading-flat", 4, 14.0, "flat facets"),
         ("shading-gouraud", 4, 11.0, "Gouraud, 24 segments"),
@@ -580,6 +586,18 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
         ),
         ("shadows-point", 4, 1.0, "shadow edges"),
         ("shadows-spot", 4, 2.6, "silhouettes, shadow edges"),
+        (
+            "terrain",
+            4,
+            6.0,
+            "the terrain's own mesh, shaded per vertex",
+        ),
+        (
+            "tessellation-adaptive",
+            4,
+            7.5,
+            "adaptive for the full size, seen at 80 × 60",
+        ),
         ("two-sided", 4, 0.5, "Phong; the 24-segment lantern"),
     ];
     let dir = Path::new("examples/scenes");

@@ -112,6 +112,70 @@ pub struct World {
     pub eps: f64,
 }
 
+/// The exact surface of object `index`'s `shape`, its bounding radius in
+/// object space (0 for meshes, which bound themselves) and whether it can
+/// shadow itself. Adaptive tessellation is the primitive itself; a terrain
+/// and a polygon are exactly their triangles (the samples are the
+/// surface; the polygon's triangulation covers exactly the polygon).
+fn form_of(
+    shape: &Shape,
+    scene: &Scene,
+    index: usize,
+    model: &DMat4,
+    normal_matrix: &DMat3,
+    mirrored: bool,
+) -> (Form, f64, Option<bool>) {
+    let hypot = |a: f64, b: f64| (a * a + b * b).sqrt();
+    match shape {
+        Shape::Mesh(mesh) => (
+            Form::Mesh(WorldMesh::new(mesh, model, normal_matrix, mirrored)),
+            0.0,
+            None,
+        ),
+        Shape::Terrain { .. } | Shape::Polygon { .. } => {
+            let mesh = crate::tessellate::object_mesh(scene, index);
+            (
+                Form::Mesh(WorldMesh::new(&mesh, model, normal_matrix, mirrored)),
+                0.0,
+                None,
+            )
+        }
+        Shape::Adaptive(a) => form_of(&a.surface, scene, index, model, normal_matrix, mirrored),
+        &Shape::Sphere { radius, .. } => (Form::Sphere { radius }, radius, Some(false)),
+        &Shape::Plane { size } => {
+            let (hx, hz) = (size[0] * 0.5, size[1] * 0.5);
+            (Form::Plane { hx, hz }, hypot(hx, hz), Some(true))
+        }
+        &Shape::Cube { size } => {
+            let half = size * 0.5;
+            (Form::Cube { half }, half.length(), Some(false))
+        }
+        &Shape::Cylinder { radius, height, .. } => {
+            let half_height = height * 0.5;
+            (
+                Form::Cylinder {
+                    radius,
+                    half_height,
+                },
+                hypot(radius, half_height),
+                Some(false),
+            )
+        }
+        &Shape::Torus {
+            major_radius,
+            minor_radius,
+            ..
+        } => (
+            Form::Torus {
+                major: major_radius,
+                minor: minor_radius,
+            },
+            major_radius + minor_radius,
+            None,
+        ),
+    }
+}
+
 /// Candidates of an analytic shape: (t, object-space outward normal).
 type Candidates = [(f64, DVec3); 4];
 
@@ -122,51 +186,15 @@ impl World {
         let bodies: Vec<Body> = scene
             .objects
             .iter()
-            .map(|o| {
+            .enumerate()
+            .map(|(i, o)| {
                 let model = o.model_matrix();
                 let m3 = DMat3::from_mat4(model);
                 let normal_matrix = m3.inverse().transpose();
                 let mirrored = m3.determinant() < 0.0;
                 let material = &scene.materials[o.material];
-                let (form, radius, self_shadow_free) = match &o.shape {
-                    Shape::Mesh(mesh) => (
-                        Form::Mesh(WorldMesh::new(mesh, &model, &normal_matrix, mirrored)),
-                        0.0,
-                        None,
-                    ),
-                    &Shape::Sphere { radius, .. } => (Form::Sphere { radius }, radius, Some(false)),
-                    &Shape::Plane { size } => {
-                        let (hx, hz) = (size[0] * 0.5, size[1] * 0.5);
-                        (Form::Plane { hx, hz }, hx.hypot(hz), Some(true))
-                    }
-                    &Shape::Cube { size } => {
-                        let half = size * 0.5;
-                        (Form::Cube { half }, half.length(), Some(false))
-                    }
-                    &Shape::Cylinder { radius, height, .. } => {
-                        let half_height = height * 0.5;
-                        (
-                            Form::Cylinder {
-                                radius,
-                                half_height,
-                            },
-                            radius.hypot(half_height),
-                            Some(false),
-                        )
-                    }
-                    &Shape::Torus {
-                        major_radius,
-                        minor_radius,
-                        ..
-                    } => (
-                        Form::Torus {
-                            major: major_radius,
-                            minor: minor_radius,
-                        },
-                        major_radius + minor_radius,
-                        None,
-                    ),
-                };
+                let (form, radius, self_shadow_free) =
+                    form_of(&o.shape, scene, i, &model, &normal_matrix, mirrored);
                 // ‖M‖_F ≥ the largest stretch: the sphere maps inside this one.
                 let stretch = (m3.x_axis.length_squared()
                     + m3.y_axis.length_squared()

@@ -47,6 +47,8 @@ mod objects;
 mod overlay;
 /// `[image]`, `[render]`, `[ambient]`.
 mod settings;
+/// Terrains, polygons and adaptive tessellation.
+mod shapes;
 #[cfg(test)]
 mod tests;
 

@@ -331,7 +331,9 @@ impl Composite<'_> {
             }
             let moved = rays
                 .screen_of(from + dir * (t + dt))
-                .map_or(f64::INFINITY, |(x, y)| ((x - x0) * (x - x0) + (y - y0) * (y - y0)).sqrt());
+                .map_or(f64::INFINITY, |(x, y)| {
+                    ((x - x0) * (x - x0) + (y - y0) * (y - y0)).sqrt()
+                });
             if moved <= MAX_STEP_PIXELS {
                 return dt;
             }

@@ -238,7 +238,9 @@ fn every_pixels_list_is_found_in_constant_time() {
     let (w, h) = (37usize, 9usize);
     let mut state = 12345u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 33) as usize
     };
     let mut bands: Vec<BandLists<Fragment>> = (0..3).map(|_| BandLists::new(3 * w, 0)).collect();
