@@ -51,7 +51,7 @@ pub struct Vary {
     pub values: Vec<String>,
 }
 
-fn flag_error(flag: &str, message: impl Into<String>) -> Error {
+pub(crate) fn flag_error(flag: &str, message: impl Into<String>) -> Error {
     Error::input(Location::default().field(flag.to_string()), message)
 }
 
@@ -246,6 +246,52 @@ pub struct Variant {
     pub scene: Scene,
 }
 
+/// The scene file text `text` as a TOML document (errors located in
+/// `label`, the file it was read from).
+pub(crate) fn document(text: &str, label: Option<&Path>) -> Result<toml::Table> {
+    toml::from_str(text).map_err(|e| {
+        let loc = label.map_or_else(Location::default, Location::file);
+        Error::input(loc, e.message().to_string())
+    })
+}
+
+/// The scene of `doc` with each `(key, value)` of `set_values` set,
+/// written back to TOML and read by the scene parser (its relative paths
+/// against `base_dir`): the same checks and errors as a file, reported as
+/// `FLAG KEY=V …: FIELD: message`.
+pub(crate) fn scene_with(
+    doc: &toml::Table,
+    set_values: &[(&Vary, &String)],
+    base_dir: &Path,
+    label: Option<&Path>,
+    flag: &str,
+) -> Result<Scene> {
+    let mut node = toml::Value::Table(doc.clone());
+    for (v, value) in set_values {
+        let shown = format!("{flag} {}={value}", v.key);
+        let path = v.path(flag)?;
+        set(&mut node, &path, &toml_value(value), &v.key).map_err(|m| flag_error(&shown, m))?;
+    }
+    let text = toml::to_string(&node)
+        .map_err(|e| Error::Internal(format!("cannot write the varied scene: {e}")))?;
+    Scene::from_toml_str(&text, base_dir, label).map_err(|e| {
+        let shown: Vec<String> = set_values
+            .iter()
+            .map(|(v, value)| format!("{}={value}", v.key))
+            .collect();
+        match e {
+            Error::Input { location, message } => flag_error(
+                &format!("{flag} {}", shown.join(" ")),
+                match location.field {
+                    Some(f) => format!("{f}: {message}"),
+                    None => message,
+                },
+            ),
+            other => other,
+        }
+    })
+}
+
 /// The variants of the scene file text `text` (read from `label`, its
 /// relative paths against `base_dir`) for one or two varied keys: rows of
 /// cells, one row for one key. `flag` names the option in errors.
@@ -256,10 +302,7 @@ pub fn variants(
     vary: &[Vary],
     flag: &str,
 ) -> Result<Vec<Vec<Variant>>> {
-    let doc: toml::Table = toml::from_str(text).map_err(|e| {
-        let loc = label.map_or_else(Location::default, Location::file);
-        Error::input(loc, e.message().to_string())
-    })?;
+    let doc = document(text, label)?;
     let (across, down) = match vary {
         [a] => (a, None),
         [a, b] => (a, Some(b)),
@@ -283,31 +326,7 @@ pub fn variants(
             if let (Some(d), Some(v)) = (down, dv) {
                 set_values.push((d, *v));
             }
-            let mut node = toml::Value::Table(doc.clone());
-            for (v, value) in &set_values {
-                let shown = format!("{flag} {}={value}", v.key);
-                let path = v.path(flag)?;
-                set(&mut node, &path, &toml_value(value), &v.key)
-                    .map_err(|m| flag_error(&shown, m))?;
-            }
-            let text = toml::to_string(&node)
-                .map_err(|e| Error::Internal(format!("cannot write the varied scene: {e}")))?;
-            let scene = Scene::from_toml_str(&text, base_dir, label).map_err(|e| {
-                let shown: Vec<String> = set_values
-                    .iter()
-                    .map(|(v, value)| format!("{}={value}", v.key))
-                    .collect();
-                match e {
-                    Error::Input { location, message } => flag_error(
-                        &format!("{flag} {}", shown.join(" ")),
-                        match location.field {
-                            Some(f) => format!("{f}: {message}"),
-                            None => message,
-                        },
-                    ),
-                    other => other,
-                }
-            })?;
+            let scene = scene_with(&doc, &set_values, base_dir, label, flag)?;
             let label = set_values
                 .iter()
                 .map(|(v, value)| format!("{} = {}", v.key, value.trim_matches('"')))

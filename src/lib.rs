@@ -75,6 +75,7 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+pub mod study;
 mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};

@@ -25,11 +25,12 @@ pub struct CompareArgs {
     /// fov_y, gamma, …). Twice for a grid.
     #[arg(long, value_name = "KEY=V1,V2,...")]
     vary: Vec<String>,
-    /// Measure every cell against a reference variant: KEY=VALUE (a key as
-    /// for --vary, one value; twice for two keys), such as
-    /// shadow_map=8192 or shading=phong. Each cell's label gets its RMSE
-    /// and largest difference in levels, and a table of render time and
-    /// error per cell is printed.
+    /// Measure every cell against a reference: `exact` (each cell's exact
+    /// reference, scanline::reference, at 8×8 samples a pixel) or a
+    /// variant KEY=VALUE (a key as for --vary, one value; twice for two
+    /// keys), such as shadow_map=8192 or shading=phong. Each cell's label
+    /// gets its RMSE and largest difference in levels, and a table of
+    /// render time and error per cell is printed.
     #[arg(long, value_name = "KEY=VALUE")]
     reference: Vec<String>,
     /// Leave out the title line (the scene file's name).
@@ -78,32 +79,49 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
         "--vary"
     };
     let rows = variants(&text, &base, label.as_deref(), &vary, flag)?;
-    let reference = reference_variant(&args.reference, &text, &base, label.as_deref())?;
-    let reference = match reference {
-        Some(v) => {
-            let (img, ms) = render_cell(v.scene, &args.overlay)?;
-            Some((v.label, img, ms))
-        }
-        None => None,
+    let exact = args.reference.iter().any(|r| r == "exact");
+    if exact && args.reference.len() > 1 {
+        return Err(Error::input(
+            Location::default().field("--reference"),
+            "give either exact or KEY=VALUE, not both",
+        ));
+    }
+    let reference = if exact {
+        Some(exact_references(&rows, &args.overlay)?)
+    } else {
+        reference_variant(&args.reference, &text, &base, label.as_deref())?
+            .map(|v| -> Result<References, Error> {
+                let (img, ms) = render_cell(v.scene, &args.overlay)?;
+                Ok(References {
+                    label: v.label,
+                    which: vec![0; rows.iter().map(Vec::len).sum()],
+                    images: vec![img],
+                    ms,
+                })
+            })
+            .transpose()?
     };
     let mut cells = Vec::new();
     let mut table = Vec::new();
+    let mut k = 0;
     for row in rows {
         let mut out = Vec::new();
         for v in row {
             let (img, ms) = render_cell(v.scene, &args.overlay)?;
             let mut cell_label = v.label;
-            if let Some((_, r, _)) = &reference {
+            if let Some(refs) = &reference {
+                let r = &refs.images[refs.which[k]];
                 let m = scanline::compare::error_against(r, &img)?;
                 table.push((cell_label.clone(), ms, m.clone()));
                 cell_label = format!("{cell_label}: {}", scanline::compare::error_label(&m));
             }
             out.push((cell_label, img));
+            k += 1;
         }
         cells.push(out);
     }
-    if let Some((ref_label, _, ref_ms)) = &reference {
-        print_table(ref_label, *ref_ms, &table);
+    if let Some(refs) = &reference {
+        print_table(&refs.label, refs.ms, &table);
     }
     let title = (!args.no_title).then(|| {
         label.as_ref().and_then(|p| p.file_name()).map_or_else(
@@ -132,6 +150,48 @@ fn render_cell(
         frame.to_rgb8()
     };
     Ok((img, ms))
+}
+
+/// The references of the cells: their images (with the cells' overlays),
+/// which one each cell uses (in reading order), what they are and how long
+/// they took.
+struct References {
+    label: String,
+    which: Vec<usize>,
+    images: Vec<image::RgbImage>,
+    ms: f64,
+}
+
+/// `--reference exact`: each cell's exact reference, rendered once for
+/// all the cells that differ only in what it ignores (the study's rule,
+/// `scanline::study::plan`), at the study's default samples a pixel.
+fn exact_references(
+    rows: &[Vec<scanline::compare::Variant>],
+    overlay: &crate::overlay::OverlayFlags,
+) -> Result<References, Error> {
+    use scanline::study::{plan, render_reference, Samples};
+    let samples = Samples::DEFAULT;
+    let scenes: Vec<&scanline::Scene> = rows.iter().flatten().map(|v| &v.scene).collect();
+    let (which, keys) = plan(&scenes, samples);
+    let t = Instant::now();
+    let mut images = Vec::with_capacity(keys.len());
+    for (i, key) in keys.iter().enumerate() {
+        let first = which.iter().position(|&w| w == i).unwrap_or(0);
+        let mut scene = scenes[first].clone();
+        overlay.apply(&mut scene.overlay)?;
+        let frame = render_reference(key, samples, scene.render.threads)?.frame;
+        images.push(if scene.overlay.any() {
+            scanline::overlay::draw(&scene, &frame, &scene.overlay)?
+        } else {
+            frame.to_rgb8()
+        });
+    }
+    Ok(References {
+        label: format!("{} ({} distinct)", samples.label(), keys.len()),
+        which,
+        images,
+        ms: t.elapsed().as_secs_f64() * 1e3,
+    })
 }
 
 /// The `--reference` variant: each spec one key with one value.

@@ -16,6 +16,7 @@ mod explain;
 mod lut;
 mod overlay;
 mod render;
+mod study;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -47,6 +48,10 @@ enum Command {
     /// Illustrate an algorithm step by step as a GIF or PNG frames: the
     /// scanline fill of one polygon, or a light's shadow pass.
     Explain(explain::ExplainArgs),
+    /// Error against run time: render every combination of --vary
+    /// KEY=V1,V2,... (plus segments), time each and measure it against the
+    /// exact reference; writes study.csv, study.md and study.png.
+    Study(study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -78,6 +83,7 @@ fn main() -> ExitCode {
         Command::Lut(args) => lut::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Explain(args) => explain::run(args),
+        Command::Study(args) => study::run(args),
     };
     match result {
         Ok(code) => code,

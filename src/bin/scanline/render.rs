@@ -141,21 +141,36 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
             .with_layers(args.layers.is_some())
             .render()
     };
-    crate::overlay::save(&scene, &frame, &args.output)?;
+    // The display stage, timed for --stats (with overlays the image is
+    // drawn from the frame again, so it is only timed then).
+    let t = std::time::Instant::now();
+    let stored = (args.stats || !scene.overlay.any()).then(|| frame.to_display_image());
+    let display_ms = t.elapsed().as_secs_f64() * 1e3;
+    match stored {
+        Some(img) if !scene.overlay.any() => img.save_png(&args.output)?,
+        _ => crate::overlay::save(&scene, &frame, &args.output)?,
+    }
     if let Some(dir) = &args.layers {
         crate::overlay::write_layers(&frame, dir)?;
     }
     if let Some(dir) = &args.masks {
         write_masks(&frame, dir)?;
     }
-    if args.stats && args.exact {
-        let s = &frame.stats;
+    if args.stats {
+        print_stats(&frame.stats, args.exact, display_ms);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--stats` on stderr: the first line as it always was (tools parse it),
+/// then the transparency pass (when it ran) and the display stage.
+fn print_stats(s: &scanline::Stats, exact: bool, display_ms: f64) {
+    if exact {
         eprintln!(
             "exact reference, {} threads: prepare {:.2} ms, trace {:.2} ms",
             s.threads, s.prepare_ms, s.raster_ms
         );
-    } else if args.stats {
-        let s = &frame.stats;
+    } else {
         eprintln!(
             "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
             s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms, s.shadow_ms
@@ -167,5 +182,5 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
             );
         }
     }
-    Ok(ExitCode::SUCCESS)
+    eprintln!("display: {display_ms:.2} ms");
 }
