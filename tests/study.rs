@@ -256,6 +256,36 @@ fn the_per_stage_columns_exist() {
     // The default folder.
     let rows = read_csv(&dir.join("study/study.csv"));
     assert_eq!(rows.len(), 2);
+    // Again: every column but the times is the same bytes.
+    let again = run(
+        dir.path(),
+        &[
+            "study",
+            path.to_str().unwrap(),
+            "--vary",
+            "shadow_map=16,64",
+            "--runs",
+            "1",
+            "--exact-samples",
+            "1",
+            "--out",
+            "again",
+        ],
+    );
+    assert_eq!(code(&again), 0, "{}", stderr(&again));
+    let untimed = |rows: &[BTreeMap<String, String>]| -> Vec<Vec<(String, String)>> {
+        rows.iter()
+            .map(|r| {
+                r.iter()
+                    .filter(|(k, _)| !k.ends_with("_ms"))
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect()
+            })
+            .collect()
+    };
+    let second = read_csv(&dir.join("again/study.csv"));
+    assert_eq!(untimed(&rows), untimed(&second));
+    assert_eq!(untimed(&rows)[0].len(), 9, "{:?}", untimed(&rows));
     for r in &rows {
         for c in [
             "time_ms",

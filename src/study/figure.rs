@@ -4,7 +4,8 @@
 //!
 //! The first varied key's values are told apart by colour, the second's
 //! by marker shape; further keys' values label each marker (joined by
-//! `/`), and the points that differ only in the last key are joined by a
+//! `/`; right of it, else left, else not at all where labels would
+//! overlap), and the points that differ only in the last key are joined by a
 //! thin line in their colour, in the order of that key's values, so that
 //! a trend along it (more segments, say) reads as a path. A setting with
 //! no error (RMSE 0) has no place on a log axis and is left out of the
@@ -17,8 +18,8 @@ use image::RgbImage;
 use super::Study;
 use crate::error::Result;
 use crate::plot::{
-    pareto_front, steps, Aspect, Axes, Axis, Figure, Header, Legend, Line, Marker, Sample, Scale,
-    Shape,
+    pareto_front, steps, Aspect, Axes, Axis, Figure, Header, Legend, Line, Marker, Rect, Sample,
+    Scale, Shape,
 };
 
 /// The figure's width in pixels.
@@ -146,6 +147,45 @@ fn header(study: &Study, title: &str) -> Header {
     }
 }
 
+/// Where each marker's label goes: right of the marker, else left of it,
+/// else nowhere, so that no two labels overlap (in row order, so the
+/// same labels win on every run) and none leaves the plot area.
+fn place_labels<'a>(
+    ax: &Axes,
+    pts: &[(f64, f64)],
+    labels: &'a [String],
+    size: f32,
+    st: &crate::plot::Style,
+) -> Vec<(&'a str, Rect)> {
+    let area = ax.area;
+    let inside = |r: &Rect| {
+        r.x >= area.x && r.right() <= area.right() && r.y >= area.y && r.bottom() <= area.bottom()
+    };
+    let mut placed: Vec<(&str, Rect)> = Vec::new();
+    for (p, label) in pts.iter().zip(labels) {
+        let Some((px, py)) = ax.point(*p) else {
+            continue;
+        };
+        let (w, h) = (st.text_width(label), st.ch());
+        let y = (py - h * 0.5).round();
+        let right = Rect {
+            x: (px + size * 1.4).round(),
+            y,
+            w,
+            h,
+        };
+        let left = Rect {
+            x: (px - size * 1.4 - w).round(),
+            ..right
+        };
+        let free = |r: &Rect| inside(r) && !placed.iter().any(|(_, q)| q.overlaps(r));
+        if let Some(r) = [right, left].into_iter().find(|r| free(r)) {
+            placed.push((label, r));
+        }
+    }
+    placed
+}
+
 /// Draws the figure of a study; `title` names the scene.
 pub fn figure(study: &Study, title: &str) -> Result<RgbImage> {
     let mut fig = Figure::new(FIGURE_WIDTH, FIGURE_HEIGHT)?;
@@ -161,7 +201,7 @@ pub fn figure(study: &Study, title: &str) -> Result<RgbImage> {
     let x = Axis::fit(Scale::Log, &times, "time (preparation and frame)").with_unit("ms");
     let y = Axis::fit(Scale::Log, &errors, "RMSE").with_unit(&format!("{bits}-bit levels"));
     let mut panels = vec![Axes::new(
-        &format!("RMSE against the {} reference", study.reference),
+        &format!("RMSE against the reference: {}", study.reference),
         x,
         y,
     )];
@@ -205,16 +245,11 @@ pub fn figure(study: &Study, title: &str) -> Result<RgbImage> {
                 size,
             };
             f.markers(&ax, &[p], m);
-            if study.keys.len() > 2 {
-                if let Some((px, py)) = ax.point(p) {
-                    let label = study.rows[i].values[2..].join("/");
-                    f.text(
-                        px + size * 1.3,
-                        py - st.ch() * 0.5,
-                        &label,
-                        crate::plot::ink::TEXT,
-                    );
-                }
+        }
+        if study.keys.len() > 2 {
+            let labels: Vec<String> = study.rows.iter().map(|r| r.values[2..].join("/")).collect();
+            for (label, r) in place_labels(&ax, &pts, &labels, size, &st) {
+                f.text(r.x, r.y, label, crate::plot::ink::TEXT);
             }
         }
     });

@@ -159,7 +159,7 @@ impl Study {
         let bits = self.rows.first().map_or(8, |r| r.error.bit_depth);
         let mut out = format!(
             "# Error against time: {title}\n\n\
-             {} settings against the {} reference ({} distinct). \
+             {} settings measured against the reference: {} ({} distinct). \
              Times: median of {} run{} on {} thread{}, milliseconds; `time_ms` is \
              preparation and frame (no display stage, no PNG). Errors in levels of the \
              stored {bits}-bit image. ✓: on the Pareto front (nothing is both at \

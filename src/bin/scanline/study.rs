@@ -190,7 +190,7 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
 fn summary(s: &scanline::study::Study, out: &Path) {
     let pareto = s.pareto();
     println!(
-        "{} settings against the {} reference; Pareto front (time ms, RMSE levels):",
+        "{} settings against the reference: {}; the Pareto front (time ms, RMSE in levels):",
         s.rows.len(),
         s.reference
     );
