@@ -475,3 +475,33 @@ fn compare_measures_cells_against_the_exact_reference() {
         );
     }
 }
+
+#[test]
+fn render_stats_keep_their_first_line_and_add_the_display_stage() {
+    let dir = TempDir::new("study", "stats");
+    let path = scene(&dir);
+    let out = run(
+        dir.path(),
+        &["render", path.to_str().unwrap(), "-o", "a.png", "--stats"],
+    );
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    // `N triangles, F fragments, T threads: prepare … ms, vertex … ms,
+    // raster … ms, shadows … ms`, as tools parse it.
+    let (counts, times) = lines[0].split_once(": ").unwrap();
+    let counts: Vec<&str> = counts.split(", ").collect();
+    assert!(counts[0].ends_with(" triangles") && counts[2] == "1 threads");
+    let stages: Vec<&str> = times
+        .split(", ")
+        .map(|t| t.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(stages, ["prepare", "vertex", "raster", "shadows"]);
+    assert!(times.ends_with(" ms"));
+    let display = lines
+        .iter()
+        .find_map(|l| l.strip_prefix("display: "))
+        .unwrap_or_else(|| panic!("no display line in {err:?}"));
+    let ms: f64 = display.strip_suffix(" ms").unwrap().parse().unwrap();
+    assert!(ms >= 0.0);
+}

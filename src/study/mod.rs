@@ -41,6 +41,7 @@ pub use error::{lit_differs, measure, percentile, ErrorMetrics};
 pub use figure::{figure, FIGURE_HEIGHT, FIGURE_WIDTH};
 pub use references::{plan, reference_key, render_reference, Rendered, Samples};
 pub use settings::{settings, variant, Setting, Source, MAX_SEGMENTS, MAX_SETTINGS, SEGMENTS};
+pub use table::COLUMNS;
 
 use crate::error::{Error, Location, Result};
 use crate::render::{Frame, Renderer};
