@@ -31,7 +31,7 @@ pub struct CompareArgs {
     /// keys), such as shadow_map=8192 or shading=phong. Each cell's label
     /// gets its RMSE and largest difference in levels, and a table of
     /// render time and error per cell is printed.
-    #[arg(long, value_name = "KEY=VALUE")]
+    #[arg(long, value_name = "exact|KEY=VALUE")]
     reference: Vec<String>,
     /// Leave out the title line (the scene file's name).
     #[arg(long)]
