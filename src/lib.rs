@@ -77,6 +77,7 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+pub mod study;
 pub mod tessellate;
 mod transparency;
 
