@@ -58,6 +58,7 @@ pub use glam;
 
 mod camera;
 mod clip;
+mod clock;
 pub mod compare;
 pub mod diff;
 pub mod display;

@@ -42,7 +42,7 @@
 //! of the distance (3·10⁻⁷ units at distance 5) whatever near and far are;
 //! plain z/w would lose almost all of it to a small near plane.
 
-use std::time::Instant;
+use crate::clock::Instant;
 
 use glam::{DMat4, DVec3};
 

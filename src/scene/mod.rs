@@ -14,6 +14,7 @@
 
 mod build;
 pub(crate) mod display_settings;
+mod files;
 mod mesh;
 #[cfg(feature = "obj")]
 mod obj;
@@ -24,9 +25,10 @@ pub(crate) mod rules;
 mod transform;
 
 pub use display_settings::{DisplaySettings, Dither, Exposure, Gamma, BAYER_SIZES, DEFAULT_BAYER};
+pub use files::{normalize, Disk, FileSource, MemoryFiles};
 pub use mesh::Mesh;
 #[cfg(feature = "obj")]
-pub use obj::load_obj;
+pub use obj::{load_obj, load_obj_from};
 pub use overlay_settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use primitives::tessellate;
 pub use primitives::PRIMITIVE_KEYS;

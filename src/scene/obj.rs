@@ -40,7 +40,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{Material, Mesh};
+use super::{Disk, FileSource, Material, Mesh};
 use crate::error::{Error, Location, Result};
 
 /// The contents of an OBJ file.
@@ -68,11 +68,17 @@ pub struct ObjPart {
 /// `vn`, `vt`, `f`, `mtllib`, `usemtl`, `Kd`, …) for anything invalid,
 /// including a missing or broken MTL library, and an OBJ with no faces.
 pub fn load_obj(path: &Path) -> Result<ObjData> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    load_obj_from(path, &Disk)
+}
+
+/// [`load_obj`] reading the OBJ file and its MTL libraries from `files`
+/// (for example a [`MemoryFiles`](super::MemoryFiles)) instead of the disk.
+pub fn load_obj_from(path: &Path, files: &dyn FileSource) -> Result<ObjData> {
+    let bytes = files.read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let scan = scan_obj(path, &bytes)?;
+    let scan = scan_obj(path, &bytes, files)?;
     if scan.faces == 0 {
         return Err(Error::input(
             Location::file(path),
@@ -252,7 +258,7 @@ fn finite_f32(word: &str, what: &str) -> std::result::Result<f32, String> {
 
 /// Checks the OBJ text line by line and builds the normalised copy for
 /// `tobj` (see the module documentation).
-fn scan_obj(path: &Path, bytes: &[u8]) -> Result<ObjScan> {
+fn scan_obj(path: &Path, bytes: &[u8], files: &dyn FileSource) -> Result<ObjScan> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut scan = ObjScan {
         text: String::with_capacity(bytes.len()),
@@ -324,7 +330,7 @@ fn scan_obj(path: &Path, bytes: &[u8]) -> Result<ObjScan> {
                 let _ = writeln!(scan.text, "{keyword} {rest}");
             }
             "mtllib" => {
-                let text = read_libraries(path, dir, rest, number, &mut material_names)?;
+                let text = read_libraries(files, path, dir, rest, number, &mut material_names)?;
                 scan.libraries.push(text);
                 scan.text.push_str("mtllib library\n");
             }
@@ -439,6 +445,7 @@ fn check_face_vertex(
 /// The rest of the line is one file name (names may contain spaces), unless
 /// no such file exists and its words all name existing files.
 fn read_libraries(
+    source: &dyn FileSource,
     obj: &Path,
     dir: &Path,
     rest: &str,
@@ -451,8 +458,8 @@ fn read_libraries(
     }
     let words: Vec<&str> = rest.split_whitespace().collect();
     let files = if words.len() > 1
-        && !dir.join(rest).exists()
-        && words.iter().all(|w| dir.join(w).exists())
+        && !source.exists(&dir.join(rest))
+        && words.iter().all(|w| source.exists(&dir.join(w)))
     {
         words
     } else {
@@ -461,7 +468,7 @@ fn read_libraries(
     let mut text = String::new();
     for file in files {
         let mtl = dir.join(file);
-        let bytes = std::fs::read(&mtl).map_err(|e| {
+        let bytes = source.read(&mtl).map_err(|e| {
             Error::input(
                 at(),
                 format!("cannot read material library {}: {e}", mtl.display()),

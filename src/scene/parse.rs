@@ -9,7 +9,8 @@
 //! This module checks the file format's rules (types, ranges, required keys,
 //! material names) and resolves `mesh` paths relative to the scene file,
 //! loading them through module `obj`. It does not tessellate primitives,
-//! render, or read anything but the scene file and the meshes it names. The
+//! render, or read anything but the scene file and the meshes it names
+//! (those through a [`FileSource`], the disk unless told otherwise). The
 //! decoded scene is finally passed through [`Scene::validate`].
 //!
 //! This file is the entry point and the top level of the document; the
@@ -25,7 +26,7 @@ use glam::DVec3;
 use toml::de::DeTable;
 use toml::Spanned;
 
-use super::{CheckSettings, Scene};
+use super::{CheckSettings, Disk, FileSource, Scene};
 use crate::error::{Error, Result};
 use located::{not_utf8, required_table, Ctx, Table};
 
@@ -105,7 +106,20 @@ impl Scene {
     /// text that did not come from a file). The result has passed
     /// [`Scene::validate`].
     pub fn from_toml_str(text: &str, base_dir: &Path, label: Option<&Path>) -> Result<Scene> {
-        let ctx = Ctx::new(text, label, base_dir);
+        Scene::from_toml_str_with(text, base_dir, label, &Disk)
+    }
+
+    /// [`Scene::from_toml_str`] reading the files the scene names (meshes,
+    /// their material libraries, terrain CSVs) from `files` instead of the
+    /// disk: for example a [`MemoryFiles`](crate::scene::MemoryFiles) on a
+    /// host without a filesystem. The same checks and errors.
+    pub fn from_toml_str_with(
+        text: &str,
+        base_dir: &Path,
+        label: Option<&Path>,
+        files: &dyn FileSource,
+    ) -> Result<Scene> {
+        let ctx = Ctx::new(text, label, base_dir, files);
         let root = DeTable::parse(text).map_err(|e| ctx.syntax_error(&e))?;
         let scene = decode_scene(&ctx, &root)?;
         scene.validate().map_err(|e| ctx.with_label(e))?;

@@ -23,7 +23,7 @@ use toml::de::{DeFloat, DeInteger, DeTable, DeValue};
 use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
-use crate::scene::rules;
+use crate::scene::{rules, FileSource};
 
 /// A spanned TOML value.
 pub(super) type Value<'i> = Spanned<DeValue<'i>>;
@@ -62,16 +62,24 @@ pub(super) struct Ctx<'s> {
     label: Option<PathBuf>,
     /// The directory relative `mesh` paths are resolved against.
     pub(super) base_dir: &'s Path,
+    /// Where the files the scene names are read from.
+    pub(super) files: &'s dyn FileSource,
 }
 
 impl<'s> Ctx<'s> {
     /// The context of `src`, named `label` in errors, its meshes under
-    /// `base_dir`.
-    pub(super) fn new(src: &'s str, label: Option<&Path>, base_dir: &'s Path) -> Self {
+    /// `base_dir`, read from `files`.
+    pub(super) fn new(
+        src: &'s str,
+        label: Option<&Path>,
+        base_dir: &'s Path,
+        files: &'s dyn FileSource,
+    ) -> Self {
         Ctx {
             src,
             label: label.map(Path::to_path_buf),
             base_dir,
+            files,
         }
     }
 

@@ -230,7 +230,8 @@ fn push_mesh(
         return Err(field.err("must not be empty"));
     }
     let path = ctx.base_dir.join(relative);
-    let data = crate::scene::obj::load_obj(&path).map_err(|e| obj_error(e, &path, field))?;
+    let data = crate::scene::obj::load_obj_from(&path, ctx.files)
+        .map_err(|e| obj_error(e, &path, field))?;
     if data.parts.is_empty() {
         return Err(field.err(format!("{} contains no faces", path.display())));
     }

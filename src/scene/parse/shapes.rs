@@ -142,8 +142,17 @@ fn read_csv(
         return Err(f.err("must not be empty"));
     }
     let path = t.ctx.base_dir.join(relative);
-    let text = std::fs::read_to_string(&path)
+    let bytes = t
+        .ctx
+        .files
+        .read(&path)
         .map_err(|e| f.err(format!("cannot read {}: {e}", path.display())))?;
+    let text = String::from_utf8(bytes).map_err(|_| {
+        f.err(format!(
+            "cannot read {}: stream did not contain valid UTF-8",
+            path.display()
+        ))
+    })?;
     let (mut points, mut lines) = (Vec::new(), Vec::new());
     for (n, line) in text.lines().enumerate() {
         let trimmed = line.trim();
