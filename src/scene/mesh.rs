@@ -90,7 +90,8 @@ impl Mesh {
     /// `normals_required`.
     fn check(&self, normals_required: bool) -> Result<(), String> {
         let n = self.positions.len();
-        if n > u32::MAX as usize + 1 {
+        // In u64: on a 32-bit target (wasm32) u32::MAX as usize + 1 overflows.
+        if n as u64 > u64::from(u32::MAX) + 1 {
             return Err(format!(
                 "{n} vertices are more than a u32 index can address"
             ));
