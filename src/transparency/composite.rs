@@ -253,100 +253,77 @@ impl Composite<'_> {
     }
 
     /// Where the ray `from + t·dir` (t > 0) first reaches the depth surface
-    /// `surface(pixel) = (what, view depth)`, found in screen space: from
-    /// each probe the ray jumps to the depth of the surface seen there (at
-    /// least a pixel, at most 16), until it is at or beyond it; then the
-    /// last step is bisected. The surface's `what` there and the point;
-    /// `Err` with the last `what` seen if the ray leaves the image or
-    /// `surface` gives `None` first.
+    /// `surface(pixel) = (what, view depth)`, found in screen space: the
+    /// ray is projected once, and along its image, where the inverse view
+    /// depth 1/w is linear, each probe jumps to where the ray reaches the
+    /// depth of the surface seen there (at least a pixel, at most
+    /// [`MAX_STEP_PIXELS`]), until it is at or beyond it; then the last
+    /// step is bisected to a quarter pixel. The surface's `what` there and
+    /// the point; `Err` with the last `what` seen if the ray leaves the
+    /// image or `surface` gives `None` first.
     fn march<T: Copy>(
         &self,
         from: DVec3,
         dir: DVec3,
         surface: impl Fn(usize) -> Option<(T, f64)>,
     ) -> Result<(T, DVec3), Option<T>> {
-        let rays = self.rays;
-        let probe = |t: f64| -> Option<(T, f64, f64)> {
-            let r = from + dir * t;
-            let (x, y) = rays.pixel_of(r)?;
-            let (what, w) = surface(y * self.width + x)?;
-            Some((what, w, rays.depth_of(r)))
+        let Some(line) = ScreenRay::new(self.rays, from, dir) else {
+            return Err(None);
         };
-        let along = dir.dot(rays.forward);
-        // A ray crossing the whole image takes about width + height steps.
+        // What is seen at u ∈ [0, 1] along the projected ray, with the
+        // surface's 1/w and the ray's.
+        let probe = |u: f64| -> Option<(T, f64, f64)> {
+            let (x, y) = line.at(u);
+            let inside = x >= 0.0 && y >= 0.0 && x < self.width as f64 && y < self.height as f64;
+            if !inside {
+                return None;
+            }
+            let (what, w) = surface(y as usize * self.width + x as usize)?;
+            Some((what, 1.0 / w, line.q(u)))
+        };
+        let (one, most) = (1.0 / line.pixels, MAX_STEP_PIXELS / line.pixels);
         let max_steps = 4 * (self.width + self.height);
-        let (mut lo, mut t) = (0.0, 0.0);
+        let (mut lo, mut u) = (0.0, 0.0);
         let mut last = None;
         let mut hit = None;
         for _ in 0..max_steps {
-            let Some((what, w_surface, w_ray)) = probe(t) else {
+            let Some((what, q_surface, q_ray)) = probe(u) else {
                 return Err(last);
             };
             last = Some(what);
-            if w_ray >= w_surface && t > 0.0 {
-                hit = Some((t, what));
+            // At or beyond the surface: w_ray ≥ w_surface.
+            if q_ray <= q_surface && u > 0.0 {
+                hit = Some((u, what));
                 break;
             }
-            lo = t;
-            let px = rays.pixel_size(w_ray.max(0.0)).max(1e-12);
-            let to_surface = if along > 0.0 {
-                (w_surface - w_ray) / along
+            lo = u;
+            // Where the ray's 1/w meets the surface's (ahead only where the
+            // ray recedes from the eye).
+            let to_surface = if line.dq < 0.0 {
+                (q_surface - q_ray) / line.dq
             } else {
                 f64::INFINITY
             };
-            t += self.step(from, dir, t, to_surface.max(px), px);
+            u += to_surface.clamp(one, most);
+            if u > 1.0 {
+                return Err(last);
+            }
         }
-        let (mut t_hi, mut what) = hit.ok_or(last)?;
+        let (mut u_hi, mut what) = hit.ok_or(last)?;
         // Halve the last step (at most 16 pixels) to a quarter pixel: the
         // look-up is at the nearest pixel.
-        let quarter = 0.25 * rays.pixel_size(rays.depth_of(from + dir * lo).max(0.0));
         for _ in 0..8 {
-            if t_hi - lo <= quarter {
+            if u_hi - lo <= 0.25 * one {
                 break;
             }
-            let mid = 0.5 * (lo + t_hi);
+            let mid = 0.5 * (lo + u_hi);
             match probe(mid) {
-                Some((at, w_surface, w_ray)) if w_ray >= w_surface => (t_hi, what) = (mid, at),
+                Some((at, q_surface, q_ray)) if q_ray <= q_surface => (u_hi, what) = (mid, at),
                 Some(_) => lo = mid,
-                None => t_hi = mid,
+                None => u_hi = mid,
             }
         }
-        Ok((what, from + dir * t_hi))
-    }
-
-    /// The next step along the ray `from + t·dir`: `want` (the distance to
-    /// the surface seen here), cut so that the projected ray moves at most
-    /// [`MAX_STEP_PIXELS`] on the screen, and at least `min` (a pixel's
-    /// world size), so that no surface is stepped over yet a ray running
-    /// almost along the view reaches a surface far behind in a few steps.
-    fn step(&self, from: DVec3, dir: DVec3, t: f64, want: f64, min: f64) -> f64 {
-        let rays = self.rays;
-        let Some((x0, y0)) = rays.screen_of(from + dir * t) else {
-            return min;
-        };
-        let mut dt = want.min(1e30);
-        for _ in 0..8 {
-            if dt <= min {
-                return min;
-            }
-            let moved = rays
-                .screen_of(from + dir * (t + dt))
-                .map_or(f64::INFINITY, |(x, y)| {
-                    ((x - x0) * (x - x0) + (y - y0) * (y - y0)).sqrt()
-                });
-            if moved <= MAX_STEP_PIXELS {
-                return dt;
-            }
-            // The screen position is a ratio of linear functions of t: at
-            // most proportional, so shrinking by the ratio overshoots
-            // only towards the eye, and the loop tightens it.
-            dt *= if moved.is_finite() {
-                0.9 * MAX_STEP_PIXELS / moved
-            } else {
-                0.25
-            };
-        }
-        dt.max(min)
+        Ok((what, line.point(u_hi)))
     }
 
     /// What the ray travelling along `dir` inside the object sees after
@@ -366,5 +343,75 @@ impl Composite<'_> {
             return Seen::Reflect;
         };
         self.seen_along(e, at, dir, depth).unwrap_or(straight)
+    }
+}
+
+/// A ray `from + t·dir` as the camera sees it: its image from the start to
+/// where it leaves the view volume (far ahead, or just short of the eye
+/// plane behind), parameterised by u ∈ [0, 1] along the image, where the
+/// image position and the inverse view depth 1/w are both linear.
+struct ScreenRay {
+    /// Image position at u = 0 and its change to u = 1.
+    s0: (f64, f64),
+    ds: (f64, f64),
+    /// 1/w at u = 0 and its change to u = 1.
+    q0: f64,
+    dq: f64,
+    /// Length of the image in pixels (at least one).
+    pixels: f64,
+    from: DVec3,
+    dir: DVec3,
+    /// t at u = 1.
+    t_end: f64,
+}
+
+impl ScreenRay {
+    fn new(rays: &Rays, from: DVec3, dir: DVec3) -> Option<ScreenRay> {
+        let w0 = rays.depth_of(from);
+        let along = dir.dot(rays.forward);
+        if !(w0 > 0.0 && w0.is_finite()) {
+            return None;
+        }
+        // Far enough to leave any image: to 10⁶ times the start depth
+        // ahead (or sideways), or nearly to the eye plane behind.
+        let t_end = if along < 0.0 {
+            -0.999 * w0 / along
+        } else {
+            w0 * 1e6 / along.max(1e-6)
+        };
+        let end = from + dir * t_end;
+        let (a, b) = (rays.screen_of(from)?, rays.screen_of(end)?);
+        let ds = (b.0 - a.0, b.1 - a.1);
+        let pixels = (ds.0 * ds.0 + ds.1 * ds.1).sqrt().max(1.0);
+        let q0 = 1.0 / w0;
+        Some(ScreenRay {
+            s0: a,
+            ds,
+            q0,
+            dq: 1.0 / rays.depth_of(end) - q0,
+            pixels,
+            from,
+            dir,
+            t_end,
+        })
+    }
+
+    /// The image position at `u`.
+    #[inline]
+    fn at(&self, u: f64) -> (f64, f64) {
+        (self.s0.0 + self.ds.0 * u, self.s0.1 + self.ds.1 * u)
+    }
+
+    /// 1/w at `u`.
+    #[inline]
+    fn q(&self, u: f64) -> f64 {
+        self.q0 + self.dq * u
+    }
+
+    /// The world point at `u`. t/w is linear in u as 1/w is (the
+    /// perspective-correct interpolation of t), so t = u·(t_end/w_end)/(1/w).
+    fn point(&self, u: f64) -> DVec3 {
+        let t = u * self.t_end * (self.q0 + self.dq) / self.q(u);
+        self.from + self.dir * t
     }
 }
