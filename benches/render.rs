@@ -58,6 +58,14 @@
 //!   of what is measured. euc also does no clipping (none is needed here:
 //!   the sphere is entirely inside the view volume).
 //!
+//! - `euc/<mesh>/directional/prepass`: euc written the way a user who
+//!   cares about speed writes it: inside the timed frame, a pre-pass
+//!   transforms and lights each of the mesh's unique vertices once (the
+//!   same vertex shader code), and the pipeline's vertex shader only
+//!   fetches clip position and colour by index. Same picture (checked
+//!   bit for bit against the per-corner pipeline). The README's ratios
+//!   are against this one.
+//!
 //! Before timing, each `euc` case is rendered once and compared with
 //! scanline's frame of the same scene: the covered pixel counts must agree
 //! within 1% and the mean colour difference over pixels both cover must be
@@ -408,6 +416,53 @@ impl Pipeline for EucGouraud {
     }
 }
 
+/// The tuned way to draw an indexed mesh with euc 0.5.3: a pre-pass inside
+/// the timed frame transforms and lights each unique vertex once (as
+/// scanline's vertex stage does), and the pipeline's vertex shader only
+/// fetches the result by index.
+struct EucPrepass {
+    clip: Vec<[f32; 4]>,
+    color: Vec<(f32, f32, f32)>,
+}
+
+impl EucPrepass {
+    fn new() -> Self {
+        EucPrepass {
+            clip: Vec::new(),
+            color: Vec::new(),
+        }
+    }
+
+    /// Transforms and lights every vertex of `p` once.
+    fn update(&mut self, p: &EucGouraud) {
+        let n = p.positions.len();
+        self.clip.resize(n, [0.0; 4]);
+        self.color.resize(n, (0.0, 0.0, 0.0));
+        for i in 0..n {
+            let (clip, c) = p.vert(&(i as u32));
+            self.clip[i] = clip;
+            self.color[i] = c;
+        }
+    }
+}
+
+impl Pipeline for EucPrepass {
+    type Vertex = u32;
+    type VsOut = (f32, f32, f32);
+    type Pixel = [f32; 3];
+
+    #[inline(always)]
+    fn vert(&self, &index: &u32) -> ([f32; 4], Self::VsOut) {
+        let i = index as usize;
+        (self.clip[i], self.color[i])
+    }
+
+    #[inline(always)]
+    fn frag(&self, &(r, g, b): &Self::VsOut) -> [f32; 3] {
+        [r, g, b]
+    }
+}
+
 /// euc's frame: colour and depth buffers reused (cleared) every frame.
 struct EucFrame {
     color: Buffer2d<[f32; 3]>,
@@ -423,7 +478,10 @@ impl EucFrame {
         }
     }
 
-    fn draw(&mut self, pipeline: &EucGouraud, indices: &[u32]) {
+    fn draw<P>(&mut self, pipeline: &P, indices: &[u32])
+    where
+        P: Pipeline<Vertex = u32, VsOut = (f32, f32, f32), Pixel = [f32; 3]>,
+    {
         self.color.clear([0.0; 3]);
         self.depth.clear(1.0);
         pipeline.draw::<rasterizer::Triangles<_, rasterizer::BackfaceCullingEnabled>, _>(
@@ -532,6 +590,26 @@ fn bench_euc(c: &mut Criterion) {
             |b| {
                 b.iter(|| {
                     frame.draw(&pipeline, black_box(&indices));
+                    black_box(&frame.color);
+                });
+            },
+        );
+        // Tuned: each unique vertex transformed and lit once per frame.
+        let mut lit = EucPrepass::new();
+        lit.update(&pipeline);
+        let mut check = EucFrame::new();
+        check.draw(&lit, &indices);
+        frame.draw(&pipeline, &indices);
+        assert!(
+            check.color.as_ref() == frame.color.as_ref(),
+            "the pre-pass pipeline draws the per-corner pipeline's picture"
+        );
+        group.bench_function(
+            format!("{}/{}/prepass", mesh.name, Lighting::Directional.name()),
+            |b| {
+                b.iter(|| {
+                    lit.update(black_box(&pipeline));
+                    frame.draw(&lit, black_box(&indices));
                     black_box(&frame.color);
                 });
             },
