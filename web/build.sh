@@ -45,6 +45,11 @@ if [ "$have" != "$want" ]; then
   fi
 fi
 
+# simd128: the packed f64 lanes of the per-pixel Phong path (crate `wide`)
+# become WebAssembly SIMD (IEEE add, mul, div, sqrt: the same bits as the
+# scalar code); every browser with WebAssembly SIMD (Chromium 91+, Firefox
+# 89+, Safari 16.4+) runs it.
+export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128"
 cargo build --quiet --release --target wasm32-unknown-unknown --manifest-path web/Cargo.toml
 bindgen="$CARGO_TARGET_DIR/bindgen"
 rm -rf "$bindgen"

@@ -75,9 +75,10 @@ fn chromium(browser: &Path, url: &str, profile: &str, extra: &[&str]) -> String 
 }
 
 /// The DOM after the page's first render.
-fn dom(browser: &Path, index: &Path, query: &str) -> String {
+/// (`profile` names the browser profile: one per concurrent browser.)
+fn dom(browser: &Path, index: &Path, query: &str, profile: &str) -> String {
     let url = format!("file://{}?{query}", index.display());
-    chromium(browser, &url, "dom", &["--dump-dom"])
+    chromium(browser, &url, profile, &["--dump-dom"])
 }
 
 /// The text between `start` and the next `end` in `dom`.
@@ -102,19 +103,34 @@ fn every_example_scene_has_its_golden_digest_in_chromium() {
     else {
         return;
     };
-    let mut wrong = Vec::new();
     let names = common::example_scenes();
     assert!(names.len() >= 20, "example scenes: {names:?}");
-    for name in &names {
-        let dom = dom(&browser, &index, &format!("scene={name}"));
-        let got = between(&dom, "<output id=\"digest\">", "</output>").unwrap_or("");
-        let want = common::golden_digest(name);
-        eprintln!("{name}: page {got}, golden {want}");
-        if got != want {
-            let error = between(&dom, "<p id=\"error\" role=\"alert\">", "</p>");
-            wrong.push(format!("{name}: page {got:?} (error {error:?}), golden {want}"));
-        }
-    }
+    // Three browsers at a time (each is mostly start-up and waiting), each
+    // with its own profile.
+    let (index, browser) = (&index, &browser);
+    let wrong: Vec<String> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..3)
+            .map(|w| {
+                let mine: Vec<&String> = names.iter().skip(w).step_by(3).collect();
+                s.spawn(move || {
+                    let mut wrong = Vec::new();
+                    for name in mine {
+                        let url = format!("file://{}?scene={name}", index.display());
+                        let dom = chromium(browser, &url, &format!("dom-{w}"), &["--dump-dom"]);
+                        let got = between(&dom, "<output id=\"digest\">", "</output>").unwrap_or("");
+                        let want = common::golden_digest(name);
+                        eprintln!("{name}: page {got}, golden {want}");
+                        if got != want {
+                            let error = between(&dom, "<p id=\"error\" role=\"alert\">", "</p>");
+                            wrong.push(format!("{name}: page {got:?} (error {error:?}), golden {want}"));
+                        }
+                    }
+                    wrong
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
+    });
     assert!(wrong.is_empty(), "digests differ:\n{}", wrong.join("\n"));
 }
 
@@ -129,7 +145,7 @@ fn an_invalid_scene_shows_its_located_error_in_chromium() {
     let want = Session::new().render(text, "broken").unwrap_err();
     assert!(want.message.starts_with("examples/scenes/broken.toml:3:10: image.height: "));
     let query = format!("scene=broken&source={}", percent_encode(text));
-    let dom = dom(&browser, &index, &query);
+    let dom = dom(&browser, &index, &query, "error");
     let shown = between(&dom, "<p id=\"error\" role=\"alert\" data-line=\"3\">", "</p>")
         .unwrap_or_else(|| panic!("no error marked at line 3 in the page:\n{dom}"));
     let escaped = want.message.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
@@ -151,7 +167,7 @@ fn the_page_shows_the_default_scene_in_chromium() {
     let Some((index, browser)) = setup("the_page_shows_the_default_scene_in_chromium") else {
         return;
     };
-    let dom = dom(&browser, &index, "scene=default");
+    let dom = dom(&browser, &index, "scene=default", "shot");
     let rect = between(&dom, "data-canvas-rect=\"", "\"").expect("the page says where the canvas is");
     let r: Vec<u32> = rect.split(',').map(|v| v.parse().unwrap()).collect();
     let golden = Image::load_png(common::root().join("tests/golden/default.png")).unwrap();
