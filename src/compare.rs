@@ -237,6 +237,33 @@ fn set_at(
     }
 }
 
+/// Whether two key paths set a common value: equal steps, `[*]` matching
+/// any index, or one path a prefix of the other (a table and a key in it).
+fn overlap(a: &[Step], b: &[Step]) -> bool {
+    a.iter().zip(b).all(|(x, y)| match (x, y) {
+        (Step::Every, Step::Every | Step::Index(_)) | (Step::Index(_), Step::Every) => true,
+        _ => x == y,
+    })
+}
+
+/// A key path as the file spells it (`lights[0].pcf`, `camera.fov_y`).
+fn shown_path(path: &[Step]) -> String {
+    let mut out = String::new();
+    for s in path {
+        match s {
+            Step::Key(k) => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(k);
+            }
+            Step::Index(i) => out.push_str(&format!("[{i}]")),
+            Step::Every => out.push_str("[*]"),
+        }
+    }
+    out
+}
+
 /// One cell of a sheet: its label and its scene.
 #[derive(Debug, Clone)]
 pub struct Variant {
@@ -271,6 +298,20 @@ pub fn variants(
             ))
         }
     };
+    if let Some(d) = down {
+        let (a, b) = (across.path(flag)?, d.path(flag)?);
+        if overlap(&a, &b) {
+            return Err(flag_error(
+                flag,
+                format!(
+                    "{} and {} set the same key ({}): vary each key once",
+                    across.key,
+                    d.key,
+                    shown_path(&a)
+                ),
+            ));
+        }
+    }
     let down_values: Vec<Option<&String>> = match down {
         Some(d) => d.values.iter().map(Some).collect(),
         None => vec![None],
@@ -486,6 +527,41 @@ mod tests {
             .to_string()
             .contains("materials.NAME.shininess"));
         assert!(p("lights[x].pcf").is_err());
+    }
+
+    #[test]
+    fn a_key_varied_twice_is_rejected_however_it_is_spelled() {
+        // Before this check, the second value silently won in every cell
+        // while the label showed the first.
+        let text = crate::scene::DEFAULT_SCENE_TOML;
+        let dir = Path::new("examples/scenes");
+        let bad = |a: &str, b: &str| {
+            let v = [
+                Vary::parse(a, "--vary").unwrap(),
+                Vary::parse(b, "--vary").unwrap(),
+            ];
+            let e = variants(text, dir, None, &v, "--vary").unwrap_err();
+            assert!(e.is_input());
+            e.to_string()
+        };
+        let m = bad("fov_y=30,40", "camera.fov_y=50,60");
+        assert!(
+            m.contains("fov_y and camera.fov_y") && m.contains("(camera.fov_y)"),
+            "{m}"
+        );
+        assert!(!m.contains('\n'));
+        let m = bad("shading=flat,phong", "render.shading=gouraud");
+        assert!(m.contains("render.shading"), "{m}");
+        let m = bad("lights[*].pcf=0,1", "lights[0].pcf=2");
+        assert!(m.contains("lights[*].pcf"), "{m}");
+        assert!(bad("pcf=0,1", "pcf=2").contains("lights[*].pcf"));
+        // Different keys (and different lights) still make a grid.
+        let ok = [
+            Vary::parse("lights[0].pcf=0,1", "--vary").unwrap(),
+            Vary::parse("lights[1].pcf=2", "--vary").unwrap(),
+        ];
+        // (The default scene has two lights.)
+        assert!(variants(text, dir, None, &ok, "--vary").is_ok());
     }
 
     #[test]

@@ -62,6 +62,7 @@ mod error;
 pub mod explain;
 mod font;
 pub mod golden;
+pub mod input;
 mod light;
 mod output;
 pub mod overlay;
@@ -77,7 +78,7 @@ mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
-pub use output::{save_gray_png, save_rgb8_png, to_byte, write_atomic};
+pub use output::{check_outputs, save_gray_png, save_rgb8_png, to_byte, write_atomic, Output};
 pub use render::{
     render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
 };

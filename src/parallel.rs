@@ -45,9 +45,73 @@ pub(crate) fn rows<T: Send>(
     });
 }
 
+/// Runs `f` on each item on a thread of its own and returns the results
+/// in the items' order. A panic on any thread is resumed on the caller
+/// (with its own payload) once every thread has finished, so a bug never
+/// gives a half-finished result.
+pub(crate) fn map_threads<T: Send, R: Send>(items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    std::thread::scope(|s| {
+        let f = &f;
+        let handles: Vec<_> = items
+            .into_iter()
+            .map(|item| s.spawn(move || f(item)))
+            .collect();
+        let results: Vec<_> = handles.into_iter().map(|h| h.join()).collect();
+        results
+            .into_iter()
+            .map(|r| r.unwrap_or_else(|payload| std::panic::resume_unwind(payload)))
+            .collect()
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn map_threads_keeps_the_order() {
+        let out = map_threads((0..5u64).collect(), |x| x * x);
+        assert_eq!(out, vec![0, 1, 4, 9, 16]);
+    }
+
+    #[test]
+    fn a_worker_panic_reaches_the_caller() {
+        // The fill's workers once returned 0 for a panicked thread
+        // (`join().unwrap_or(0)`): a bug gave a half-drawn frame and exit
+        // 0. Every fork-join helper must resume the panic instead.
+        let quiet = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let mapped = std::panic::catch_unwind(|| {
+            map_threads(vec![1u32, 2, 3], |x| {
+                assert!(x != 2, "worker 2 fails");
+                x
+            })
+        });
+        let each = std::panic::catch_unwind(|| {
+            let mut items = vec![1u32, 2, 3, 4];
+            for_each(&mut items, 2, |x| assert!(*x != 3, "item 3 fails"));
+        });
+        let rows_run = std::panic::catch_unwind(|| {
+            let mut buf = vec![0u8; 8];
+            rows(&mut buf, 2, 2, |first, _| {
+                assert!(first == 0, "second run fails")
+            });
+        });
+        std::panic::set_hook(quiet);
+        let message = |r: std::thread::Result<_>| {
+            let payload = r.err().expect("the panic must reach the caller");
+            payload
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| payload.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+                .unwrap_or_default()
+        };
+        assert_eq!(message(mapped.map(|_| ())), "worker 2 fails");
+        // `thread::scope` re-panics for threads nobody joined (with its
+        // own message): the failure is not lost either.
+        assert!(each.is_err(), "for_each lost a worker's panic");
+        assert!(rows_run.is_err(), "rows lost a worker's panic");
+    }
 
     #[test]
     fn every_item_once_whatever_the_thread_count() {

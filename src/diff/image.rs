@@ -22,6 +22,7 @@ use std::path::Path;
 use image::{ImageDecoder, RgbImage, RgbaImage};
 
 use crate::error::{Error, Location, Result};
+use crate::input::MAX_PNG_PIXELS;
 
 /// The PNG file signature.
 const PNG_SIGNATURE: &[u8; 8] = b"\x89PNG\r\n\x1a\n";
@@ -284,10 +285,7 @@ impl Image {
     /// [`Error::Image`] naming the file.
     pub fn load_png(path: impl AsRef<Path>) -> Result<Image> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = crate::input::read_bounded(path, crate::input::MAX_PNG_BYTES, "a PNG file")?;
         Image::decode_png(&bytes, path)
     }
 
@@ -311,10 +309,22 @@ impl Image {
         let decoder = image::codecs::png::PngDecoder::with_limits(Cursor::new(bytes), limits)
             .map_err(|e| fail(format!("truncated or corrupt PNG: {}", one_line(&e))))?;
         let (width, height) = decoder.dimensions();
+        let pixels = u64::from(width) * u64::from(height);
+        if pixels > MAX_PNG_PIXELS {
+            return Err(Error::input(
+                Location::file(path),
+                format!("the PNG declares {width}x{height} pixels, more than the {MAX_PNG_PIXELS} an image may have"),
+            ));
+        }
         let color = decoder.color_type();
         let total = usize::try_from(decoder.total_bytes())
             .map_err(|_| fail("the image is too large".into()))?;
-        let mut buf = vec![0u8; total];
+        let mut buf = Vec::new();
+        crate::input::try_reserve(&mut buf, total, path, "the decoded PNG")?;
+        buf.resize(total, 0);
+        // The RGBA pixels made from it.
+        let mut px8: Vec<[u8; 4]> = Vec::new();
+        crate::input::try_reserve(&mut px8, pixels as usize, path, "the decoded PNG")?;
         decoder
             .read_image(&mut buf)
             .map_err(|e| fail(format!("truncated or corrupt PNG: {}", one_line(&e))))?;
@@ -327,17 +337,23 @@ impl Image {
         let mut image = match color {
             C::L8 | C::La8 | C::Rgb8 | C::Rgba8 => {
                 let n = usize::from(color.channel_count());
-                let px = buf.chunks_exact(n).map(|p| expand8(p, n)).collect();
-                Image::from_pixels8(width, height, px)
+                px8.extend(buf.chunks_exact(n).map(|p| expand8(p, n)));
+                Image::from_pixels8(width, height, px8)
             }
             C::L16 | C::La16 | C::Rgb16 | C::Rgba16 => {
                 let n = usize::from(color.channel_count());
-                let samples: Vec<u16> = buf
-                    .chunks_exact(2)
-                    .map(|b| u16::from_ne_bytes([b[0], b[1]]))
-                    .collect();
-                let px = samples.chunks_exact(n).map(|p| expand16(p, n)).collect();
-                Image::from_pixels16(width, height, px)
+                drop(px8);
+                let mut px16: Vec<[u16; 4]> = Vec::new();
+                crate::input::try_reserve(&mut px16, pixels as usize, path, "the decoded PNG")?;
+                px16.extend(buf.chunks_exact(2 * n).map(|p| {
+                    let mut s = [0u16; 4];
+                    for (k, v) in s.iter_mut().take(n).enumerate() {
+                        *v = u16::from_ne_bytes([p[2 * k], p[2 * k + 1]]);
+                    }
+                    expand16(&s[..n], n)
+                }));
+                drop(buf);
+                Image::from_pixels16(width, height, px16)
             }
             other => {
                 return Err(fail(format!("unsupported PNG colour type {other:?}")));

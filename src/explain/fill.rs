@@ -277,10 +277,22 @@ impl<'a> Ctx<'a> {
     /// lines when there are more than [`MAX_LINE_FRAMES`].
     fn line_frames(&self, out: &mut Frames, trace: &Trace) -> Result<()> {
         let s = self.s;
-        let lines = &trace.lines;
+        // Only the scan lines the zoomed grid shows (all of them unless the
+        // polygon is cropped): a line's text is about cells one can see.
+        let g = &self.grid;
+        let lo = trace.lines.partition_point(|l| l.row < g.y0);
+        let hi = trace.lines.partition_point(|l| l.row < g.y0 + g.rows);
+        let lines = &trace.lines[lo..hi.max(lo)];
+        if lines.is_empty() {
+            return self.no_line_frame(out, trace);
+        }
         let per = lines.len().div_ceil(MAX_LINE_FRAMES);
         let groups: Vec<&[TraceLine]> = lines.chunks(per).collect();
-        let mut shown = 0;
+        let mut shown = s
+            .fragments
+            .iter()
+            .take_while(|f| i64::from(f.row) < lines[0].row)
+            .count();
         for (gi, group) in groups.iter().enumerate() {
             let last = group[group.len() - 1].row;
             let done = s
@@ -312,6 +324,15 @@ impl<'a> Ctx<'a> {
             self.strip(&mut c, shown..done);
             let mut p = Panel::default();
             line_panel(&mut p, s, trace, group, now);
+            if lines.len() < trace.lines.len() {
+                p.dim(format!(
+                    "(the grid shows scan lines {}..={} of {}..={}; the others are filled the same way)",
+                    lines[0].row,
+                    lines[lines.len() - 1].row,
+                    trace.lines[0].row,
+                    trace.lines[trace.lines.len() - 1].row
+                ));
+            }
             out.push(c, p, if group.len() == 1 { 900 } else { 1100 }, &title);
             shown = done;
         }

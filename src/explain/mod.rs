@@ -77,15 +77,24 @@ pub fn explain_triangle(
     fill::frames(scene, &s, name)
 }
 
+/// The file name of frame `k` in [`write_frames`]: `frame-000.png`,
+/// `frame-001.png`, … (at least three digits).
+#[must_use]
+pub fn frame_name(k: usize) -> String {
+    format!("frame-{k:03}.png")
+}
+
 /// Writes every frame as `frame-000.png`, `frame-001.png`, … into `dir`
-/// (created if missing), atomically each.
+/// (created if missing), atomically each; then removes the frames of an
+/// earlier, longer run (files named as [`frame_name`] gives for a number
+/// past this run's last frame), and nothing else.
 pub fn write_frames(ex: &Explanation, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
     })?;
     for (k, f) in ex.frames.iter().enumerate() {
-        let path = dir.join(format!("frame-{k:03}.png"));
+        let path = dir.join(frame_name(k));
         crate::output::save_png(
             f.image.as_raw(),
             f.image.width(),
@@ -93,6 +102,32 @@ pub fn write_frames(ex: &Explanation, dir: &Path) -> Result<()> {
             image::ExtendedColorType::Rgba8,
             &path,
         )?;
+    }
+    remove_stale_frames(dir, ex.frames.len())
+}
+
+/// Removes the regular files in `dir` named `frame_name(k)` for a
+/// `k >= kept`.
+fn remove_stale_frames(dir: &Path, kept: usize) -> Result<()> {
+    let io = |source: std::io::Error| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let entry = entry.map_err(io)?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else {
+            continue;
+        };
+        let number = name
+            .strip_prefix("frame-")
+            .and_then(|r| r.strip_suffix(".png"))
+            .filter(|d| d.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|d| d.parse::<usize>().ok());
+        let stale = number.is_some_and(|k| k >= kept && frame_name(k) == name);
+        if stale && entry.file_type().map_err(io)?.is_file() {
+            std::fs::remove_file(entry.path()).map_err(io)?;
+        }
     }
     Ok(())
 }

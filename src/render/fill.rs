@@ -310,13 +310,9 @@ pub(super) fn raster_stage(
     if t == 1 {
         return per_thread.into_iter().map(work).sum();
     }
-    std::thread::scope(|s| {
-        let handles: Vec<_> = per_thread
-            .into_iter()
-            .map(|b| s.spawn(move || work(b)))
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or(0)).sum()
-    })
+    crate::parallel::map_threads(per_thread, work)
+        .into_iter()
+        .sum()
 }
 
 /// Which thread fills each band: `threads` contiguous runs of bands of

@@ -21,9 +21,14 @@
 //!   values.
 //!
 //! Normals: a part whose face vertices all carry `vn` normals uses them,
-//! normalised (a zero normal stays zero; the shader then uses the face
-//! normal); otherwise its normals are computed with
+//! normalised; otherwise its normals are computed with
 //! [`Mesh::compute_normals`] (angle-weighted), discarding any partial ones.
+//! A `vn` of zero length or with a non-finite component (`nan`, `inf`, a
+//! number beyond `f32`) is repaired from the geometry: a vertex using it
+//! gets the angle-weighted normal of every face around its position, and
+//! [`ObjData::warnings`] says how many were replaced and where the first
+//! was (a vertex whose faces are all degenerate keeps a zero normal, and
+//! the shader uses the face normal there).
 //! Materials map `Ka`, `Kd`, `Ks`, `Ns` onto [`Material`] (`Ns` absent: 1),
 //! and transparency: `d` (dissolve, the opacity) gives k_t = 1 − d, `Tr`
 //! (transparency) gives k_t = Tr when there is no `d` (a material with both
@@ -34,7 +39,7 @@
 //! place, transform or tessellate anything.
 
 use std::cell::Cell;
-use std::collections::HashSet;
+use std::collections::{BTreeMap, HashSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -48,6 +53,9 @@ use crate::error::{Error, Location, Result};
 pub struct ObjData {
     /// The parts, in file order; never empty when returned by [`load_obj`].
     pub parts: Vec<ObjPart>,
+    /// What was repaired while loading, one line each, located at the
+    /// file (normals of zero length or not finite).
+    pub warnings: Vec<String>,
 }
 
 /// One part of an OBJ file: the faces of one object or group that share a
@@ -68,10 +76,7 @@ pub struct ObjPart {
 /// `vn`, `vt`, `f`, `mtllib`, `usemtl`, `Kd`, …) for anything invalid,
 /// including a missing or broken MTL library, and an OBJ with no faces.
 pub fn load_obj(path: &Path) -> Result<ObjData> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = crate::input::read_bounded(path, crate::input::MAX_OBJ_BYTES, "an OBJ file")?;
     let scan = scan_obj(path, &bytes)?;
     if scan.faces == 0 {
         return Err(Error::input(
@@ -112,12 +117,14 @@ pub fn load_obj(path: &Path) -> Result<ObjData> {
         .file_stem()
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     let mut parts = Vec::new();
+    let mut repaired_vertices = 0;
     for model in models {
         let m = model.mesh;
         if m.indices.is_empty() {
             continue;
         }
-        let mesh = convert_mesh(path, &m)?;
+        let (mesh, repaired) = convert_mesh(path, &m)?;
+        repaired_vertices += repaired;
         let material = m
             .material_id
             .and_then(|id| materials.get(id))
@@ -130,11 +137,20 @@ pub fn load_obj(path: &Path) -> Result<ObjData> {
             "no triangles (the file has no faces)",
         ));
     }
-    Ok(ObjData { parts })
+    let mut warnings = Vec::new();
+    if let Some(line) = scan.bad_normal_line {
+        warnings.push(format!(
+            "{}:{line}: vn: {} normals of zero length or not finite (the first here); the {repaired_vertices} vertices using them get normals computed from the faces",
+            path.display(),
+            scan.bad_normals
+        ));
+    }
+    Ok(ObjData { parts, warnings })
 }
 
-/// A `tobj` mesh as ours: finite positions, normals given or computed.
-fn convert_mesh(path: &Path, m: &tobj::Mesh) -> Result<Mesh> {
+/// A `tobj` mesh as ours: finite positions, normals given (zero ones
+/// repaired, their number returned) or computed.
+fn convert_mesh(path: &Path, m: &tobj::Mesh) -> Result<(Mesh, usize)> {
     let vec3 = |c: &[f32]| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]));
     let positions: Vec<DVec3> = m.positions.chunks_exact(3).map(vec3).collect();
     if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
@@ -167,9 +183,46 @@ fn convert_mesh(path: &Path, m: &tobj::Mesh) -> Result<Mesh> {
     } else {
         mesh.compute_normals();
     }
+    let repaired = repair_normals(&mut mesh);
     mesh.validate()
         .map_err(|e| Error::Internal(format!("mesh loaded from {}: {e}", path.display())))?;
-    Ok(mesh)
+    Ok((mesh, repaired))
+}
+
+/// Gives every vertex with a zero normal the angle-weighted normal of all
+/// the faces around its position (vertices at bit-identical positions
+/// merged, so that a vertex split off by its bad `vn` still sees its
+/// neighbours' faces); returns how many vertices had a zero normal.
+fn repair_normals(mesh: &mut Mesh) -> usize {
+    let bad: Vec<usize> = (0..mesh.normals.len())
+        .filter(|&i| mesh.normals[i] == DVec3::ZERO)
+        .collect();
+    if bad.is_empty() {
+        return 0;
+    }
+    let mut index: BTreeMap<[u64; 3], u32> = BTreeMap::new();
+    let mut unique = Vec::new();
+    let remap: Vec<u32> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let key = p.to_array().map(f64::to_bits);
+            *index.entry(key).or_insert_with(|| {
+                unique.push(*p);
+                (unique.len() - 1) as u32
+            })
+        })
+        .collect();
+    let triangles = mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| remap.get(i as usize).copied().unwrap_or(0)))
+        .collect();
+    let merged = Mesh::with_computed_normals(unique, triangles);
+    for &i in &bad {
+        mesh.normals[i] = merged.normals[remap[i] as usize];
+    }
+    bad.len()
 }
 
 /// An MTL material as ours, named `"<stem>:<name>"`.
@@ -210,6 +263,11 @@ struct ObjScan {
     libraries: Vec<String>,
     /// The number of faces.
     faces: usize,
+    /// The `vn` statements of zero length or with a non-finite component
+    /// (handed to `tobj` as `vn 0 0 0`, repaired after loading).
+    bad_normals: usize,
+    /// The line of the first of them.
+    bad_normal_line: Option<usize>,
 }
 
 /// The lines of a file, 1-based, without `\n` / `\r\n`, as UTF-8.
@@ -258,6 +316,8 @@ fn scan_obj(path: &Path, bytes: &[u8]) -> Result<ObjScan> {
         text: String::with_capacity(bytes.len()),
         libraries: Vec::new(),
         faces: 0,
+        bad_normals: 0,
+        bad_normal_line: None,
     };
     let (mut n_v, mut n_vt, mut n_vn) = (0usize, 0usize, 0usize);
     let mut material_names: HashSet<String> = HashSet::new();
@@ -296,11 +356,20 @@ fn scan_obj(path: &Path, bytes: &[u8]) -> Result<ObjScan> {
                         words.len()
                     )));
                 }
-                for w in &words {
-                    finite_f32(w, "normal component").map_err(err)?;
+                let mut n = [0f32; 3];
+                for (c, w) in n.iter_mut().zip(&words) {
+                    *c = w
+                        .parse::<f32>()
+                        .map_err(|_| err(format!("normal component {w:?} is not a number")))?;
                 }
                 n_vn += 1;
-                let _ = writeln!(scan.text, "vn {} {} {}", words[0], words[1], words[2]);
+                if n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0) {
+                    let _ = writeln!(scan.text, "vn {} {} {}", words[0], words[1], words[2]);
+                } else {
+                    scan.bad_normals += 1;
+                    scan.bad_normal_line.get_or_insert(number);
+                    scan.text.push_str("vn 0 0 0\n");
+                }
             }
             "f" => {
                 if words.len() < 3 {
@@ -461,12 +530,18 @@ fn read_libraries(
     let mut text = String::new();
     for file in files {
         let mtl = dir.join(file);
-        let bytes = std::fs::read(&mtl).map_err(|e| {
-            Error::input(
-                at(),
-                format!("cannot read material library {}: {e}", mtl.display()),
-            )
-        })?;
+        let bytes = crate::input::read_bounded(&mtl, crate::input::MAX_OBJ_BYTES, "an MTL file")
+            .map_err(|e| {
+                let e = match e {
+                    Error::Io { source, .. } => source.to_string(),
+                    Error::Input { message, .. } => message,
+                    other => other.to_string(),
+                };
+                Error::input(
+                    at(),
+                    format!("cannot read material library {}: {e}", mtl.display()),
+                )
+            })?;
         scan_mtl(&mtl, &bytes, names)?;
         // Checked as UTF-8 by `scan_mtl`.
         text.push_str(&String::from_utf8_lossy(&bytes));
@@ -685,9 +760,9 @@ mod tests {
         let (loc, msg) = input_error(load("v 1e38 0 0 1e-10\nv 0 0 0\nv 0 1 0\nf 1 2 3\n"));
         assert_eq!((loc.line, loc.field), at(1, "v"));
         assert!(msg.contains("not finite"), "{msg}");
-        let (loc, msg) = input_error(load("v 0 0 0\nvn 0 inf 0\n"));
+        let (loc, msg) = input_error(load("v 0 0 0\nvn 0 x 0\n"));
         assert_eq!((loc.line, loc.field), at(2, "vn"));
-        assert_eq!(msg, "normal component \"inf\" is not finite");
+        assert_eq!(msg, "normal component \"x\" is not a number");
         let (loc, _) = input_error(load("vt 0.5 NaN\n"));
         assert_eq!((loc.line, loc.field), at(1, "vt"));
         let (loc, msg) = input_error(load("v 0 0 zero\n"));
@@ -764,12 +839,61 @@ mod tests {
     }
 
     #[test]
-    fn given_normals_are_normalised_and_zero_kept() {
+    fn given_normals_are_normalised_and_bad_ones_repaired_with_a_warning() {
         let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 3\nvn 0 0 0\nf 1//1 2//1 3//2\n";
-        let m = &load(text).unwrap().parts[0].mesh;
+        let data = load(text).unwrap();
+        let m = &data.parts[0].mesh;
         assert_eq!(m.positions.len(), 3);
-        assert_eq!(m.normals.iter().filter(|n| **n == DVec3::Z).count(), 2);
-        assert_eq!(m.normals.iter().filter(|n| **n == DVec3::ZERO).count(), 1);
+        // The zero normal is the face's (+Z, counter-clockwise), from the
+        // geometry.
+        assert!(m.normals.iter().all(|n| (*n - DVec3::Z).length() < 1e-12));
+        assert_eq!(data.warnings.len(), 1, "{:?}", data.warnings);
+        let w = &data.warnings[0];
+        assert!(
+            w.contains("model.obj:5: vn: 1 normals") && w.contains("1 vertices"),
+            "{w}"
+        );
+        // NaN, infinite and beyond-f32 components: the same repair.
+        for bad in ["nan 0 0", "0 inf 0", "0 0 1e39", "-0 0 0"] {
+            let text = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn {bad}\nf 1//1 2//1 3//2\n");
+            let data = load(&text).unwrap();
+            let m = &data.parts[0].mesh;
+            assert!(
+                m.normals.iter().all(|n| (*n - DVec3::Z).length() < 1e-12),
+                "{bad}"
+            );
+            assert_eq!(data.warnings.len(), 1, "{bad}");
+        }
+        // Good normals: no warning.
+        let good = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n";
+        assert!(load(good).unwrap().warnings.is_empty());
+    }
+
+    #[test]
+    fn a_repaired_normal_sees_every_face_around_its_position() {
+        // A vertex split off by its own bad normal: its repaired normal is
+        // that of both faces (a ridge: the average of +Z and +X), not of
+        // the one face that uses the split copy.
+        let text = "v 0 0 0\nv 0 1 0\nv -1 0 0\nv 0 0 -1\n\
+                    vn 0 0 1\nvn 1 0 0\nvn nan nan nan\n\
+                    f 3//1 1//3 2//1\nf 1//2 4//2 2//2\n";
+        let data = load(text).unwrap();
+        let m = &data.parts[0].mesh;
+        let fixed = m
+            .positions
+            .iter()
+            .zip(&m.normals)
+            .filter(|(p, _)| **p == DVec3::ZERO)
+            .map(|(_, n)| *n)
+            .collect::<Vec<_>>();
+        // Two copies of the origin: one with the bad normal, repaired, one
+        // with +X.
+        assert_eq!(fixed.len(), 2, "{fixed:?}");
+        let want = (DVec3::Z + DVec3::X).normalize();
+        assert!(
+            fixed.iter().any(|n| (*n - want).length() < 1e-12),
+            "{fixed:?}"
+        );
     }
 
     #[test]

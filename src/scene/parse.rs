@@ -82,15 +82,20 @@ impl Scene {
     /// [`Error::Io`]; everything wrong with the content is [`Error::Input`]
     /// with a line, column and field.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene> {
+        Scene::from_file_with_warnings(path).map(|(scene, _)| scene)
+    }
+
+    /// [`Scene::from_file`], and what was repaired on the way, one line
+    /// each (located at the file, such as an OBJ's normals of zero length
+    /// that were computed from its faces instead). The command prints them.
+    pub fn from_file_with_warnings(path: impl AsRef<Path>) -> Result<(Scene, Vec<String>)> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes =
+            crate::input::read_bounded(path, crate::input::MAX_SCENE_BYTES, "a scene file")?;
         let text =
             std::str::from_utf8(&bytes).map_err(|e| not_utf8(&bytes, e.valid_up_to(), path))?;
         let base_dir = path.parent().unwrap_or(Path::new(""));
-        Scene::from_toml_str(text, base_dir, Some(path))
+        parse_scene(text, base_dir, Some(path))
     }
 
     /// Reads a scene from TOML text.
@@ -100,12 +105,17 @@ impl Scene {
     /// text that did not come from a file). The result has passed
     /// [`Scene::validate`].
     pub fn from_toml_str(text: &str, base_dir: &Path, label: Option<&Path>) -> Result<Scene> {
-        let ctx = Ctx::new(text, label, base_dir);
-        let root = DeTable::parse(text).map_err(|e| ctx.syntax_error(&e))?;
-        let scene = decode_scene(&ctx, &root)?;
-        scene.validate().map_err(|e| ctx.with_label(e))?;
-        Ok(scene)
+        parse_scene(text, base_dir, label).map(|(scene, _)| scene)
     }
+}
+
+/// The scene of `text` and its warnings.
+fn parse_scene(text: &str, base_dir: &Path, label: Option<&Path>) -> Result<(Scene, Vec<String>)> {
+    let ctx = Ctx::new(text, label, base_dir);
+    let root = DeTable::parse(text).map_err(|e| ctx.syntax_error(&e))?;
+    let scene = decode_scene(&ctx, &root)?;
+    scene.validate().map_err(|e| ctx.with_label(e))?;
+    Ok((scene, ctx.take_warnings()))
 }
 
 /// Decodes the whole document.

@@ -98,8 +98,29 @@ pub fn tessellate(shape: &Shape) -> Arc<Mesh> {
 }
 
 /// The largest `segments` or `rings` count used; larger values are lowered
-/// to it. With it every vertex index fits a `u32`.
+/// to it. With it every vertex index fits a `u32`. A scene file's larger
+/// count is an error (`Scene::validate`), as is a primitive of more than
+/// [`crate::input::MAX_PRIMITIVE_TRIANGLES`] triangles.
 pub(crate) const MAX_COUNT: u32 = 65535;
+
+/// The number of triangles [`tessellate`] makes of `shape` (the counts
+/// raised and lowered as it does), computed without tessellating.
+#[must_use]
+pub(crate) fn triangle_count(shape: &Shape) -> u64 {
+    let c = |n: u32, min: u32| u64::from(clamp_count(n, min));
+    match shape {
+        Shape::Mesh(m) => m.triangles.len() as u64,
+        &Shape::Sphere {
+            segments, rings, ..
+        } => 2 * c(segments, 3) * (c(rings, 2) - 1),
+        Shape::Plane { .. } => 2,
+        Shape::Cube { .. } => 12,
+        &Shape::Cylinder { segments, .. } => 4 * c(segments, 3),
+        &Shape::Torus {
+            segments, rings, ..
+        } => 2 * c(segments, 3) * c(rings, 3),
+    }
+}
 
 /// `count` raised to `min` and lowered to [`MAX_COUNT`].
 fn clamp_count(count: u32, min: u32) -> u32 {

@@ -28,11 +28,15 @@
 
 use glam::DVec3;
 
+use super::primitives::{triangle_count, MAX_COUNT};
 use super::{
     Camera, Light, LightKind, Material, Object, Scene, Shape, MAX_IMAGE_SIZE, MAX_SAMPLES,
     MAX_SUPERSAMPLE,
 };
 use crate::error::{Error, Location, Result};
+use crate::input::{
+    MAX_LIGHTS, MAX_MATERIALS, MAX_OBJECTS, MAX_PRIMITIVE_TRIANGLES, MAX_TRIANGLES,
+};
 
 /// A value that must be finite and > 0 (the display settings' rule).
 pub(crate) use crate::scene::display_settings::check_positive as positive;
@@ -161,6 +165,62 @@ pub(crate) fn kt(v: f64) -> Option<String> {
     (!(0.0..=1.0).contains(&v)).then(|| format!("must be in [0, 1], got {v}"))
 }
 
+/// A primitive's size: each `segments` / `rings` count at most
+/// [`MAX_COUNT`], and at most [`MAX_PRIMITIVE_TRIANGLES`] triangles
+/// (counts that are each allowed can multiply to far more). A mesh has
+/// no rule here (its file has a bound of its own).
+pub(crate) fn primitive_size(shape: &Shape) -> Option<String> {
+    let counts: &[(&str, u32)] = match shape {
+        Shape::Sphere {
+            segments, rings, ..
+        }
+        | Shape::Torus {
+            segments, rings, ..
+        } => &[("segments", *segments), ("rings", *rings)],
+        Shape::Cylinder { segments, .. } => &[("segments", *segments)],
+        _ => &[],
+    };
+    if let Some((key, n)) = counts.iter().find(|(_, n)| *n > MAX_COUNT) {
+        return Some(format!("{key} must be at most {MAX_COUNT}, got {n}"));
+    }
+    let triangles = triangle_count(shape);
+    (!matches!(shape, Shape::Mesh(_)) && triangles > MAX_PRIMITIVE_TRIANGLES).then(|| {
+        format!(
+            "{triangles} triangles, more than the {MAX_PRIMITIVE_TRIANGLES} a primitive may have (lower segments or rings)"
+        )
+    })
+}
+
+/// The objects of a scene counted as they are read, so that a file cannot
+/// make the parser load more than a scene may hold before
+/// [`Scene::validate`] sees it.
+#[derive(Debug, Default)]
+pub(crate) struct Budget {
+    objects: usize,
+    triangles: u64,
+}
+
+impl Budget {
+    /// Counts `objects` in; the message once the scene holds more than
+    /// [`MAX_OBJECTS`] objects or [`MAX_TRIANGLES`] triangles.
+    pub(crate) fn add(&mut self, objects: &[Object]) -> Option<String> {
+        self.objects += objects.len();
+        for o in objects {
+            self.triangles = self.triangles.saturating_add(triangle_count(&o.shape));
+        }
+        if self.objects > MAX_OBJECTS {
+            Some(format!("more than {MAX_OBJECTS} objects"))
+        } else if self.triangles > MAX_TRIANGLES {
+            Some(format!(
+                "{} triangles so far, more than the {MAX_TRIANGLES} a scene may have",
+                self.triangles
+            ))
+        } else {
+            None
+        }
+    }
+}
+
 /// The message for an integer outside `min..=max` (also the reader's,
 /// for a bounded integer).
 pub(crate) fn in_range(v: i64, min: i64, max: i64) -> Option<String> {
@@ -224,11 +284,29 @@ impl Scene {
         if self.objects.is_empty() {
             return Err(bad("objects", "the scene needs at least one object"));
         }
+        check_counts(self)?;
         for (i, o) in self.objects.iter().enumerate() {
             check_object(i, o, self.materials.len())?;
         }
         Ok(())
     }
+}
+
+/// The numbers of lights, materials, objects and triangles.
+fn check_counts(scene: &Scene) -> Result<()> {
+    if scene.lights.len() > MAX_LIGHTS {
+        let message = format!("{} lights, more than {MAX_LIGHTS}", scene.lights.len());
+        return Err(bad("lights", message));
+    }
+    if scene.materials.len() > MAX_MATERIALS {
+        let n = scene.materials.len();
+        return Err(bad(
+            "materials",
+            format!("{n} materials, more than {MAX_MATERIALS}"),
+        ));
+    }
+    let mut budget = Budget::default();
+    check("objects", budget.add(&scene.objects))
 }
 
 /// `[camera]`.
@@ -318,5 +396,5 @@ fn check_object(i: usize, o: &Object, materials: usize) -> Result<()> {
     if let Shape::Mesh(m) = &o.shape {
         check(&format!("objects[{i}].mesh"), m.validate_in_scene().err())?;
     }
-    Ok(())
+    check(&format!("objects[{i}]"), primitive_size(&o.shape))
 }

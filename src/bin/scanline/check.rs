@@ -118,6 +118,16 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let jobs = args.jobs.unwrap_or(cores).clamp(1, scenes.len());
     let names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
+    let mut outputs = vec![scanline::Output::folder(
+        &args.report,
+        "--report",
+        vec!["index.html".into()],
+    )];
+    if args.bless {
+        let goldens = names.iter().map(|n| format!("{n}.png")).collect();
+        outputs.push(scanline::Output::folder(&args.golden, "--golden", goldens));
+    }
+    scanline::check_outputs(&outputs)?;
     let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
 
     let start = Instant::now();

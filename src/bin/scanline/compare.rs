@@ -78,6 +78,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
         "--vary"
     };
     let rows = variants(&text, &base, label.as_deref(), &vary, flag)?;
+    scanline::check_outputs(&[scanline::Output::file(&args.output, "--output")])?;
     let reference = reference_variant(&args.reference, &text, &base, label.as_deref())?;
     let reference = match reference {
         Some(v) => {

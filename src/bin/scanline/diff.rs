@@ -68,6 +68,9 @@ pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
         .with_max_delta(args.max_delta)
         .with_fail_over(fail_over);
     tolerance.validate().map_err(flag_error)?;
+    if let Some(out) = &args.out {
+        scanline::check_outputs(&[scanline::Output::file(out, "--out")])?;
+    }
     let a = Image::load_png(&args.a)?;
     let b = Image::load_png(&args.b)?;
     if a.dimensions() != b.dimensions() {

@@ -5,8 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use scanline::explain::{encode_gif, explain_shadows, explain_triangle, write_frames, ShadowProbe};
-use scanline::{Error, Location, Scene};
+use scanline::explain::{
+    encode_gif, explain_shadows, explain_triangle, frame_name, write_frames, ShadowProbe,
+};
+use scanline::{Error, Location, Output, Scene};
 
 use crate::render::{InterpolationArg, ShadingArg};
 
@@ -66,7 +68,7 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
     }
     let (mut scene, name) = match &args.scene {
         Some(path) => (
-            Scene::from_file(path)?,
+            crate::render::load_scene(path)?,
             path.file_name().map_or_else(
                 || path.display().to_string(),
                 |n| n.to_string_lossy().into_owned(),
@@ -74,6 +76,14 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         ),
         None => (Scene::default_scene(), "default scene".to_string()),
     };
+    let mut outputs = Vec::new();
+    if let Some(path) = &args.output {
+        outputs.push(Output::file(path, "--output"));
+    }
+    if let Some(dir) = &args.frames {
+        outputs.push(Output::folder(dir, "--frames", Vec::new()));
+    }
+    scanline::check_outputs(&outputs)?;
     if let Some(s) = args.shading {
         scene.render.shading = s.into();
     }
@@ -118,10 +128,18 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         }
     };
     if let Some(dir) = &args.frames {
+        // The frames' own names, now that their number is known.
+        let files = (0..ex.frames.len()).map(frame_name).collect();
+        scanline::check_outputs(&[Output::folder(dir, "--frames", files)])?;
+    }
+    let gif = match &args.output {
+        Some(_) => Some(encode_gif(&ex.frames)?),
+        None => None,
+    };
+    if let Some(dir) = &args.frames {
         write_frames(&ex, dir)?;
     }
-    if let Some(path) = &args.output {
-        let data = encode_gif(&ex.frames)?;
+    if let (Some(path), Some(data)) = (&args.output, gif) {
         scanline::write_atomic(path, &data)?;
     }
     Ok(ExitCode::SUCCESS)

@@ -58,6 +58,9 @@ pub fn run(args: LutArgs) -> Result<ExitCode, Error> {
     };
     args.curve.apply_checked(&mut settings)?;
     let display = Display::new(&settings)?;
+    if let Some(out) = &args.output {
+        scanline::check_outputs(&[scanline::Output::file(out, "--output")])?;
+    }
     match args.format {
         LutFormat::Png => {
             let Some(out) = &args.output else {

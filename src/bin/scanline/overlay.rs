@@ -39,6 +39,21 @@ pub fn save(scene: &Scene, frame: &Frame, path: &Path) -> Result<(), Error> {
     }
 }
 
+/// The names of the files [`write_layers`] writes for a scene with
+/// `lights` lights, of which `shadowed` cast shadows.
+pub fn layer_files(lights: usize, shadowed: &[usize]) -> Vec<String> {
+    let mut files: Vec<String> = ["color.png", "depth.png", "ambient.png", "normal.png"]
+        .map(String::from)
+        .to_vec();
+    files.extend(shadowed.iter().map(|k| format!("light-{k}-mask.png")));
+    for k in 0..lights {
+        files.push(format!("light-{k}-diffuse.png"));
+        files.push(format!("light-{k}-specular.png"));
+    }
+    files.push("composite.png".into());
+    files
+}
+
 /// Writes the frame's layers into `dir`: `color.png` (the stored image,
 /// through the display stage), `depth.png` (the depth buffer as the
 /// overlay's colour ramp), `light-K-mask.png` for each shadow-casting

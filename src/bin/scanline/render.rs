@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use scanline::{Error, Interpolation, Scene, Shading};
+use scanline::{Error, Interpolation, Output, Scene, Shading};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -107,10 +107,44 @@ fn write_masks(frame: &scanline::Frame, dir: &std::path::Path) -> Result<(), Err
     Ok(())
 }
 
+/// Reads a scene file, printing what was repaired on the way (one
+/// `warning:` line each on stderr).
+pub fn load_scene(path: &std::path::Path) -> Result<Scene, Error> {
+    let (scene, warnings) = Scene::from_file_with_warnings(path)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
+}
+
+/// Every output the command will write, checked before rendering: `-o`,
+/// and the files of `--masks` and `--layers`.
+fn outputs(args: &RenderArgs, scene: &Scene) -> Vec<Output> {
+    let shadowed: Vec<usize> = (0..scene.lights.len())
+        .filter(|&k| scene.lights[k].shadow.enabled)
+        .collect();
+    let mut out = vec![Output::file(&args.output, "--output")];
+    if let Some(dir) = &args.masks {
+        let files = shadowed
+            .iter()
+            .flat_map(|k| [format!("light-{k}.png"), format!("light-{k}-depth.png")])
+            .collect();
+        out.push(Output::folder(dir, "--masks", files));
+    }
+    if let Some(dir) = &args.layers {
+        out.push(Output::folder(
+            dir,
+            "--layers",
+            crate::overlay::layer_files(scene.lights.len(), &shadowed),
+        ));
+    }
+    out
+}
+
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     let mut scene = match &args.scene {
-        Some(path) => Scene::from_file(path)?,
+        Some(path) => load_scene(path)?,
         None => Scene::default_scene(),
     };
     if let Some(w) = args.width {
@@ -133,6 +167,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
+    scanline::check_outputs(&outputs(&args, &scene))?;
     let frame = if args.exact {
         scanline::reference::render_exact(&scene, scene.render.supersample)?
     } else {

@@ -64,12 +64,22 @@ impl Grid {
             cropped = true;
         }
         let (cols, rows) = (x1 - x0, y1 - y0);
-        let cell = (AREA.2 / cols as f32)
-            .min(AREA.3 / rows as f32)
-            .min(48.0)
-            .floor()
-            .max(2.0);
-        let ox = (AREA.0 + (AREA.2 - cell * cols as f32) / 2.0).floor();
+        let place = |left: f32, width: f32| {
+            let cell = (width / cols as f32)
+                .min(AREA.3 / rows as f32)
+                .min(48.0)
+                .floor()
+                .max(2.0);
+            (cell, (left + (width - cell * cols as f32) / 2.0).floor())
+        };
+        let (mut cell, mut ox) = place(AREA.0, AREA.2);
+        // The row labels go left of the grid: when the widest (a large
+        // image's five-digit rows) does not fit there, the grid moves
+        // right and shrinks rather than have them run into it.
+        let label = font::text_width(&format!("{}", y1 - 1), 1) as f32 + 2.0;
+        if ox < label {
+            (cell, ox) = place(label, AREA.0 + AREA.2 - label);
+        }
         let oy = (AREA.1 + (AREA.3 - cell * rows as f32) / 2.0).floor();
         Grid {
             x0,
@@ -424,12 +434,18 @@ impl Ctx<'_> {
     /// Image coordinates along the grid's edges.
     fn draw_coordinates(&self, c: &mut Canvas) {
         let g = &self.grid;
-        let step = ((24.0 / g.cell).ceil() as i64).max(1);
+        // Column labels one widest label (and a gap) apart, so that
+        // five-digit coordinates of a large image never run together;
+        // row labels a text height apart at least.
+        let widest = font::text_width(&format!("{}", g.x0 + g.cols - 1), 1) as f32 + 6.0;
+        let step = ((widest.max(24.0) / g.cell).ceil() as i64).max(1);
         for i in (0..g.cols).step_by(step as usize) {
             let (fx, _) = g.at((g.x0 + i) as f64, 0.0);
             let t = format!("{}", g.x0 + i);
             c.text(fx as i32 + 1, (g.oy - 11.0) as i32, 1, &t, DIM);
         }
+        let tall = font::CELL_HEIGHT as f32 + 4.0;
+        let step = ((tall.max(24.0) / g.cell).ceil() as i64).max(1);
         for j in (0..g.rows).step_by(step as usize) {
             let (_, fy) = g.at(0.0, (g.y0 + j) as f64);
             let t = format!("{}", g.y0 + j);

@@ -63,6 +63,9 @@ pub(super) struct Ctx<'s> {
     /// The directory relative `mesh` paths are resolved against.
     #[cfg_attr(not(feature = "obj"), allow(dead_code))]
     pub(super) base_dir: &'s Path,
+    /// What was repaired while reading (an OBJ's bad normals), one line
+    /// each.
+    warnings: std::cell::RefCell<Vec<String>>,
 }
 
 impl<'s> Ctx<'s> {
@@ -73,7 +76,19 @@ impl<'s> Ctx<'s> {
             src,
             label: label.map(Path::to_path_buf),
             base_dir,
+            warnings: std::cell::RefCell::default(),
         }
+    }
+
+    /// Records warnings (one line each).
+    #[cfg_attr(not(feature = "obj"), allow(dead_code))]
+    pub(super) fn warn(&self, lines: impl IntoIterator<Item = String>) {
+        self.warnings.borrow_mut().extend(lines);
+    }
+
+    /// The warnings recorded so far.
+    pub(super) fn take_warnings(&self) -> Vec<String> {
+        self.warnings.take()
     }
 
     /// A location naming only the file.

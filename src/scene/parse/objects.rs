@@ -50,8 +50,13 @@ pub(super) fn decode_objects(
         });
     }
     let mut objects = Vec::new();
+    let mut budget = rules::Budget::default();
     for t in &tables {
+        let first = objects.len();
         decode_object(t, materials, &mut objects)?;
+        if let Some(m) = budget.add(&objects[first..]) {
+            return Err(t.ctx.error(&t.span, &t.path, m));
+        }
     }
     Ok(objects)
 }
@@ -102,6 +107,9 @@ fn decode_object(
         );
     }
     let shape = decode_primitive(shape_name, &shape_field.table()?)?;
+    if let Some(m) = rules::primitive_size(&shape) {
+        return Err(shape_field.err(m));
+    }
     let material = material.ok_or_else(|| t.missing("material", "missing required key"))?;
     objects.push(placement.object(shape, material));
     Ok(())
@@ -214,6 +222,7 @@ fn push_mesh(
     if data.parts.is_empty() {
         return Err(field.err(format!("{} contains no faces", path.display())));
     }
+    ctx.warn(data.warnings);
     for part in data.parts {
         let index = material.unwrap_or_else(|| materials.obj_part_material(part.material));
         objects.push(placement.object(Shape::Mesh(std::sync::Arc::new(part.mesh)), index));
