@@ -62,10 +62,28 @@ pub const MAX_MATERIALS: usize = 1 << 16;
 /// The most `[[lights]]` a scene may have.
 pub const MAX_LIGHTS: usize = 1024;
 
+/// What a file must hold, checked as it is read, so that a device such as
+/// `/dev/zero` fails at its first bytes rather than at the bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Content {
+    /// Text (a scene, an OBJ, an MTL library): no NUL byte.
+    Text,
+    /// Bytes starting with a signature (a PNG's), else the message.
+    Signed(&'static [u8], &'static str),
+    /// Anything.
+    Binary,
+}
+
 /// Reads the whole file at `path`, failing with an [`Error::Input`]
 /// naming the file when it holds more than `bound` bytes (`what` names the
-/// kind of file in the message). An unreadable file is [`Error::Io`].
-pub(crate) fn read_bounded(path: &Path, bound: u64, what: &str) -> Result<Vec<u8>> {
+/// kind of file in the message), or, for [`Content::Text`], a NUL byte.
+/// An unreadable file is [`Error::Io`].
+pub(crate) fn read_bounded(
+    path: &Path,
+    bound: u64,
+    what: &str,
+    content: Content,
+) -> Result<Vec<u8>> {
     let io = |source: std::io::Error| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -75,25 +93,51 @@ pub(crate) fn read_bounded(path: &Path, bound: u64, what: &str) -> Result<Vec<u8
     let file = std::fs::File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
     if meta.is_dir() {
-        return Err(Error::input(
-            Location::file(path),
-            "is a folder, not a file",
-        ));
+        return Err(bad("is a folder, not a file".into()));
     }
     let known = meta.is_file().then(|| meta.len());
     if let Some(len) = known.filter(|&len| len > bound) {
         return Err(bad(format!("the file has {len} bytes, more than {limit}")));
     }
+    let no_memory = |n: usize| bad(format!("cannot allocate memory for its {n} bytes"));
     let mut bytes = Vec::new();
     let reserve = usize::try_from(known.unwrap_or(0)).unwrap_or(usize::MAX);
     bytes
         .try_reserve_exact(reserve)
-        .map_err(|_| bad(format!("cannot allocate memory for its {reserve} bytes")))?;
-    // `read_to_end` grows the buffer with `try_reserve` (an out-of-memory
-    // error, not an abort); the `take` ends an endless stream.
-    file.take(bound.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
+        .map_err(|_| no_memory(reserve))?;
+    // In chunks, growing the buffer fallibly; the `take` ends an endless
+    // stream one byte past the bound.
+    let mut reader = file.take(bound.saturating_add(1));
+    let mut chunk = vec![0u8; 1 << 16];
+    loop {
+        let n = match reader.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(io(e)),
+        };
+        match content {
+            Content::Text => {
+                if let Some(i) = chunk[..n].iter().position(|&b| b == 0) {
+                    let at = bytes.len() + i;
+                    return Err(bad(format!("not a text file (a NUL byte at offset {at})")));
+                }
+            }
+            Content::Signed(magic, message) => {
+                let (have, new) = (bytes.len().min(magic.len()), &chunk[..n]);
+                let want = &magic[have..];
+                let k = want.len().min(new.len());
+                if new[..k] != want[..k] {
+                    return Err(bad(message.to_owned()));
+                }
+            }
+            Content::Binary => {}
+        }
+        bytes
+            .try_reserve(n)
+            .map_err(|_| no_memory(bytes.len() + n))?;
+        bytes.extend_from_slice(&chunk[..n]);
+    }
     if bytes.len() as u64 > bound {
         return Err(bad(format!("holds more than {limit} (an endless stream?)")));
     }
@@ -126,8 +170,9 @@ mod tests {
     fn a_file_within_the_bound_is_read_whole() {
         let p = temp("small.txt");
         std::fs::write(&p, b"0123456789").unwrap();
-        assert_eq!(read_bounded(&p, 10, "a test file").unwrap(), b"0123456789");
-        let e = read_bounded(&p, 9, "a test file").unwrap_err();
+        let read = |bound| read_bounded(&p, bound, "a test file", Content::Text);
+        assert_eq!(read(10).unwrap(), b"0123456789");
+        let e = read(9).unwrap_err();
         assert!(e.is_input());
         let m = e.to_string();
         assert!(
@@ -141,20 +186,59 @@ mod tests {
     fn an_endless_device_stops_at_the_bound() {
         // /dev/zero never ends: before the bound, `fs::read` grew its
         // buffer until the allocation aborted the process.
-        let e = read_bounded(Path::new("/dev/zero"), 1 << 20, "a scene file").unwrap_err();
+        let zero = Path::new("/dev/zero");
+        let e = read_bounded(zero, 1 << 20, "a PNG file", Content::Binary).unwrap_err();
         let m = e.to_string();
         assert!(e.is_input() && m.starts_with("/dev/zero: "), "{m}");
         assert!(m.contains("endless"), "{m}");
+        // As text, at its first byte.
+        let e = read_bounded(zero, 1 << 30, "a scene file", Content::Text).unwrap_err();
+        assert!(e.to_string().ends_with("(a NUL byte at offset 0)"), "{e}");
+    }
+
+    #[test]
+    fn a_signature_is_checked_as_it_arrives() {
+        let p = temp("signed.bin");
+        let png = Content::Signed(b"\x89PNG", "not a PNG file");
+        std::fs::write(&p, b"\x89PNG and more").unwrap();
+        assert!(read_bounded(&p, 100, "x", png).is_ok());
+        std::fs::write(&p, b"\x89PN").unwrap();
+        assert!(
+            read_bounded(&p, 100, "x", png).is_ok(),
+            "short: left to the decoder"
+        );
+        std::fs::write(&p, b"GIF89a").unwrap();
+        let e = read_bounded(&p, 100, "x", png).unwrap_err();
+        assert!(e.to_string().ends_with(": not a PNG file"), "{e}");
+        #[cfg(unix)]
+        {
+            let e = read_bounded(Path::new("/dev/zero"), 1 << 30, "x", png).unwrap_err();
+            assert_eq!(e.to_string(), "/dev/zero: not a PNG file");
+        }
+    }
+
+    #[test]
+    fn a_nul_byte_ends_a_text_file() {
+        let p = temp("nul.txt");
+        let mut data = vec![b'x'; 70_000];
+        data[69_999] = 0;
+        std::fs::write(&p, &data).unwrap();
+        let e = read_bounded(&p, 1 << 20, "x", Content::Text).unwrap_err();
+        assert!(e.to_string().contains("offset 69999"), "{e}");
+        assert_eq!(
+            read_bounded(&p, 1 << 20, "x", Content::Binary).unwrap(),
+            data
+        );
     }
 
     #[test]
     fn folders_and_missing_files_are_errors() {
         let dir = temp("x").parent().unwrap().to_path_buf();
-        assert!(read_bounded(&dir, 100, "x")
+        assert!(read_bounded(&dir, 100, "x", Content::Text)
             .unwrap_err()
             .to_string()
             .contains("folder"));
-        let missing = read_bounded(&temp("missing"), 100, "x").unwrap_err();
+        let missing = read_bounded(&temp("missing"), 100, "x", Content::Text).unwrap_err();
         assert!(matches!(missing, Error::Io { .. }));
     }
 

@@ -92,12 +92,13 @@ pub use shadow_map::LightView;
 /// benchmarks and fuzz targets. Not a stable API: it changes with the code.
 #[doc(hidden)]
 pub mod internals {
+    pub use crate::clip::{outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
     };
     pub use crate::raster::{
-        fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
-        TraceEdge, TraceLine,
+        fill_polygon, first_row, signed_area2, snap, trace_polygon, Exact, FillPath, Point, Skip,
+        Trace, TraceCrossing, TraceEdge, TraceLine,
     };
     pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

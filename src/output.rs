@@ -132,7 +132,16 @@ impl Existing {
             Ok(m) if m.is_dir() => Ok(Existing::Folder),
             Ok(m) if m.is_file() => Ok(Existing::File(m.permissions())),
             Ok(_) => Ok(Existing::Special),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Existing::Nothing),
+            // Nothing can be there when a folder above is a file (the
+            // callers name that file).
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
+                Ok(Existing::Nothing)
+            }
             Err(e) => Err(e),
         }
     }

@@ -285,7 +285,12 @@ impl Image {
     /// [`Error::Image`] naming the file.
     pub fn load_png(path: impl AsRef<Path>) -> Result<Image> {
         let path = path.as_ref();
-        let bytes = crate::input::read_bounded(path, crate::input::MAX_PNG_BYTES, "a PNG file")?;
+        let bytes = crate::input::read_bounded(
+            path,
+            crate::input::MAX_PNG_BYTES,
+            "a PNG file",
+            crate::input::Content::Signed(PNG_SIGNATURE, "not a PNG file (no PNG signature)"),
+        )?;
         Image::decode_png(&bytes, path)
     }
 
@@ -302,7 +307,19 @@ impl Image {
                 "not a PNG file (no PNG signature)".into()
             }));
         }
-        // IHDR is the first chunk: its colour type is byte 25 of the file.
+        // IHDR is the first chunk: width and height are bytes 16..24, the
+        // colour type byte 25. The size is bounded before the decoder
+        // allocates anything.
+        if let (Some(b"IHDR"), Some(w), Some(h)) = (
+            bytes.get(12..16),
+            bytes.get(16..20).and_then(|b| <[u8; 4]>::try_from(b).ok()),
+            bytes.get(20..24).and_then(|b| <[u8; 4]>::try_from(b).ok()),
+        ) {
+            let (w, h) = (u32::from_be_bytes(w), u32::from_be_bytes(h));
+            if u64::from(w) * u64::from(h) > MAX_PNG_PIXELS {
+                return Err(too_many_pixels(path, w, h));
+            }
+        }
         let source_color_type = bytes.get(25).copied();
         let mut limits = image::Limits::default();
         limits.max_alloc = Some(MAX_DECODED_BYTES);
@@ -311,10 +328,7 @@ impl Image {
         let (width, height) = decoder.dimensions();
         let pixels = u64::from(width) * u64::from(height);
         if pixels > MAX_PNG_PIXELS {
-            return Err(Error::input(
-                Location::file(path),
-                format!("the PNG declares {width}x{height} pixels, more than the {MAX_PNG_PIXELS} an image may have"),
-            ));
+            return Err(too_many_pixels(path, width, height));
         }
         let color = decoder.color_type();
         let total = usize::try_from(decoder.total_bytes())
@@ -381,6 +395,16 @@ impl Image {
             }
         }
     }
+}
+
+/// A PNG larger than [`MAX_PNG_PIXELS`].
+fn too_many_pixels(path: &Path, w: u32, h: u32) -> Error {
+    Error::input(
+        Location::file(path),
+        format!(
+            "the PNG declares {w}x{h} pixels, more than the {MAX_PNG_PIXELS} an image may have"
+        ),
+    )
 }
 
 /// One decoded pixel of `n` samples (grey, grey+alpha, RGB, RGBA) as RGBA.

@@ -76,7 +76,12 @@ pub struct ObjPart {
 /// `vn`, `vt`, `f`, `mtllib`, `usemtl`, `Kd`, …) for anything invalid,
 /// including a missing or broken MTL library, and an OBJ with no faces.
 pub fn load_obj(path: &Path) -> Result<ObjData> {
-    let bytes = crate::input::read_bounded(path, crate::input::MAX_OBJ_BYTES, "an OBJ file")?;
+    let bytes = crate::input::read_bounded(
+        path,
+        crate::input::MAX_OBJ_BYTES,
+        "an OBJ file",
+        crate::input::Content::Text,
+    )?;
     let scan = scan_obj(path, &bytes)?;
     if scan.faces == 0 {
         return Err(Error::input(
@@ -530,18 +535,23 @@ fn read_libraries(
     let mut text = String::new();
     for file in files {
         let mtl = dir.join(file);
-        let bytes = crate::input::read_bounded(&mtl, crate::input::MAX_OBJ_BYTES, "an MTL file")
-            .map_err(|e| {
-                let e = match e {
-                    Error::Io { source, .. } => source.to_string(),
-                    Error::Input { message, .. } => message,
-                    other => other.to_string(),
-                };
-                Error::input(
-                    at(),
-                    format!("cannot read material library {}: {e}", mtl.display()),
-                )
-            })?;
+        let bytes = crate::input::read_bounded(
+            &mtl,
+            crate::input::MAX_OBJ_BYTES,
+            "an MTL file",
+            crate::input::Content::Text,
+        )
+        .map_err(|e| {
+            let e = match e {
+                Error::Io { source, .. } => source.to_string(),
+                Error::Input { message, .. } => message,
+                other => other.to_string(),
+            };
+            Error::input(
+                at(),
+                format!("cannot read material library {}: {e}", mtl.display()),
+            )
+        })?;
         scan_mtl(&mtl, &bytes, names)?;
         // Checked as UTF-8 by `scan_mtl`.
         text.push_str(&String::from_utf8_lossy(&bytes));

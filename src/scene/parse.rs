@@ -90,8 +90,12 @@ impl Scene {
     /// that were computed from its faces instead). The command prints them.
     pub fn from_file_with_warnings(path: impl AsRef<Path>) -> Result<(Scene, Vec<String>)> {
         let path = path.as_ref();
-        let bytes =
-            crate::input::read_bounded(path, crate::input::MAX_SCENE_BYTES, "a scene file")?;
+        let bytes = crate::input::read_bounded(
+            path,
+            crate::input::MAX_SCENE_BYTES,
+            "a scene file",
+            crate::input::Content::Text,
+        )?;
         let text =
             std::str::from_utf8(&bytes).map_err(|e| not_utf8(&bytes, e.valid_up_to(), path))?;
         let base_dir = path.parent().unwrap_or(Path::new(""));

@@ -284,11 +284,10 @@ impl Scene {
         if self.objects.is_empty() {
             return Err(bad("objects", "the scene needs at least one object"));
         }
-        check_counts(self)?;
         for (i, o) in self.objects.iter().enumerate() {
             check_object(i, o, self.materials.len())?;
         }
-        Ok(())
+        check_counts(self)
     }
 }
 
