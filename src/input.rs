@@ -68,10 +68,9 @@ pub const MAX_LIGHTS: usize = 1024;
 pub(crate) enum Content {
     /// Text (a scene, an OBJ, an MTL library): no NUL byte.
     Text,
-    /// Bytes starting with a signature (a PNG's), else the message.
+    /// Bytes starting with a signature (a PNG's), else the message (an
+    /// empty signature takes anything).
     Signed(&'static [u8], &'static str),
-    /// Anything.
-    Binary,
 }
 
 /// Reads the whole file at `path`, failing with an [`Error::Input`]
@@ -131,7 +130,6 @@ pub(crate) fn read_bounded(
                     return Err(bad(message.to_owned()));
                 }
             }
-            Content::Binary => {}
         }
         bytes
             .try_reserve(n)
@@ -187,7 +185,7 @@ mod tests {
         // /dev/zero never ends: before the bound, `fs::read` grew its
         // buffer until the allocation aborted the process.
         let zero = Path::new("/dev/zero");
-        let e = read_bounded(zero, 1 << 20, "a PNG file", Content::Binary).unwrap_err();
+        let e = read_bounded(zero, 1 << 20, "a PNG file", Content::Signed(b"", "")).unwrap_err();
         let m = e.to_string();
         assert!(e.is_input() && m.starts_with("/dev/zero: "), "{m}");
         assert!(m.contains("endless"), "{m}");
@@ -226,7 +224,7 @@ mod tests {
         let e = read_bounded(&p, 1 << 20, "x", Content::Text).unwrap_err();
         assert!(e.to_string().contains("offset 69999"), "{e}");
         assert_eq!(
-            read_bounded(&p, 1 << 20, "x", Content::Binary).unwrap(),
+            read_bounded(&p, 1 << 20, "x", Content::Signed(b"", "")).unwrap(),
             data
         );
     }

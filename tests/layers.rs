@@ -1,7 +1,8 @@
-//! Shading layers: the ambient term and each light's diffuse and
-//! specular terms, per pixel, add up to the frame's colour where nothing
-//! clips — within 1e-6 in f32, and within 2/255 once each layer is stored
-//! in 8 bits and tiny-skia adds them.
+//! Shading layers: the background, the ambient term, each light's diffuse
+//! and specular terms and the light transparent surfaces reflect, per
+//! pixel, add up to the frame's colour where nothing clips — within 1e-6
+//! in f32 (2e-6 through glass), and within 2/255 once each layer is
+//! stored in 8 bits and tiny-skia adds them (3/255 with glass).
 
 use glam::DVec3;
 use scanline::overlay::composite_layers;
@@ -179,4 +180,107 @@ fn the_command_writes_the_layers() {
     let color = image::open(dir.join("color.png")).unwrap().to_rgb8();
     assert_eq!(color, image::open(&out).unwrap().to_rgb8());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The test scene on a grey-blue background, with a glass sphere (k_t,
+/// index of refraction `ior`, two-sided: a lens) in front of the lit one.
+fn glass_scene(shading: Shading, ior: f64, shadows: bool) -> Scene {
+    let mut light = point(DVec3::new(2.0, 3.0, 2.0), 0.5);
+    light.shadow.enabled = shadows;
+    light.shadow.map_size = Some(128);
+    let mut s = scene(shading, vec![light]);
+    s.image.background = DVec3::new(0.2, 0.3, 0.4);
+    let mut glass = Material::new("glass");
+    glass.ka = DVec3::splat(0.05);
+    glass.kd = DVec3::new(0.1, 0.2, 0.3);
+    glass.ks = DVec3::splat(0.3);
+    glass.shininess = 30.0;
+    glass.kt = 0.6;
+    glass.ior = ior;
+    s.materials.push(glass);
+    let mut o = Object::new(
+        Shape::Sphere {
+            radius: 0.6,
+            segments: 16,
+            rings: 8,
+        },
+        1,
+    );
+    o.translate = DVec3::new(0.7, 0.3, 1.5);
+    o.two_sided = true;
+    s.objects.push(o);
+    s
+}
+
+/// Every layer summed per pixel: the colour where nothing clips.
+fn sum_of(layers: &scanline::ShadingLayers, i: usize, k: usize) -> f32 {
+    layers.background[i][k]
+        + layers.ambient[i][k]
+        + layers
+            .lights
+            .iter()
+            .map(|l| l.diffuse[i][k] + l.specular[i][k])
+            .sum::<f32>()
+        + layers.transparent[i][k]
+}
+
+#[test]
+fn the_background_and_glass_are_layers_too() {
+    // Before: the layer passes drew the background black and left the
+    // transparent objects out, so composite.png was black around the
+    // objects and showed the surfaces behind glass as if it were not there.
+    for shading in [Shading::Gouraud, Shading::Phong] {
+        for (ior, shadows) in [(1.0, false), (1.5, false), (1.5, true)] {
+            let s = glass_scene(shading, ior, shadows);
+            let frame = Renderer::new(&s).unwrap().with_layers(true).render();
+            let layers = frame.layers.as_ref().unwrap();
+            let (mut background, mut behind_glass) = (0, 0);
+            for (i, c) in frame.color.iter().enumerate() {
+                assert!(c.iter().all(|v| *v < 1.0), "the scene must not clip");
+                for (k, &ck) in c.iter().enumerate() {
+                    let sum = sum_of(layers, i, k);
+                    assert!(
+                        (sum - ck).abs() <= 2e-6,
+                        "{shading:?} ior {ior} shadows {shadows}: pixel {i} channel {k}: {sum} vs {ck}"
+                    );
+                }
+                background += usize::from(layers.background[i] != [0.0; 3]);
+                behind_glass += usize::from(layers.transparent[i] != [0.0; 3]);
+            }
+            assert!(
+                background > 500 && behind_glass > 100,
+                "{background} {behind_glass}"
+            );
+            // And in 8 bits, through tiny-skia: within a level per layer.
+            let composite = composite_layers(layers, frame.width, frame.height).unwrap();
+            let stored = frame.to_rgb8();
+            let worst = composite
+                .pixels()
+                .zip(stored.pixels())
+                .flat_map(|(a, b)| (0..3).map(move |k| a.0[k].abs_diff(b.0[k])))
+                .max()
+                .unwrap();
+            assert!(
+                worst <= 3,
+                "{shading:?} ior {ior}: composite off by {worst}/255"
+            );
+        }
+    }
+}
+
+#[test]
+fn without_glass_the_transparent_layer_is_empty_and_the_background_exact() {
+    let mut s = scene(Shading::Phong, vec![point(DVec3::new(2.0, 3.0, 2.0), 0.6)]);
+    s.image.background = DVec3::new(0.25, 0.5, 0.75);
+    let frame = Renderer::new(&s).unwrap().with_layers(true).render();
+    let layers = frame.layers.as_ref().unwrap();
+    assert!(layers.transparent.iter().all(|t| *t == [0.0; 3]));
+    for (i, c) in frame.color.iter().enumerate() {
+        if frame.depth[i] <= 0.0 {
+            assert_eq!(layers.background[i], [0.25, 0.5, 0.75]);
+            assert_eq!(*c, [0.25, 0.5, 0.75]);
+        } else {
+            assert_eq!(layers.background[i], [0.0; 3]);
+        }
+    }
 }

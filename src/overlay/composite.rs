@@ -1,7 +1,8 @@
 //! Compositing the renderer's shading layers with tiny-skia.
 //!
 //! [`ShadingLayers`] hold the illumination model's terms per pixel in
-//! linear f32 (ambient, each light's diffuse and specular). Each layer is
+//! linear f32 (the background, ambient, each light's diffuse and
+//! specular, the transparent surfaces' own light). Each layer is
 //! stored as 8-bit RGBA (byte = round(255·I), alpha 255: opaque, so its
 //! premultiplied and straight forms are the same bytes and the buffer
 //! becomes the pixmap without another copy) and added with tiny-skia's
@@ -32,11 +33,14 @@ pub fn layer_pixmap(layer: &[[f32; 3]], width: u32, height: u32) -> Result<Pixma
 }
 
 /// The layers added up by tiny-skia (`BlendMode::Plus`) over black, in
-/// 8 bits: ambient, then each light's diffuse and specular.
+/// 8 bits: the background, ambient, each light's diffuse and specular,
+/// then the transparent surfaces' own light.
 pub fn composite_layers(layers: &ShadingLayers, width: u32, height: u32) -> Result<RgbImage> {
     let mut c = Canvas::new(width, height, [0, 0, 0])?;
-    let all = std::iter::once(&layers.ambient)
-        .chain(layers.lights.iter().flat_map(|l| [&l.diffuse, &l.specular]));
+    let all = [&layers.background, &layers.ambient]
+        .into_iter()
+        .chain(layers.lights.iter().flat_map(|l| [&l.diffuse, &l.specular]))
+        .chain(std::iter::once(&layers.transparent));
     for layer in all {
         if layer.len() != width as usize * height as usize {
             return Err(Error::Internal("a layer of the wrong size".into()));

@@ -43,11 +43,17 @@ pub struct Frame {
 
 /// The illumination model's terms per pixel, each a layer over the image:
 /// what the renderer adds up into [`Frame::color`]. Where nothing clips
-/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1) and
-/// no transparent surface is in front, `ambient + Σ (diffuse + specular)`
-/// is the colour. The layers are of the opaque surfaces the z-buffer keeps.
+/// (no channel of the sum, nor of a Gouraud vertex colour, beyond 1),
+/// `background + ambient + Σ (diffuse + specular) + transparent` is the
+/// colour, to f32 rounding. The background, ambient and light layers are
+/// of the opaque surfaces the z-buffer keeps, as seen through whatever
+/// transparent surface is in front (each passed through the same
+/// composite as the colour, with the glass's own reflected light left
+/// out); `transparent` is that light alone.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ShadingLayers {
+    /// The background colour where no opaque surface is, else 0.
+    pub background: Vec<[f32; 3]>,
     /// k_a·I_a per pixel; 0 on the background.
     pub ambient: Vec<[f32; 3]>,
     /// Every light that lights anything, in scene order.
@@ -55,6 +61,10 @@ pub struct ShadingLayers {
     /// The visible surface's unit normal, facing the viewer, as the
     /// shading used it; 0 on the background.
     pub normal: Vec<[f32; 3]>,
+    /// The light transparent surfaces reflect, (1 − k_t)·I_reflect of each
+    /// weighted by what is in front of it; 0 where there is no
+    /// transparent surface (everywhere in a scene without one).
+    pub transparent: Vec<[f32; 3]>,
 }
 
 /// One light's terms per pixel, its shadow mask (and tint) applied.

@@ -394,23 +394,30 @@ impl Renderer {
             }
         }
         let t5 = Instant::now();
-        if let Some(lists) = &lists {
-            let composite = Composite {
-                lists,
-                optics: &self.optics,
-                rays: &self.rays,
-                far: self.far,
-                medium_ior: self.medium_ior,
-                width: w as usize,
-                height: h as usize,
-            };
-            composite.run(&mut frame.color, &frame.depth, threads);
-        }
+        let composite = lists.as_ref().map(|lists| Composite {
+            lists,
+            optics: &self.optics,
+            rays: &self.rays,
+            far: self.far,
+            medium_ior: self.medium_ior,
+            width: w as usize,
+            height: h as usize,
+        });
+        // The composite's sources are kept for the shading layers, which
+        // go through the same composite.
+        let glass = composite.as_ref().filter(|c| c.lists.len() > 0).map(|c| {
+            let sources = c.sources(&frame.depth, threads);
+            c.apply(&sources, &mut frame.color, |f| f.color);
+            (c, sources)
+        });
         let t6 = Instant::now();
         if let Ok(mut g) = self.scratch.lock() {
             *g = scratch;
         }
-        frame.layers = self.layers.then(|| self.layer_pass(frame));
+        frame.layers = self.layers.then(|| {
+            let glass = glass.as_ref().map(|(c, s)| (*c, s.as_slice()));
+            self.layer_pass(frame, glass)
+        });
         let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
         frame.stats = Stats {
             triangles: self

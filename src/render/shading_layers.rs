@@ -8,6 +8,7 @@ use glam::DVec3;
 
 use crate::light::ShadingLight;
 use crate::shade::ShadeContext;
+use crate::transparency::{Composite, Fragment, Source};
 
 use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 use super::prepare::Prepared;
@@ -33,7 +34,11 @@ impl Renderer {
     /// triangles in the same order win the same depth tests, so every
     /// layer is of the surface the frame shows; the masks (and tints) are
     /// applied as the frame's own resolve applies them.
-    pub(super) fn layer_pass(&self, frame: &Frame) -> ShadingLayers {
+    pub(super) fn layer_pass(
+        &self,
+        frame: &Frame,
+        glass: Option<(&Composite<'_>, &[Source])>,
+    ) -> ShadingLayers {
         let (w, h) = (self.width, self.height);
         let npix = w as usize * h as usize;
         let which = if self.transparent {
@@ -133,10 +138,36 @@ impl Renderer {
                 specular: shadowed(specular),
             });
         }
-        ShadingLayers {
+        let background = frame
+            .depth
+            .iter()
+            .map(|&d| if d > 0.0 { [0.0; 3] } else { self.background })
+            .collect();
+        let mut layers = ShadingLayers {
+            background,
             ambient,
             lights,
             normal,
+            transparent: vec![[0.0; 3]; npix],
+        };
+        if let Some((composite, sources)) = glass {
+            see_through_glass(&mut layers, composite, sources);
         }
+        layers
     }
+}
+
+/// The layers as seen through the transparent surfaces: each opaque layer
+/// through the frame's own composite with the glass's reflected light
+/// left out, and that light alone as the `transparent` layer. The
+/// composite is linear, so they still add up to the colour.
+fn see_through_glass(layers: &mut ShadingLayers, composite: &Composite<'_>, sources: &[Source]) {
+    let nothing = |_: &Fragment| [0.0f32; 3];
+    composite.apply(sources, &mut layers.background, nothing);
+    composite.apply(sources, &mut layers.ambient, nothing);
+    for l in &mut layers.lights {
+        composite.apply(sources, &mut l.diffuse, nothing);
+        composite.apply(sources, &mut l.specular, nothing);
+    }
+    composite.apply(sources, &mut layers.transparent, |f| f.color);
 }

@@ -71,6 +71,7 @@ pub(super) fn resolve(samples: &mut Frame, n: u32, frame: &mut Frame, threads: u
         })
         .collect();
     frame.layers = samples.layers.as_ref().map(|l| ShadingLayers {
+        background: mean3_new(&l.background, sw, n, npix, threads),
         ambient: mean3_new(&l.ambient, sw, n, npix, threads),
         lights: l
             .lights
@@ -82,6 +83,7 @@ pub(super) fn resolve(samples: &mut Frame, n: u32, frame: &mut Frame, threads: u
             })
             .collect(),
         normal: mean3_new(&l.normal, sw, n, npix, threads),
+        transparent: mean3_new(&l.transparent, sw, n, npix, threads),
     });
 }
 

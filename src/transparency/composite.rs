@@ -19,7 +19,7 @@ use crate::parallel;
 
 /// What a transmitted ray sees: a fragment, an opaque pixel, or nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Seen {
+pub(crate) enum Seen {
     /// Nothing: total internal reflection (the reflected part takes the
     /// weight).
     Reflect,
@@ -32,7 +32,7 @@ enum Seen {
 
 /// What a fragment's I_trans is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Source {
+pub(crate) enum Source {
     /// What its transmitted ray sees.
     Seen(Seen),
     /// Its ray leaves the object through the object's own back face
@@ -60,13 +60,13 @@ pub(crate) struct Composite<'a> {
 }
 
 impl Composite<'_> {
-    /// Blends every pixel that has transparent fragments, replacing its
-    /// opaque `color` by the composite. `depth` is the opaque z-buffer.
-    pub fn run(&self, color: &mut [[f32; 3]], depth: &[f32], threads: usize) {
+    /// What every fragment's transmitted ray sees (see the module docs),
+    /// `depth` being the opaque z-buffer: computed once, applied by
+    /// [`Composite::apply`] to the colour (replacing the opaque colour of
+    /// every pixel with fragments by the composite) and, for the shading
+    /// layers, to each layer.
+    pub fn sources(&self, depth: &[f32], threads: usize) -> Vec<Source> {
         let n = self.lists.len();
-        if n == 0 {
-            return;
-        }
         // Sources: pure per fragment, so in parallel over fixed runs.
         let mut sources = vec![Source::Seen(Seen::Reflect); n];
         let per = n.div_ceil(threads.max(1)).max(1);
@@ -81,6 +81,22 @@ impl Composite<'_> {
             }
         });
         drop(runs);
+        sources
+    }
+
+    /// The composite with the opaque image `color` behind the fragments
+    /// and `own(f)` as each fragment's I_reflect, written over `color` where
+    /// there are fragments. Linear in `color` and `own` together: the
+    /// shading layers seen through the glass (`own` = 0) and the glass's
+    /// own reflected light (`color` = 0, `own` = its colour) add up to the
+    /// composite of their sums.
+    pub fn apply(
+        &self,
+        sources: &[Source],
+        color: &mut [[f32; 3]],
+        own: impl Fn(&Fragment) -> [f32; 3],
+    ) {
+        let n = self.lists.len();
         // Each fragment after the one it sees (strictly later in the
         // order, so there is no cycle): a depth-first walk.
         let frags = self.lists.fragments();
@@ -110,13 +126,13 @@ impl Composite<'_> {
                 };
                 let f = &frags[t];
                 let trans = match sources[t] {
-                    Source::Seen(s) => value(f.color, s),
+                    Source::Seen(s) => value(own(f), s),
                     Source::Exit(e, s) => {
                         let exit = &frags[e];
-                        blend(exit.color, kt(exit), value(exit.color, s))
+                        blend(own(exit), kt(exit), value(own(exit), s))
                     }
                 };
-                out[t] = blend(f.color, kt(f), trans);
+                out[t] = blend(own(f), kt(f), trans);
                 done[t] = true;
                 stack.pop();
             }

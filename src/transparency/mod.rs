@@ -124,7 +124,7 @@ mod optics;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use composite::Composite;
+pub(crate) use composite::{Composite, Source};
 pub(crate) use lists::{transmittance, BandLists, Fragment, FragmentLists, ShadowFragment};
 pub(crate) use optics::Optics;
 pub use optics::{blend, refract, tint, Refraction};

@@ -42,9 +42,16 @@ pub fn save(scene: &Scene, frame: &Frame, path: &Path) -> Result<(), Error> {
 /// The names of the files [`write_layers`] writes for a scene with
 /// `lights` lights, of which `shadowed` cast shadows.
 pub fn layer_files(lights: usize, shadowed: &[usize]) -> Vec<String> {
-    let mut files: Vec<String> = ["color.png", "depth.png", "ambient.png", "normal.png"]
-        .map(String::from)
-        .to_vec();
+    let mut files: Vec<String> = [
+        "color.png",
+        "depth.png",
+        "background.png",
+        "ambient.png",
+        "normal.png",
+        "transparent.png",
+    ]
+    .map(String::from)
+    .to_vec();
     files.extend(shadowed.iter().map(|k| format!("light-{k}-mask.png")));
     for k in 0..lights {
         files.push(format!("light-{k}-diffuse.png"));
@@ -58,9 +65,11 @@ pub fn layer_files(lights: usize, shadowed: &[usize]) -> Vec<String> {
 /// through the display stage), `depth.png` (the depth buffer as the
 /// overlay's colour ramp), `light-K-mask.png` for each shadow-casting
 /// light (255 = lit), and the shading split as 8-bit linear PNGs:
-/// `ambient.png`, `light-K-diffuse.png` and `light-K-specular.png` (K the
-/// light's index in `[[lights]]`), `normal.png` (each normal n as
-/// (n + 1)/2) and `composite.png` (the shading layers added by tiny-skia).
+/// `background.png`, `ambient.png`, `light-K-diffuse.png` and
+/// `light-K-specular.png` (K the light's index in `[[lights]]`),
+/// `transparent.png` (the light glass reflects), `normal.png` (each normal
+/// n as (n + 1)/2) and `composite.png` (the layers added by tiny-skia:
+/// the colour).
 pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
     let Some(layers) = &frame.layers else {
         return Ok(());
@@ -83,6 +92,7 @@ pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
             &dir.join(format!("light-{}-mask.png", m.light)),
         )?;
     }
+    scanline::save_rgb8_png(&linear(&layers.background), &dir.join("background.png"))?;
     scanline::save_rgb8_png(&linear(&layers.ambient), &dir.join("ambient.png"))?;
     for l in &layers.lights {
         let k = l.light;
@@ -99,6 +109,7 @@ pub fn write_layers(frame: &Frame, dir: &Path) -> Result<(), Error> {
         &overlay::normal_image(&layers.normal, w, h),
         &dir.join("normal.png"),
     )?;
+    scanline::save_rgb8_png(&linear(&layers.transparent), &dir.join("transparent.png"))?;
     let composite = overlay::composite_layers(layers, w, h)?;
     scanline::save_rgb8_png(&composite, &dir.join("composite.png"))
 }

@@ -47,8 +47,10 @@ pub struct RenderArgs {
     overlay: crate::overlay::OverlayFlags,
     /// Write the frame's layers into this folder: color.png, depth.png,
     /// light-K-mask.png (shadow-casting lights), and the shading split:
-    /// ambient.png, light-K-diffuse.png, light-K-specular.png, normal.png
-    /// and composite.png (the shading layers added up by tiny-skia).
+    /// background.png, ambient.png, light-K-diffuse.png,
+    /// light-K-specular.png, transparent.png (the light glass reflects),
+    /// normal.png and composite.png (the layers added up by tiny-skia: the
+    /// colour, where nothing clips).
     #[arg(long, value_name = "DIR")]
     layers: Option<PathBuf>,
     /// Render the exact reference instead (scanline::reference: an f64 ray
