@@ -10,8 +10,10 @@
 //!
 //! Crack-freedom: an edge shared by two triangles is traversed in opposite
 //! directions by them. The intersection with a plane is always computed
-//! from the inside end toward the outside end, so both triangles get the
-//! same bits for the new vertex.
+//! from the end nearer the plane (the inside one on a tie) toward the
+//! other, so both triangles get the same bits for the new vertex, and the
+//! step is at most half the edge (precise whatever the ends' magnitudes);
+//! the new vertex is then put exactly on its plane.
 //!
 //! What it does not do: culling, the divide, snapping (module `raster`).
 
@@ -174,17 +176,54 @@ fn clip_plane(
             n += 1;
         }
         if cin != nin && n < MAX_POLY {
-            // Always from the inside vertex toward the outside one.
-            let (inside, outside, din, dout) = if cin {
-                (cur, next, dc, dn)
-            } else {
-                (next, cur, dn, dc)
-            };
-            out[n] = lerp(inside, outside, din / (din - dout), n_attrs);
+            let cut = intersect(cur, next, dc, dn, n_attrs);
+            out[n] = on_plane(vol, cut, plane);
             n += 1;
         }
     }
     n
+}
+
+/// Where the edge from `a` to `b` (signed distances `da`, `db` of
+/// opposite signs) meets the plane: interpolated from the end nearer the
+/// plane (the inside one on a tie), whichever way the edge is traversed,
+/// so both triangles sharing it get the same bits. From the nearer end the
+/// step t is at most ½ and the rounding is of the size of the nearer
+/// end's coordinates; from the far end of an edge whose ends differ by
+/// more than 2⁵³ (a vertex at 6e288 and one at 3), t rounds to 1 and the
+/// point lands anywhere along the edge.
+fn intersect(a: &ClipVertex, b: &ClipVertex, da: f64, db: f64, n_attrs: usize) -> ClipVertex {
+    let a_first = if da.abs() == db.abs() {
+        da >= 0.0
+    } else {
+        da.abs() < db.abs()
+    };
+    let (from, to, df, dt) = if a_first {
+        (a, b, da, db)
+    } else {
+        (b, a, db, da)
+    };
+    lerp(from, to, df / (df - dt), n_attrs)
+}
+
+/// The intersection `v` with `plane` put exactly on the plane. The lerp
+/// leaves it off the plane by the rounding of the coordinates' own
+/// magnitude, which for a triangle far larger than the guard band (or a
+/// field of view of 1e-25 degrees) is many times the whole guard band:
+/// the polygon came out of the clip wrong (a quarter of the image for a
+/// surface that fills it). The plane's coordinate is a function of the
+/// lerp's bits, so a shared edge still clips to the same bits.
+fn on_plane(vol: &ClipVolume, mut v: ClipVertex, plane: usize) -> ClipVertex {
+    let w = if vol.ortho { 1.0 } else { v.pos.z };
+    match plane {
+        0 => v.pos.z = vol.near,
+        1 => v.pos.z = vol.far,
+        2 => v.pos.x = -vol.gx * w,
+        3 => v.pos.x = vol.gx * w,
+        4 => v.pos.y = -vol.gy * w,
+        _ => v.pos.y = vol.gy * w,
+    }
+    v
 }
 
 fn lerp(a: &ClipVertex, b: &ClipVertex, t: f64, n_attrs: usize) -> ClipVertex {
@@ -271,6 +310,86 @@ mod tests {
         let p1 = on_plane(&o1[..n1]);
         let p2 = on_plane(&o2[..n2]);
         assert!(p1.iter().any(|p| p2.contains(p)), "{p1:?} vs {p2:?}");
+    }
+
+    #[test]
+    fn a_triangle_far_beyond_the_guard_band_clips_onto_it_exactly() {
+        // A surface 1e27 clip units across around the view axis (what a
+        // field of view of 1e-25 degrees makes of a unit square): clipped,
+        // it is the guard band's square, every vertex exactly on or inside
+        // it. Before the intersections were put on their planes, the
+        // rounding of 1e27-sized coordinates (~1e11) left them far outside
+        // the ±2^21-pixel band, and the fill drew a quarter of the image.
+        let vol = ClipVolume::new(0.1, 100.0, 32, 24);
+        let s = 2.3e27;
+        for tri in [
+            [
+                v(-1.1 * s, -1.2 * s, 4.0, 0.0),
+                v(3.0 * s, -1.2 * s, 4.0, 0.0),
+                v(-1.1 * s, 2.0 * s, 4.0, 0.0),
+            ],
+            [
+                v(-1.1 * s, -1.2 * s, 4.0, 0.0),
+                v(0.9 * s, 0.8 * s, 4.0, 0.0),
+                v(-1.1 * s, 0.8 * s, 4.0, 0.0),
+            ],
+        ] {
+            let planes = tri.iter().fold(0, |c, p| c | vol.outcode(p.pos));
+            let mut out = [tri[0]; MAX_POLY];
+            let n = vol.clip(&tri, planes, 0, &mut out);
+            assert!(n >= 3);
+            for p in &out[..n] {
+                assert_eq!(vol.outcode(p.pos), 0, "{:?} outside", p.pos);
+            }
+            // Both cover the band's centre: the clipped polygon is the
+            // band's square, its four corners exactly.
+            let corners = out[..n]
+                .iter()
+                .filter(|p| p.pos.x.abs() == vol.gx * 4.0 && p.pos.y.abs() == vol.gy * 4.0)
+                .count();
+            assert_eq!((n, corners), (4, 4), "{:?}", &out[..n]);
+        }
+        // Near: exactly at w = near.
+        let tri = [
+            v(0.0, 0.0, -1e30, 0.0),
+            v(1.0, 0.0, 5.0, 0.0),
+            v(0.0, 1.0, 5.0, 0.0),
+        ];
+        let mut out = [tri[0]; MAX_POLY];
+        let n = vol.clip(&tri, outcode::NEAR, 0, &mut out);
+        assert!(out[..n].iter().all(|p| p.pos.z >= 0.1), "{:?}", &out[..n]);
+    }
+
+    #[test]
+    fn an_edge_to_a_vertex_beyond_2_pow_53_times_farther_clips_where_it_should() {
+        // Found by the raster fuzz target: interpolated from the inside
+        // end at w = 6.2e288, t rounded to 1 and the near-plane point came
+        // out at x = 0 instead of x ≈ 2.84 (a concave polygon). From the
+        // nearer end it is right, and the same bits either way round.
+        let a = v(
+            2.844_718_229_597_53,
+            -2.148_533_534_315_902,
+            -0.688_956_750_488_642_7,
+            0.0,
+        );
+        let c = v(
+            -3.709_161_983_752_511e183,
+            4.885e-284,
+            6.216_266_043_454_941e288,
+            0.0,
+        );
+        let vol = ClipVolume::new(2.589_574_799_257_06, 1e300, 12, 18);
+        let cut = |p: &ClipVertex, q: &ClipVertex| {
+            let d = |x: &ClipVertex| vol.distances(x.pos)[0];
+            on_plane(&vol, intersect(p, q, d(p), d(q), 0), 0).pos
+        };
+        let (ac, ca) = (cut(&a, &c), cut(&c, &a));
+        assert_eq!(ac, ca);
+        assert!(
+            (ac.x - 2.844_718).abs() < 1e-5 && (ac.y + 2.148_533).abs() < 1e-5,
+            "{ac:?}"
+        );
+        assert_eq!(ac.z, vol.near);
     }
 
     #[test]

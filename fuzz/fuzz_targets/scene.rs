@@ -1,28 +1,13 @@
-//! The scene parser: any bytes as a scene file. Parsing never panics; a
-//! scene that parses and is cheap enough is rendered on 1 and 2 threads
-//! and its frame checked (finite, the same bits).
+//! cargo-fuzz target `scene`: `scene::check` on every input (see
+//! `fuzz/checks/scene.rs` for what it checks).
 #![no_main]
-
-use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 
+#[path = "../checks/common.rs"]
+#[allow(dead_code)]
 mod common;
+#[path = "../checks/scene.rs"]
+mod scene;
 
-fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    match scanline::Scene::from_toml_str(text, &base, Some(Path::new("fuzz.toml"))) {
-        Ok(scene) => {
-            if common::cheap(&scene) {
-                common::render_and_check(&scene);
-            }
-        }
-        Err(e) => {
-            let m = e.to_string();
-            assert!(!m.contains('\n'), "a multi-line error: {m}");
-        }
-    }
-});
+fuzz_target!(|data: &[u8]| scene::check(data));

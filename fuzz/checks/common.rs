@@ -1,7 +1,21 @@
 //! What every target shares: rendering a scene when it is cheap enough for
 //! a fuzzing iteration, and the checks on the frame.
 
+use std::path::PathBuf;
+
 use scanline::{Scene, Shape};
+
+/// `fuzz/data`, the folder the scene target's relative mesh paths are
+/// resolved in, from the fuzz crate or from the main crate's tests.
+pub fn data_dir() -> PathBuf {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let here = root.join("data");
+    if here.join("tri.obj").exists() {
+        here
+    } else {
+        root.join("fuzz").join("data")
+    }
+}
 
 /// Whether `scene` renders in a few milliseconds: a tiny image, few
 /// triangles, small shadow maps, few area emitters.
@@ -13,9 +27,12 @@ pub fn cheap(scene: &Scene) -> bool {
         .iter()
         .map(|o| match &o.shape {
             Shape::Mesh(m) => m.triangles.len() as u64,
-            Shape::Sphere { segments, rings, .. } | Shape::Torus { segments, rings, .. } => {
-                2 * u64::from(*segments.max(&3)) * u64::from(*rings.max(&3))
+            Shape::Sphere {
+                segments, rings, ..
             }
+            | Shape::Torus {
+                segments, rings, ..
+            } => 2 * u64::from(*segments.max(&3)) * u64::from(*rings.max(&3)),
             Shape::Cylinder { segments, .. } => 4 * u64::from(*segments.max(&3)),
             _ => 12,
         })
@@ -52,7 +69,10 @@ pub fn render_and_check(scene: &Scene) {
         assert!(d.is_finite() && *d >= 0.0, "depth {d}");
     }
     for m in &a.masks {
-        assert!(m.mask.iter().all(|v| (0.0..=1.0).contains(v)), "mask out of [0, 1]");
+        assert!(
+            m.mask.iter().all(|v| (0.0..=1.0).contains(v)),
+            "mask out of [0, 1]"
+        );
     }
     let bits = |f: &scanline::Frame| -> Vec<u32> {
         f.color.iter().flatten().map(|v| v.to_bits()).collect()
