@@ -280,11 +280,20 @@ pub fn contribution(light: &ShadingLight, c: &Coefficients, p: DVec3, n: DVec3, 
     }
 }
 
-/// k_d·max(0, N·L) + k_s·max(0, N·H)^s, times the incident intensity.
+/// N·L at or below which a surface is unlit: 0 up to the rounding of a
+/// light lying in the surface's plane. A wall rotated into place has
+/// normals and positions off by ~1e-16 (`cos 90°` in f64), so a light in
+/// its plane gave N·L of ±1e-16 and, where positive, a full specular
+/// highlight (N·H need not be small when N·L is); 1e-9 is far above that
+/// rounding and far below anything visible (a diffuse term of 1e-9).
+pub const GRAZING: f64 = 1e-9;
+
+/// k_d·max(0, N·L) + k_s·max(0, N·H)^s, times the incident intensity;
+/// nothing where N·L ≤ [`GRAZING`].
 #[inline]
 fn reflect(c: &Coefficients, l: DVec3, il: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     let ndotl = n.dot(l);
-    if ndotl <= 0.0 {
+    if ndotl <= GRAZING {
         return DVec3::ZERO;
     }
     let mut term = DVec3::ZERO;

@@ -36,7 +36,9 @@
 //! the boundary is exactly where the mask changes. The sum is clamped per
 //! pixel, after the masks (plain Gouraud clamps per vertex).
 //!
-//! **Bias.** A receiver at view depth d is lit by a texel storing occluder
+//! **Bias.** A receiver is first moved [`NORMAL_OFFSET`] (half a texel of
+//! the map at its distance) along its normal; then a receiver at view
+//! depth d is lit by a texel storing occluder
 //! depth d_o when d ≤ d_o + b, with b = t·(c + s·(pcf + 1)·tan θ): t the
 //! texel's world size at the receiver, θ the angle between the normal and
 //! the light (tan θ capped at 20), c and s the light's `shadow_bias`
@@ -508,12 +510,20 @@ impl EmitterPlan {
 }
 
 impl LightView {
-    /// How much of the light reaches `p` through this view's depth `map`,
-    /// in [0, 1], for a receiver with N·L = `ndotl` > 0. A point outside
-    /// the view is lit (nothing there was rasterized to shadow it).
+    /// How much of the light reaches the receiver at `p` with unit normal
+    /// `n` through this view's depth `map`, in [0, 1], for N·L = `ndotl` >
+    /// 0. A point outside the view is lit (nothing there was rasterized to
+    /// shadow it).
     #[must_use]
-    pub fn visibility(&self, map: &[f32], p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> f32 {
-        let Some(at) = self.locate(p, ndotl, pcf, bias) else {
+    pub fn visibility(
+        &self,
+        map: &[f32],
+        (p, n): (DVec3, DVec3),
+        ndotl: f64,
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> f32 {
+        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
             return 1.0;
         };
         let n = i64::from(self.size);
@@ -542,13 +552,13 @@ impl LightView {
     pub fn transmission(
         &self,
         map: &[f32],
-        p: DVec3,
+        (p, n): (DVec3, DVec3),
         ndotl: f64,
         pcf: u32,
         bias: [f64; 2],
         through: impl Fn(usize, f64, f64) -> (f64, DVec3),
     ) -> (f64, DVec3) {
-        let Some(at) = self.locate(p, ndotl, pcf, bias) else {
+        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
             return (1.0, DVec3::ONE);
         };
         let n = i64::from(self.size);
@@ -591,8 +601,23 @@ impl LightView {
     /// show it.
     #[inline]
     #[must_use]
-    pub fn locate(&self, p: DVec3, ndotl: f64, pcf: u32, bias: [f64; 2]) -> Option<Located> {
+    pub fn locate(
+        &self,
+        p: DVec3,
+        n: DVec3,
+        ndotl: f64,
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> Option<Located> {
+        // Normal offset: the receiver is looked up NORMAL_OFFSET texels
+        // (of its own distance) along its normal.
         let c = self.matrix * p.extend(1.0);
+        let at = match self.ortho_far {
+            Some(_) => self.texel,
+            None if c.w > 0.0 => self.texel * c.w,
+            None => return None,
+        };
+        let c = self.matrix * (p + n * (NORMAL_OFFSET * at)).extend(1.0);
         let d = c.w;
         let (x, y, texel) = match self.ortho_far {
             Some(_) => (c.x, c.y, self.texel),
@@ -610,6 +635,17 @@ impl LightView {
         Some(Located { u, v, d, b })
     }
 }
+
+/// How far along its normal a receiver is looked up, in texels of the
+/// map at the receiver's distance: half a texel. The depth map holds the
+/// flat faces of a mesh while a receiver's normal is interpolated; on a
+/// finely tessellated curved surface (a scan) the two disagree by more
+/// than the slope term allows near the terminator, and isolated texels
+/// shadowed the surface they came from. Half a texel along the normal
+/// takes the look-up off its own face there (measured on
+/// `tests/extreme/scan.obj`: 20–65 such pixels at 800 × 600 without it,
+/// none with it) and moves a shadow's edge by at most half a texel.
+pub const NORMAL_OFFSET: f64 = 0.5;
 
 /// A receiver's place in a light view: texel column and row, distance
 /// along the view and depth bias. The receiver is lit through texel t
@@ -719,8 +755,14 @@ mod tests {
         let view = &e.views[e.view_for(-DVec3::Y)];
         let mut map = vec![0.0f32; 64 * 64];
         let p = DVec3::new(0.0, -1.0, 0.0);
-        assert_eq!(view.visibility(&map, p, 1.0, 0, [1.0, 1.0]), 1.0);
+        assert_eq!(
+            view.visibility(&map, (p, DVec3::Y), 1.0, 0, [1.0, 1.0]),
+            1.0
+        );
         map.fill(1.0 / 0.5); // an occluder at depth 0.5
-        assert_eq!(view.visibility(&map, p, 1.0, 0, [1.0, 1.0]), 0.0);
+        assert_eq!(
+            view.visibility(&map, (p, DVec3::Y), 1.0, 0, [1.0, 1.0]),
+            0.0
+        );
     }
 }

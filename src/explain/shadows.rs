@@ -87,12 +87,12 @@ fn default_pixel(frame: &Frame, mask: &[f32]) -> Option<(u32, u32)> {
 fn look(
     view: &LightView,
     map: &DepthMap,
-    p: DVec3,
+    (p, n): (DVec3, DVec3),
     ndotl: f64,
     pcf: u32,
     bias: [f64; 2],
 ) -> (Option<shadow_map::Located>, Vec<Texel>) {
-    let Some(at) = view.locate(p, ndotl, pcf, bias) else {
+    let Some(at) = view.locate(p, n, ndotl, pcf, bias) else {
         return (None, Vec::new());
     };
     let n = i64::from(view.size);
@@ -331,7 +331,7 @@ impl Lookup {
             look(
                 &emitter.views[view],
                 maps[view],
-                p,
+                (p, n),
                 ndotl,
                 plan.pcf,
                 plan.bias,
@@ -340,7 +340,7 @@ impl Lookup {
             (None, Vec::new())
         };
         let visibility = if ndotl > 0.0 {
-            emitter.views[view].visibility(&maps[view].q, p, ndotl, plan.pcf, plan.bias)
+            emitter.views[view].visibility(&maps[view].q, (p, n), ndotl, plan.pcf, plan.bias)
         } else {
             0.0
         };

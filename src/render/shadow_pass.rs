@@ -188,20 +188,21 @@ impl Renderer {
         let w = self.width as usize;
         let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
         // Light through at p: the scalar and the RGB fraction.
-        let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+        let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
             match at.deep {
                 Some(deep) => {
-                    view.transmission(map, p, ndotl, plan.pcf, plan.bias, |texel, d, b| {
+                    view.transmission(map, (p, n), ndotl, plan.pcf, plan.bias, |texel, d, b| {
                         transparency::transmittance(deep, &self.optics, view, texel, d, b)
                     })
                 }
                 None => {
-                    let v = f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
+                    let v = f64::from(view.visibility(map, (p, n), ndotl, plan.pcf, plan.bias));
                     (v, DVec3::splat(v))
                 }
             }
         };
         let (points, lit) = (rx.points, &**rx.lit);
+        let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
         if at.deep.is_none() && !self.tinted {
             // Nothing transparent in this view: the plain masks.
             let weight = at.weight;
@@ -213,7 +214,8 @@ impl Renderer {
                         continue;
                     };
                     if usize::from(face) == vi {
-                        *m += weight * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
+                        let pn = (p, normal(i));
+                        *m += weight * view.visibility(map, pn, ndotl, plan.pcf, plan.bias);
                     }
                 }
             };
@@ -228,7 +230,7 @@ impl Renderer {
                         continue;
                     };
                     if usize::from(face) == vi {
-                        *g = look(p, ndotl);
+                        *g = look(p, normal(i), ndotl);
                     }
                 }
             };
@@ -242,7 +244,8 @@ impl Renderer {
                     let i = start + k;
                     let (ndotl, face) = rx.frag_lit[i];
                     if ndotl > 0.0 && usize::from(face) == vi {
-                        *g = look(rx.frags[i].0, ndotl);
+                        let (p, n) = rx.frags[i];
+                        *g = look(p, n, ndotl);
                     }
                 }
             };

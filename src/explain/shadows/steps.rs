@@ -321,8 +321,13 @@ impl Shown<'_> {
                     8.0,
                 );
                 p.text(format!(
-                    "view {}: texel ({}, {}) of {}×{}",
-                    lk.view, at.u, at.v, view.size, view.size
+                    "view {}: texel ({}, {}) of {}×{}, P first moved {} texel along its normal",
+                    lk.view,
+                    at.u,
+                    at.v,
+                    view.size,
+                    view.size,
+                    num(crate::shadow_map::NORMAL_OFFSET)
                 ));
                 p.text(format!(
                     "distance from the light along the view: d = {}",
@@ -338,7 +343,7 @@ impl Shown<'_> {
                     num(plan.bias[0]),
                     num(plan.bias[1])
                 ));
-                p.dim("t is a texel's world size at the receiver: the slope term keeps a surface lit at grazing angles from shadowing itself (acne)");
+                p.dim("t is a texel's world size at the receiver: the slope term keeps a surface lit at grazing angles from shadowing itself (acne), the normal offset a curved mesh's faces near the terminator");
             }
             None if lk.ndotl > 0.0 => {
                 p.text("outside this view: nothing there was rasterized to shadow it, so it is lit")
