@@ -25,8 +25,7 @@ pub fn path(name: &str) -> PathBuf {
 
 /// The case's scene file, read.
 pub fn scene(name: &str) -> Scene {
-    Scene::from_file(path(&format!("{name}.toml")))
-        .unwrap_or_else(|e| panic!("{name}.toml: {e}"))
+    Scene::from_file(path(&format!("{name}.toml"))).unwrap_or_else(|e| panic!("{name}.toml: {e}"))
 }
 
 /// Renders with the shading layers and the lights' depth maps kept, and
@@ -41,7 +40,11 @@ pub fn render(name: &str, scene: &Scene) -> Frame {
     let t = Instant::now();
     let frame = renderer(&two).render();
     let took = t.elapsed();
-    assert!(took <= TIME_BOUND, "{name}: {took:?} (bound {TIME_BOUND:?})");
+    eprintln!("{name}: rendered in {:.0} ms", took.as_secs_f64() * 1e3);
+    assert!(
+        took <= TIME_BOUND,
+        "{name}: {took:?} (bound {TIME_BOUND:?})"
+    );
     finite_everywhere(name, &frame);
     let single = renderer(&one).render();
     assert!(
@@ -71,7 +74,11 @@ pub fn render_both(name: &str, scene: &Scene) -> (Frame, Frame) {
 /// The colour bits of two frames agree.
 pub fn same_bits(a: &Frame, b: &Frame) -> bool {
     let bits = |f: &Frame| -> Vec<u32> { f.color.iter().flatten().map(|v| v.to_bits()).collect() };
-    bits(a) == bits(b) && a.depth.iter().map(|d| d.to_bits()).eq(b.depth.iter().map(|d| d.to_bits()))
+    bits(a) == bits(b)
+        && a.depth
+            .iter()
+            .map(|d| d.to_bits())
+            .eq(b.depth.iter().map(|d| d.to_bits()))
 }
 
 /// No NaN or infinity anywhere in the frame's linear buffers: colour,
@@ -88,7 +95,9 @@ pub fn finite_everywhere(name: &str, f: &Frame) {
     }
     for m in &f.masks {
         assert!(
-            m.mask.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
+            m.mask
+                .iter()
+                .all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
             "{name}: light {} mask",
             m.light
         );
@@ -132,6 +141,12 @@ pub fn byte(v: f64) -> u8 {
 /// every pixel, from inside −1: a crack, or a pixel filled twice along a
 /// shared edge, shows as any other value.
 pub fn coverage(scene: &Scene, objects: &[usize]) -> Vec<i32> {
+    counts(scene, objects, |front| if front { 1 } else { -1 })
+}
+
+/// Per pixel, the sum of `weight(front)` over the fills of `objects`'
+/// triangles that cover it.
+fn counts(scene: &Scene, objects: &[usize], weight: fn(bool) -> i32) -> Vec<i32> {
     let proj = Projector::new(scene);
     let (w, h) = (scene.image.width as i32, scene.image.height as i32);
     let mut count = vec![0i32; (w * h) as usize];
@@ -168,8 +183,7 @@ pub fn coverage(scene: &Scene, objects: &[usize]) -> Vec<i32> {
             }
             // Front on screen: negative shoelace area (y down), flipped by
             // a mirroring transform.
-            let front = (area < 0) != mirrored;
-            let d = if front { 1 } else { -1 };
+            let d = weight((area < 0) != mirrored);
             fill_polygon(&pts, (0, h), w, |y, a, b| {
                 for x in a..b {
                     count[(y * w + x) as usize] += d;
@@ -234,4 +248,28 @@ pub fn acne(frame: &Frame, exact: &Frame, k: usize) -> Vec<(usize, usize)> {
         }
     }
     out
+}
+
+/// Pixels away from every silhouette: the pixel and its 8 neighbours all
+/// covered, or all uncovered, in the single-sample frame `f`. A
+/// supersampled frame mixes colours only at the others.
+pub fn interior(f: &Frame) -> Vec<bool> {
+    let (w, h) = (f.width as usize, f.height as usize);
+    let hit = |x: usize, y: usize| f.depth[y * w + x] > 0.0;
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            (y.saturating_sub(1)..(y + 2).min(h))
+                .all(|yy| (x.saturating_sub(1)..(x + 2).min(w)).all(|xx| hit(xx, yy) == hit(x, y)))
+        })
+        .collect()
+}
+
+/// Per pixel, whether any fill of `objects`' triangles (front or back)
+/// covers it, by the renderer's clip, snap and fill as [`coverage`].
+pub fn covered(scene: &Scene, objects: &[usize]) -> Vec<bool> {
+    counts(scene, objects, |_| 1)
+        .iter()
+        .map(|&c| c > 0)
+        .collect()
 }
