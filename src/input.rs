@@ -94,7 +94,7 @@ pub(crate) fn read_bounded(
     if meta.is_dir() {
         return Err(bad("is a folder, not a file".into()));
     }
-    let known = meta.is_file().then(|| meta.len());
+    let known = meta.is_file().then_some(meta.len());
     if let Some(len) = known.filter(|&len| len > bound) {
         return Err(bad(format!("the file has {len} bytes, more than {limit}")));
     }
@@ -260,6 +260,6 @@ mod tests {
         let (tris, verts) = (16_777_216u64, 8_388_610u64);
         let bytes = verts * 2 * 30 + tris * 52;
         assert!(bytes < MAX_OBJ_BYTES, "{bytes}");
-        assert!(tris <= MAX_TRIANGLES && tris <= MAX_PRIMITIVE_TRIANGLES);
+        assert!(tris <= MAX_PRIMITIVE_TRIANGLES && 2 * tris <= MAX_TRIANGLES);
     }
 }

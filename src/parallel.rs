@@ -99,7 +99,7 @@ mod tests {
         });
         std::panic::set_hook(quiet);
         let message = |r: std::thread::Result<_>| {
-            let payload = r.err().expect("the panic must reach the caller");
+            let payload = r.expect_err("the panic must reach the caller");
             payload
                 .downcast_ref::<String>()
                 .cloned()

@@ -575,10 +575,7 @@ fn a_point_light_at_1e9_is_the_directional_light() {
         off * 50 <= n,
         "{off} of {n} pixels differ by more than a level"
     );
-    assert!(
-        f.masks[0].mask.iter().any(|m| *m == 0.0),
-        "the cube casts a shadow"
-    );
+    assert!(f.masks[0].mask.contains(&0.0), "the cube casts a shadow");
 }
 
 #[test]

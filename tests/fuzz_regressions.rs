@@ -1,5 +1,5 @@
 //! The inputs the fuzz targets found (`fuzz/regressions/<target>/`), and
-//! the seed corpus (`fuzz/corpus/<target>/`), run through the targets' own
+//! a sample of the stored corpus (`fuzz/corpus/<target>/`), run through the targets' own
 //! checks (`fuzz/checks/*.rs`, compiled here as plain modules): every
 //! input that once failed keeps passing in a plain `cargo test`, without
 //! nightly. See `fuzz/README.md` for the runs and what each input was.
@@ -51,7 +51,11 @@ fn run(target: &str, check: fn(&[u8])) -> usize {
     }
     let corpus = inputs("corpus", target);
     assert!(!corpus.is_empty(), "fuzz/corpus/{target} is empty");
-    for (name, data) in &corpus {
+    // A fixed sample of at most 120 corpus inputs (every k-th by name),
+    // so that a plain `cargo test` stays quick; CI's fuzz step runs them
+    // all.
+    let k = corpus.len().div_ceil(120);
+    for (name, data) in corpus.iter().step_by(k) {
         let r = std::panic::catch_unwind(|| check(data));
         assert!(r.is_ok(), "fuzz/corpus/{target}/{name} fails");
     }

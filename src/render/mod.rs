@@ -405,7 +405,7 @@ impl Renderer {
         });
         // The composite's sources are kept for the shading layers, which
         // go through the same composite.
-        let glass = composite.as_ref().filter(|c| c.lists.len() > 0).map(|c| {
+        let glass = composite.as_ref().filter(|c| !c.lists.is_empty()).map(|c| {
             let sources = c.sources(&frame.depth, threads);
             c.apply(&sources, &mut frame.color, |f| f.color);
             (c, sources)
