@@ -122,8 +122,47 @@ pub const PRIMITIVE_KEYS: &[(&str, &[&str])] = &[
 ];
 
 /// The largest `segments` or `rings` count used; larger values are lowered
-/// to it. With it every vertex index fits a `u32`.
+/// to it. With it every vertex index fits a `u32`. A scene file's larger
+/// count is an error (`Scene::validate`), as is a primitive of more than
+/// [`crate::input::MAX_PRIMITIVE_TRIANGLES`] triangles.
 pub(crate) const MAX_COUNT: u32 = 65535;
+
+/// The number of triangles [`tessellate`] makes of `shape` (the counts
+/// raised and lowered as it does), computed without tessellating.
+#[must_use]
+pub(crate) fn triangle_count(shape: &Shape) -> u64 {
+    let c = |n: u32, min: u32| u64::from(clamp_count(n, min));
+    match shape {
+        Shape::Mesh(m) => m.triangles.len() as u64,
+        &Shape::Sphere {
+            segments, rings, ..
+        } => 2 * c(segments, 3) * (c(rings, 2) - 1),
+        Shape::Plane { .. } => 2,
+        Shape::Cube { .. } => 12,
+        &Shape::Cylinder { segments, .. } => 4 * c(segments, 3),
+        &Shape::Torus {
+            segments, rings, ..
+        } => 2 * c(segments, 3) * c(rings, 3),
+        // The starting grid; refinement has its own bound.
+        Shape::Adaptive(a) => triangle_count(&a.surface),
+        // A Delaunay triangulation of n points has fewer than 2n triangles.
+        Shape::Terrain { points } => 2 * points.len() as u64,
+        // A constrained triangulation of n corners has fewer than 2n
+        // triangles; an extrusion adds a second cap and 2n side triangles.
+        Shape::Polygon {
+            outer,
+            holes,
+            extrude,
+        } => {
+            let n = (outer.len() + holes.iter().map(Vec::len).sum::<usize>()) as u64;
+            if extrude.is_some() {
+                6 * n
+            } else {
+                2 * n
+            }
+        }
+    }
+}
 
 /// `count` raised to `min` and lowered to [`MAX_COUNT`].
 fn clamp_count(count: u32, min: u32) -> u32 {

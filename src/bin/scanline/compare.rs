@@ -81,6 +81,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
         "--vary"
     };
     let rows = variants(&text, &base, label.as_deref(), &vary, flag)?;
+    scanline::check_outputs(&[scanline::Output::file(&args.output, "--output")])?;
     let exact = args.reference.iter().any(|r| r == "exact");
     if exact && args.reference.len() > 1 {
         return Err(Error::input(

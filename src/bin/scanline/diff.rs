@@ -123,6 +123,9 @@ fn tolerance(args: &DiffArgs) -> Tolerance {
 pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
     let tolerance = tolerance(&args);
     tolerance.validate().map_err(flag_error)?;
+    if let Some(out) = &args.out {
+        scanline::check_outputs(&[scanline::Output::file(out, "--out")])?;
+    }
     let a = Image::load_png(&args.a)?;
     let b = Image::load_png(&args.b)?;
     if a.dimensions() != b.dimensions() {
