@@ -329,3 +329,43 @@ fn a_key_varied_twice_is_rejected_in_one_line() {
         assert!(!t.join("sheet.png").exists());
     }
 }
+
+/// Standard output that cannot be written: a full device is one line and
+/// exit 2; a reader that closed its end (`| head`) ends the output
+/// quietly, never a panic.
+#[test]
+fn standard_output_that_cannot_be_written() {
+    use std::process::{Command, Stdio};
+    let bin = env!("CARGO_BIN_EXE_scanline");
+    if std::path::Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(bin)
+            .args(["lut", "--format", "csv"])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.starts_with("standard output: "), "{err}");
+    }
+    for args in [
+        &["lut", "--format", "csv"][..],
+        &["lut", "--format", "table"],
+    ] {
+        let mut child = Command::new(bin)
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(out.status.code(), Some(0), "{err}");
+    }
+}

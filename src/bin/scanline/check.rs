@@ -190,9 +190,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     let orphans = upkeep::orphans(&args.golden, &names)?;
     for o in &orphans {
         if args.prune {
-            println!("PRUNE {}  removed (no scene produces it)", o.display());
+            out!("PRUNE {}  removed (no scene produces it)", o.display());
         } else {
-            println!(
+            out!(
                 "ORPHAN {}  no scene produces it (remove it with --prune{})",
                 o.display(),
                 if args.allow_orphans {
@@ -207,7 +207,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
         upkeep::prune(&orphans)?;
     }
     if args.bless {
-        println!("{}", bless_summary(&results));
+        out!("{}", bless_summary(&results));
     }
 
     let count = |f: &dyn Fn(Status) -> bool| results.iter().filter(|r| f(r.status)).count();
@@ -246,7 +246,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
             orphans_removed: args.prune,
         },
     )?;
-    println!("check: {total}; report: {}", page.display());
+    out!("check: {total}; report: {}", page.display());
     let orphans_fail = !orphans.is_empty() && !args.prune && !args.allow_orphans;
     Ok(if errors > 0 {
         ExitCode::from(2)
@@ -487,7 +487,7 @@ impl Progress {
     fn line(&self, text: &str) {
         match &self.bar {
             Some(bar) => bar.println(text),
-            None => println!("{text}"),
+            None => out!("{text}"),
         }
     }
 

@@ -234,17 +234,21 @@ fn print_table(
         .chain([reference.chars().count(), 4])
         .max()
         .unwrap_or(4);
-    println!(
+    out!(
         "{:<width$}  {:>9}  {:>7}  {:>5}  {:>9}",
-        "cell", "ms", "RMSE", "max", "changed"
+        "cell",
+        "ms",
+        "RMSE",
+        "max",
+        "changed"
     );
     for (label, ms, m) in rows {
         let changed = 100.0 * m.changed_pixels as f64 / m.pixels.max(1) as f64;
-        println!(
+        out!(
             "{label:<width$}  {ms:>9.1}  {:>7.3}  {:>5}  {changed:>8.2}%",
             m.rmse,
             m.max_channel_delta()
         );
     }
-    println!("reference: {reference} ({reference_ms:.1} ms); RMSE and max in 8-bit levels");
+    out!("reference: {reference} ({reference_ms:.1} ms); RMSE and max in 8-bit levels");
 }

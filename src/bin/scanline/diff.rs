@@ -186,13 +186,13 @@ pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
     }
     let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
     if args.json {
-        println!("{}", comparison.to_json(Some([&pa, &pb])));
+        out!("{}", comparison.to_json(Some([&pa, &pb])));
         if !comparison.passed {
             eprintln!("{}", comparison.verdict());
         }
     } else {
-        println!("{pa} vs {pb}");
-        println!("{}", comparison.report());
+        out!("{pa} vs {pb}");
+        out!("{}", comparison.report());
     }
     Ok(if comparison.passed {
         ExitCode::SUCCESS

@@ -5,7 +5,6 @@
 //! the flags on top, or from the flags alone. The figure needs `-o`; the
 //! table and the CSV go to `-o` if given, else to standard output.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -108,13 +107,7 @@ pub fn run(args: LutArgs) -> Result<ExitCode, Error> {
             };
             match &args.output {
                 Some(out) => scanline::write_atomic(out, text.as_bytes())?,
-                None => {
-                    let mut stdout = std::io::stdout().lock();
-                    // A closed pipe (`| head`) is not an error worth a message.
-                    let _ = stdout
-                        .write_all(text.as_bytes())
-                        .and_then(|()| stdout.flush());
-                }
+                None => out!("{}", text.strip_suffix('\n').unwrap_or(&text)),
             }
         }
     }

@@ -8,6 +8,15 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` for the commands' standard output, without its panic: a
+/// closed pipe (`| head`) ends the output quietly, any other write error
+/// (a full disk) is reported once, in one line, with exit 2.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::stdout_line(format_args!($($arg)*))
+    };
+}
+
 mod check;
 mod compare;
 mod diff;
@@ -54,6 +63,24 @@ enum Command {
     Study(study::StudyArgs),
 }
 
+/// The first error writing standard output other than a closed pipe.
+static STDOUT_ERROR: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Writes one line to standard output (see `out!`).
+fn stdout_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let written = stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.write_all(b"\n"))
+        .and_then(|()| stdout.flush());
+    if let Err(e) = written {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            let _ = STDOUT_ERROR.set(e.to_string());
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -85,6 +112,10 @@ fn main() -> ExitCode {
         Command::Explain(args) => explain::run(args),
         Command::Study(args) => study::run(args),
     };
+    if let (Ok(_), Some(e)) = (&result, STDOUT_ERROR.get()) {
+        eprintln!("standard output: {e}");
+        return ExitCode::from(2);
+    }
     match result {
         Ok(code) => code,
         Err(e) => {

@@ -164,7 +164,7 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
     match args.target_error {
         Some(e) => Ok(match result.fastest_within(e) {
             Some(i) => {
-                println!("{}", result.setting(i));
+                out!("{}", result.setting(i));
                 ExitCode::SUCCESS
             }
             None => {
@@ -189,14 +189,14 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
 /// The Pareto-optimal settings, fastest first, and where the files are.
 fn summary(s: &scanline::study::Study, out: &Path) {
     let pareto = s.pareto();
-    println!(
+    out!(
         "{} settings against the reference: {}; the Pareto front (time ms, RMSE in levels):",
         s.rows.len(),
         s.reference
     );
     for i in s.by_time().into_iter().filter(|&i| pareto[i]) {
         let r = &s.rows[i];
-        println!(
+        out!(
             "  {:>10.2}  {:>8.4}  {}",
             r.time_ms,
             r.error.rmse,
@@ -204,6 +204,6 @@ fn summary(s: &scanline::study::Study, out: &Path) {
         );
     }
     for f in ["study.csv", "study.md", "study.png"] {
-        println!("wrote {}", out.join(f).display());
+        out!("wrote {}", out.join(f).display());
     }
 }
