@@ -95,16 +95,26 @@ impl Scene {
     /// that were computed from its faces instead). The command prints them.
     pub fn from_file_with_warnings(path: impl AsRef<Path>) -> Result<(Scene, Vec<String>)> {
         let path = path.as_ref();
+        let text = Scene::read_text(path)?;
+        let base_dir = path.parent().unwrap_or(Path::new(""));
+        parse_scene(&text, base_dir, Some(path))
+    }
+
+    /// The text of the scene file at `path`, read within
+    /// [`crate::input::MAX_SCENE_BYTES`] (a larger file, an endless device
+    /// or a NUL byte is a located error, before it is all read), as UTF-8.
+    pub fn read_text(path: impl AsRef<Path>) -> Result<String> {
+        let path = path.as_ref();
         let bytes = crate::input::read_bounded(
             path,
             crate::input::MAX_SCENE_BYTES,
             "a scene file",
             crate::input::Content::Text,
         )?;
-        let text =
-            std::str::from_utf8(&bytes).map_err(|e| not_utf8(&bytes, e.valid_up_to(), path))?;
-        let base_dir = path.parent().unwrap_or(Path::new(""));
-        parse_scene(text, base_dir, Some(path))
+        String::from_utf8(bytes).map_err(|e| {
+            let up_to = e.utf8_error().valid_up_to();
+            not_utf8(e.as_bytes(), up_to, path)
+        })
     }
 
     /// Reads a scene from TOML text.

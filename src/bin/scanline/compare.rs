@@ -60,10 +60,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
     }
     let (text, base, label) = match &args.scene {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text = scanline::Scene::read_text(path)?;
             let base = path
                 .parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf);

@@ -117,12 +117,16 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
             ));
         }
     }
+    scanline::check_outputs(&[scanline::Output::folder(
+        &args.out,
+        "--out",
+        ["study.csv", "study.md", "study.png"]
+            .map(String::from)
+            .to_vec(),
+    )])?;
     let (text, base) = match &args.scene {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text = scanline::Scene::read_text(path)?;
             let base = path
                 .parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf);

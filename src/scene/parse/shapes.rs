@@ -142,8 +142,14 @@ fn read_csv(
         return Err(f.err("must not be empty"));
     }
     let path = t.ctx.base_dir.join(relative);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| f.err(format!("cannot read {}: {e}", path.display())))?;
+    let bytes = crate::input::read_bounded(
+        &path,
+        crate::input::MAX_OBJ_BYTES,
+        "a terrain's points file",
+        crate::input::Content::Text,
+    )
+    .map_err(|e| f.err(format!("cannot read {}: {e}", path.display())))?;
+    let text = String::from_utf8_lossy(&bytes);
     let (mut points, mut lines) = (Vec::new(), Vec::new());
     for (n, line) in text.lines().enumerate() {
         let trimmed = line.trim();
