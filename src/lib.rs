@@ -84,7 +84,10 @@ mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
-pub use output::{check_outputs, save_gray_png, save_rgb8_png, to_byte, write_atomic, Output};
+pub use output::{
+    check_outputs, png_compression, save_gray_png, save_rgb8_png, set_png_compression, to_byte,
+    write_atomic, Output, PngCompression,
+};
 pub use render::{
     render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
 };

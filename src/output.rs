@@ -28,7 +28,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
 use image::{ImageEncoder, RgbImage};
 
@@ -43,16 +43,64 @@ pub fn to_byte(v: f32) -> u8 {
     (f64::from(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
 }
 
+/// How hard the PNG encoder works: the decoded pixels are the same for
+/// every level, only the file's size and the time to write it change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PngCompression {
+    /// The fastest deflate (the default): a 1080p render is written in a
+    /// few milliseconds, at a larger file.
+    #[default]
+    Fast,
+    /// The encoder's balanced level.
+    Default,
+    /// The smallest file the encoder makes, slowest.
+    Best,
+}
+
+/// The process's PNG compression (0 fast, 1 default, 2 best).
+static PNG_COMPRESSION: AtomicU8 = AtomicU8::new(0);
+
+/// Sets the compression of every PNG this process writes from now on
+/// (`--png-compression` of every command). Only the files' size and the
+/// time to write them change, never a pixel.
+pub fn set_png_compression(c: PngCompression) {
+    let v = match c {
+        PngCompression::Fast => 0,
+        PngCompression::Default => 1,
+        PngCompression::Best => 2,
+    };
+    PNG_COMPRESSION.store(v, Ordering::Relaxed);
+}
+
+/// The compression [`set_png_compression`] set ([`PngCompression::Fast`]
+/// unless it was called).
+#[must_use]
+pub fn png_compression() -> PngCompression {
+    match PNG_COMPRESSION.load(Ordering::Relaxed) {
+        0 => PngCompression::Fast,
+        1 => PngCompression::Default,
+        _ => PngCompression::Best,
+    }
+}
+
 /// Raw samples (row-major, `color`'s layout, 16-bit samples in native byte
-/// order) encoded as PNG: the one place the crate calls the encoder.
+/// order) encoded as PNG at [`png_compression`]: the one place the crate
+/// calls the encoder.
 pub(crate) fn png_bytes(
     raw: &[u8],
     width: u32,
     height: u32,
     color: image::ExtendedColorType,
 ) -> image::ImageResult<Vec<u8>> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let (compression, filter) = match png_compression() {
+        PngCompression::Fast => (CompressionType::Fast, FilterType::Adaptive),
+        PngCompression::Default => (CompressionType::Default, FilterType::Adaptive),
+        PngCompression::Best => (CompressionType::Best, FilterType::Adaptive),
+    };
     let mut data = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut data).write_image(raw, width, height, color)?;
+    PngEncoder::new_with_quality(&mut data, compression, filter)
+        .write_image(raw, width, height, color)?;
     Ok(data)
 }
 

@@ -185,6 +185,49 @@ fn renders_the_default_scene_without_a_scene_file() {
 }
 
 #[test]
+fn png_compression_changes_the_file_never_a_pixel() {
+    let dir = TempDir::new("png-compression");
+    let mut sizes = Vec::new();
+    for level in ["fast", "default", "best"] {
+        let name = format!("{level}.png");
+        // The flag is global: before or after the subcommand.
+        let out = run(
+            dir.path(),
+            &["render", "--png-compression", level, "-o", &name],
+        );
+        assert_eq!(out.status.code(), Some(0), "{level}: {}", stderr(&out));
+        sizes.push(std::fs::metadata(dir.join(&name)).unwrap().len());
+    }
+    let fast = decode(&dir.join("fast.png"));
+    for level in ["default", "best"] {
+        assert!(
+            decode(&dir.join(&format!("{level}.png"))) == fast,
+            "{level}"
+        );
+    }
+    // The default is fast: the same file as --png-compression fast.
+    let out = run(dir.path(), &["render", "-o", "plain.png"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(dir.join("plain.png")).unwrap(),
+        std::fs::read(dir.join("fast.png")).unwrap()
+    );
+    assert!(
+        sizes[2] < sizes[0],
+        "best {} vs fast {}",
+        sizes[2],
+        sizes[0]
+    );
+    let out = run(
+        dir.path(),
+        &["--png-compression", "tiny", "render", "-o", "x.png"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+    assert!(!dir.join("x.png").exists());
+}
+
+#[test]
 fn size_overrides_and_stats() {
     let dir = TempDir::new("overrides");
     let out = run(

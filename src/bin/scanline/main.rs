@@ -36,6 +36,19 @@ mod study;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// PNG compression of every PNG the command writes: fast (the
+    /// default), default or best. Only the files' size and the time to
+    /// write them change, never a pixel.
+    #[arg(long, global = true, value_enum, default_value_t = PngLevel::Fast)]
+    png_compression: PngLevel,
+}
+
+/// `--png-compression`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum PngLevel {
+    Fast,
+    Default,
+    Best,
 }
 
 #[derive(Subcommand, Debug)]
@@ -103,6 +116,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    scanline::set_png_compression(match cli.png_compression {
+        PngLevel::Fast => scanline::PngCompression::Fast,
+        PngLevel::Default => scanline::PngCompression::Default,
+        PngLevel::Best => scanline::PngCompression::Best,
+    });
     let result = match cli.command {
         Command::Render(args) => render::run(args),
         Command::Diff(args) => diff::run(args),
