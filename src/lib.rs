@@ -66,6 +66,7 @@ mod error;
 pub mod explain;
 mod font;
 pub mod golden;
+pub mod input;
 mod light;
 mod output;
 pub mod overlay;
@@ -84,7 +85,10 @@ mod transparency;
 
 pub use display::{Display, DisplayImage, DisplaySettings};
 pub use error::{Error, Location, Result};
-pub use output::{save_gray_png, save_rgb8_png, to_byte, write_atomic};
+pub use output::{
+    check_outputs, png_compression, save_gray_png, save_rgb8_png, set_png_compression, to_byte,
+    write_atomic, Output, PngCompression,
+};
 pub use render::{
     render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
 };
@@ -98,12 +102,13 @@ pub use shadow_map::LightView;
 /// benchmarks and fuzz targets. Not a stable API: it changes with the code.
 #[doc(hidden)]
 pub mod internals {
+    pub use crate::clip::{outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
     };
     pub use crate::raster::{
-        fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
-        TraceEdge, TraceLine,
+        fill_polygon, first_row, signed_area2, snap, trace_polygon, Exact, FillPath, Point, Skip,
+        Trace, TraceCrossing, TraceEdge, TraceLine,
     };
     pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

@@ -27,6 +27,35 @@ pub trait FileSource {
     fn exists(&self, path: &Path) -> bool {
         self.read(path).is_ok()
     }
+
+    /// Whether this is the filesystem, whose files are read through the
+    /// crate's bounded reader (sizes checked before reading, endless
+    /// devices cut at the bound); other sources' bytes are checked after
+    /// [`FileSource::read`] by the same rules.
+    fn is_disk(&self) -> bool {
+        false
+    }
+}
+
+/// Reads `path` from `files` within `bound` bytes holding `content`
+/// (`what` names the kind of file in the message), by the rules of
+/// [`crate::input`] whatever the source.
+pub(crate) fn read_within(
+    files: &dyn FileSource,
+    path: &Path,
+    bound: u64,
+    what: &str,
+    content: crate::input::Content,
+) -> crate::Result<Vec<u8>> {
+    if files.is_disk() {
+        return crate::input::read_bounded(path, bound, what, content);
+    }
+    let bytes = files.read(path).map_err(|source| crate::Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    crate::input::check_bytes(path, &bytes, bound, what, content)?;
+    Ok(bytes)
 }
 
 /// The filesystem.
@@ -40,6 +69,10 @@ impl FileSource for Disk {
 
     fn exists(&self, path: &Path) -> bool {
         path.exists()
+    }
+
+    fn is_disk(&self) -> bool {
+        true
     }
 }
 
@@ -136,6 +169,26 @@ mod tests {
         let missing = files.read(Path::new("examples/models/b.obj")).unwrap_err();
         assert_eq!(missing.kind(), io::ErrorKind::NotFound);
         assert!(!files.exists(Path::new("examples/models")));
+    }
+
+    /// Memory files are held to the bounds and content rules of the disk.
+    #[test]
+    fn memory_files_are_checked_like_the_disk() {
+        use crate::input::Content;
+        let mut files = MemoryFiles::new();
+        files.insert("a.obj", "v 0 0 0\0\n");
+        files.insert("b.obj", "v 0 0 0\n");
+        let read =
+            |p: &str, bound| read_within(&files, Path::new(p), bound, "an OBJ file", Content::Text);
+        let e = read("a.obj", 100).unwrap_err().to_string();
+        assert_eq!(e, "a.obj: not a text file (a NUL byte at offset 7)");
+        let e = read("b.obj", 4).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "b.obj: the file has 8 bytes, more than the 4 bytes an OBJ file may have"
+        );
+        assert_eq!(read("b.obj", 8).unwrap(), b"v 0 0 0\n");
+        assert!(matches!(read("c.obj", 8), Err(crate::Error::Io { .. })));
     }
 
     /// Every example scene read with its models and CSVs from memory is

@@ -346,11 +346,12 @@ pub(crate) fn phong4(
 }
 
 /// `light::reflect` per lane: k_d·max(0, N·L) + k_s·max(0, N·H)^s, times
-/// the incident intensity; 0 where N·L ≤ 0 or `valid` is unset.
+/// the incident intensity; 0 where N·L ≤ [`crate::light::GRAZING`] or
+/// `valid` is unset.
 #[inline(always)]
 fn reflect4(c: &Coefficients, power: Power, l: V4, il: V4, n: V4, v: V4, valid: Option<M4>) -> V4 {
     let ndotl = n.dot(l);
-    let mut lit = ndotl.gt(F4::splat(0.0));
+    let mut lit = ndotl.gt(F4::splat(crate::light::GRAZING));
     if let Some(ok) = valid {
         lit = lit.and(ok);
     }

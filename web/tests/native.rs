@@ -51,7 +51,10 @@ fn an_invalid_scene_is_located_in_the_editor() {
     assert_eq!((f.line, f.column), (Some(3), Some(10)));
     assert!(!f.message.contains('\n'));
     // A missing model is reported in the scene, at its `mesh` line.
-    let text = "[materials.m]\n\n[[objects]]\nmesh = \"../models/nope.obj\"\nmaterial = \"m\"\n";
+    let text = "[image]\nwidth = 8\nheight = 8\n[camera]\neye = [0, 0, 3]\ntarget = [0, 0, 0]\n\
+                fov_y = 40\n[[objects]]\nmesh = \"../models/nope.obj\"\n";
     let f = s.render(text, "missing").unwrap_err();
     assert!(f.message.contains("nope.obj"), "{}", f.message);
+    assert!(f.message.starts_with("examples/scenes/missing.toml:9:"), "{}", f.message);
+    assert_eq!(f.line, Some(9));
 }

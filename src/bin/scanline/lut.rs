@@ -5,7 +5,6 @@
 //! the flags on top, or from the flags alone. The figure needs `-o`; the
 //! table and the CSV go to `-o` if given, else to standard output.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -59,6 +58,9 @@ pub fn run(args: LutArgs) -> Result<ExitCode, Error> {
     };
     args.curve.apply_checked(&mut settings)?;
     let display = Display::new(&settings)?;
+    if let Some(out) = &args.output {
+        scanline::check_outputs(&[scanline::Output::file(out, "--output")])?;
+    }
     match args.format {
         LutFormat::Png => {
             let Some(out) = &args.output else {
@@ -105,13 +107,7 @@ pub fn run(args: LutArgs) -> Result<ExitCode, Error> {
             };
             match &args.output {
                 Some(out) => scanline::write_atomic(out, text.as_bytes())?,
-                None => {
-                    let mut stdout = std::io::stdout().lock();
-                    // A closed pipe (`| head`) is not an error worth a message.
-                    let _ = stdout
-                        .write_all(text.as_bytes())
-                        .and_then(|()| stdout.flush());
-                }
+                None => out!("{}", text.strip_suffix('\n').unwrap_or(&text)),
             }
         }
     }

@@ -117,12 +117,16 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
             ));
         }
     }
+    scanline::check_outputs(&[scanline::Output::folder(
+        &args.out,
+        "--out",
+        ["study.csv", "study.md", "study.png"]
+            .map(String::from)
+            .to_vec(),
+    )])?;
     let (text, base) = match &args.scene {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text = scanline::Scene::read_text(path)?;
             let base = path
                 .parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -164,7 +168,7 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
     match args.target_error {
         Some(e) => Ok(match result.fastest_within(e) {
             Some(i) => {
-                println!("{}", result.setting(i));
+                out!("{}", result.setting(i));
                 ExitCode::SUCCESS
             }
             None => {
@@ -189,14 +193,14 @@ pub fn run(args: StudyArgs) -> Result<ExitCode, Error> {
 /// The Pareto-optimal settings, fastest first, and where the files are.
 fn summary(s: &scanline::study::Study, out: &Path) {
     let pareto = s.pareto();
-    println!(
+    out!(
         "{} settings against the reference: {}; the Pareto front (time ms, RMSE in levels):",
         s.rows.len(),
         s.reference
     );
     for i in s.by_time().into_iter().filter(|&i| pareto[i]) {
         let r = &s.rows[i];
-        println!(
+        out!(
             "  {:>10.2}  {:>8.4}  {}",
             r.time_ms,
             r.error.rmse,
@@ -204,6 +208,6 @@ fn summary(s: &scanline::study::Study, out: &Path) {
         );
     }
     for f in ["study.csv", "study.md", "study.png"] {
-        println!("wrote {}", out.join(f).display());
+        out!("wrote {}", out.join(f).display());
     }
 }

@@ -142,17 +142,15 @@ fn read_csv(
         return Err(f.err("must not be empty"));
     }
     let path = t.ctx.base_dir.join(relative);
-    let bytes = t
-        .ctx
-        .files
-        .read(&path)
-        .map_err(|e| f.err(format!("cannot read {}: {e}", path.display())))?;
-    let text = String::from_utf8(bytes).map_err(|_| {
-        f.err(format!(
-            "cannot read {}: stream did not contain valid UTF-8",
-            path.display()
-        ))
-    })?;
+    let bytes = crate::scene::files::read_within(
+        t.ctx.files,
+        &path,
+        crate::input::MAX_OBJ_BYTES,
+        "a terrain's points file",
+        crate::input::Content::Text,
+    )
+    .map_err(|e| f.err(format!("cannot read {}: {e}", path.display())))?;
+    let text = String::from_utf8_lossy(&bytes);
     let (mut points, mut lines) = (Vec::new(), Vec::new());
     for (n, line) in text.lines().enumerate() {
         let trimmed = line.trim();
