@@ -145,7 +145,9 @@ impl Playground {
 
     /// Explanation frame `k`'s height.
     pub fn frame_height(&self, k: usize) -> u32 {
-        self.session.explain_frame(k).map_or(0, |f| f.image.height())
+        self.session
+            .explain_frame(k)
+            .map_or(0, |f| f.image.height())
     }
 
     /// Explanation frame `k`'s title.

@@ -140,7 +140,8 @@ impl Options {
 
     /// The display overrides, each checked by the display's own rules.
     fn apply_display(&self, d: &mut DisplaySettings) -> Result<(), Error> {
-        let checked = |d: &DisplaySettings, field: &str| d.validate().map_err(|e| relabel(e, field));
+        let checked =
+            |d: &DisplaySettings, field: &str| d.validate().map_err(|e| relabel(e, field));
         checked(d, "display")?;
         if let Some(levels) = self.levels {
             d.levels = levels;
@@ -181,7 +182,14 @@ mod tests {
     #[test]
     fn scene_values_are_no_override() {
         let mut o = Options::default();
-        for key in ["shading", "interpolation", "levels", "gamma", "exposure", "dither"] {
+        for key in [
+            "shading",
+            "interpolation",
+            "levels",
+            "gamma",
+            "exposure",
+            "dither",
+        ] {
             o.set(key, "scene").unwrap();
         }
         assert_eq!(o, Options::default());
@@ -207,7 +215,12 @@ mod tests {
         assert_eq!(s.render.interpolation, Interpolation::Screen);
         assert_eq!(s.display.levels, Some(8));
         assert_eq!(s.display.gamma, Gamma::Srgb);
-        assert_eq!(s.display.dither, Dither::Ordered { size: DEFAULT_BAYER });
+        assert_eq!(
+            s.display.dither,
+            Dither::Ordered {
+                size: DEFAULT_BAYER
+            }
+        );
         assert_eq!(s.display.exposure, Exposure::Scale(0.5));
         assert!(s.overlay.wireframe && s.overlay.axes && !s.overlay.bounds);
     }
@@ -229,6 +242,9 @@ mod tests {
         let mut o = Options::default();
         o.set("overlays", "sparkles").unwrap();
         let e = o.apply(&Scene::default_scene()).unwrap_err().to_string();
-        assert!(e.starts_with("overlays: unknown overlay \"sparkles\""), "{e}");
+        assert!(
+            e.starts_with("overlays: unknown overlay \"sparkles\""),
+            "{e}"
+        );
     }
 }

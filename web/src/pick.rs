@@ -66,13 +66,21 @@ pub fn triangle_at(scene: &Scene, x: u32, y: u32) -> Option<Picked> {
             .map(|&v| Projector::clip_of(&mvp, v))
             .collect();
         for (triangle, tri) in mesh.triangles.iter().enumerate() {
-            let Some(c) = tri.map(|i| clip.get(i as usize).copied()).into_iter().collect::<Option<Vec<_>>>() else {
+            let Some(c) = tri
+                .map(|i| clip.get(i as usize).copied())
+                .into_iter()
+                .collect::<Option<Vec<_>>>()
+            else {
                 continue;
             };
             if c.iter().any(|v| !(v.z >= proj.vol.near) || !v.is_finite()) {
                 continue;
             }
-            let t = [proj.to_screen(c[0]), proj.to_screen(c[1]), proj.to_screen(c[2])];
+            let t = [
+                proj.to_screen(c[0]),
+                proj.to_screen(c[1]),
+                proj.to_screen(c[2]),
+            ];
             if let Some(q) = covers(t, p) {
                 if best.is_none_or(|(bq, _)| q > bq) {
                     best = Some((q, Picked { object, triangle }));

@@ -151,7 +151,12 @@ impl Session {
     #[must_use]
     pub fn pixels(&self) -> Vec<u8> {
         self.rendered.as_ref().map_or_else(Vec::new, |r| {
-            Image::from(&r.frame).rgba8().iter().flatten().copied().collect()
+            Image::from(&r.frame)
+                .rgba8()
+                .iter()
+                .flatten()
+                .copied()
+                .collect()
         })
     }
 

@@ -117,19 +117,25 @@ fn every_example_scene_has_its_golden_digest_in_chromium() {
                     for name in mine {
                         let url = format!("file://{}?scene={name}", index.display());
                         let dom = chromium(browser, &url, &format!("dom-{w}"), &["--dump-dom"]);
-                        let got = between(&dom, "<output id=\"digest\">", "</output>").unwrap_or("");
+                        let got =
+                            between(&dom, "<output id=\"digest\">", "</output>").unwrap_or("");
                         let want = common::golden_digest(name);
                         eprintln!("{name}: page {got}, golden {want}");
                         if got != want {
                             let error = between(&dom, "<p id=\"error\" role=\"alert\">", "</p>");
-                            wrong.push(format!("{name}: page {got:?} (error {error:?}), golden {want}"));
+                            wrong.push(format!(
+                                "{name}: page {got:?} (error {error:?}), golden {want}"
+                            ));
                         }
                     }
                     wrong
                 })
             })
             .collect();
-        workers.into_iter().flat_map(|w| w.join().unwrap()).collect()
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap())
+            .collect()
     });
     assert!(wrong.is_empty(), "digests differ:\n{}", wrong.join("\n"));
 }
@@ -143,17 +149,29 @@ fn an_invalid_scene_shows_its_located_error_in_chromium() {
     let text = "[image]\nwidth = 64\nheight = -3\n";
     // The message the native code gives for the same text and name.
     let want = Session::new().render(text, "broken").unwrap_err();
-    assert!(want.message.starts_with("examples/scenes/broken.toml:3:10: image.height: "));
+    assert!(want
+        .message
+        .starts_with("examples/scenes/broken.toml:3:10: image.height: "));
     let query = format!("scene=broken&source={}", percent_encode(text));
     let dom = dom(&browser, &index, &query, "error");
-    let shown = between(&dom, "<p id=\"error\" role=\"alert\" data-line=\"3\">", "</p>")
-        .unwrap_or_else(|| panic!("no error marked at line 3 in the page:\n{dom}"));
-    let escaped = want.message.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let shown = between(
+        &dom,
+        "<p id=\"error\" role=\"alert\" data-line=\"3\">",
+        "</p>",
+    )
+    .unwrap_or_else(|| panic!("no error marked at line 3 in the page:\n{dom}"));
+    let escaped = want
+        .message
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
     assert_eq!(shown, escaped);
     // The editor's line 3 is marked: the gutter's arrow and the highlight.
     assert!(dom.contains("▶3\n"), "gutter marks line 3");
-    assert!(dom.contains("<div id=\"highlight\" aria-hidden=\"true\" style=\"top: 42px;\">"),
-        "highlight bar at line 3 (6 + 2 × 18 px): {dom}");
+    assert!(
+        dom.contains("<div id=\"highlight\" aria-hidden=\"true\" style=\"top: 42px;\">"),
+        "highlight bar at line 3 (6 + 2 × 18 px): {dom}"
+    );
     assert!(between(&dom, "<output id=\"digest\">", "</output>") == Some(""));
 }
 
@@ -168,16 +186,25 @@ fn the_page_shows_the_default_scene_in_chromium() {
         return;
     };
     let dom = dom(&browser, &index, "scene=default", "shot");
-    let rect = between(&dom, "data-canvas-rect=\"", "\"").expect("the page says where the canvas is");
+    let rect =
+        between(&dom, "data-canvas-rect=\"", "\"").expect("the page says where the canvas is");
     let r: Vec<u32> = rect.split(',').map(|v| v.parse().unwrap()).collect();
     let golden = Image::load_png(common::root().join("tests/golden/default.png")).unwrap();
     assert_eq!((r[2], r[3]), golden.dimensions(), "canvas at 1× zoom");
     let shot = common::root().join("target/web-test/screenshot.png");
     let url = format!("file://{}?scene=default", index.display());
-    chromium(&browser, &url, "shot", &[&format!("--screenshot={}", shot.display())]);
+    chromium(
+        &browser,
+        &url,
+        "shot",
+        &[&format!("--screenshot={}", shot.display())],
+    );
     let page = Image::load_png(&shot).unwrap();
     let (pw, ph) = page.dimensions();
-    assert!(r[0] + r[2] <= pw && r[1] + r[3] <= ph, "canvas {rect} inside {pw}×{ph}");
+    assert!(
+        r[0] + r[2] <= pw && r[1] + r[3] <= ph,
+        "canvas {rect} inside {pw}×{ph}"
+    );
     let (mut worst, mut off) = (0u8, 0usize);
     for y in 0..r[3] {
         for x in 0..r[2] {
@@ -189,5 +216,8 @@ fn the_page_shows_the_default_scene_in_chromium() {
         }
     }
     eprintln!("screenshot: canvas at {rect}, {off} pixels differ, worst {worst} levels");
-    assert!(worst <= 2, "canvas region differs by up to {worst} levels ({off} pixels)");
+    assert!(
+        worst <= 2,
+        "canvas region differs by up to {worst} levels ({off} pixels)"
+    );
 }

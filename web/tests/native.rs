@@ -55,6 +55,10 @@ fn an_invalid_scene_is_located_in_the_editor() {
                 fov_y = 40\n[[objects]]\nmesh = \"../models/nope.obj\"\n";
     let f = s.render(text, "missing").unwrap_err();
     assert!(f.message.contains("nope.obj"), "{}", f.message);
-    assert!(f.message.starts_with("examples/scenes/missing.toml:9:"), "{}", f.message);
+    assert!(
+        f.message.starts_with("examples/scenes/missing.toml:9:"),
+        "{}",
+        f.message
+    );
     assert_eq!(f.line, Some(9));
 }
