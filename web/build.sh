@@ -82,5 +82,5 @@ rm -f "$out/examples/models/generate.py"
 } >"$out/files.js"
 
 size="$(wc -c <"$out/scanline_web_bg.wasm")"
-gz="$(gzip -9 -c "$out/scanline_web_bg.wasm" | wc -c)"
+gz="$(gzip -9 -n -c "$out/scanline_web_bg.wasm" | wc -c)"
 echo "wrote $out/index.html (wasm: $size bytes, gzipped $gz bytes)"

@@ -200,6 +200,8 @@ function explainAt(x, y) {
     const f = failure(e);
     $("explain").hidden = false;
     $("explain-title").textContent = f.message;
+    for (const id of ["prev", "next", "play", "scrub", "frame", "frame-text"]) $(id).hidden = true;
+    $("frame-no").textContent = "";
     return;
   }
   state.frames = n;

@@ -73,7 +73,7 @@ pub fn triangle_at(scene: &Scene, x: u32, y: u32) -> Option<Picked> {
             else {
                 continue;
             };
-            if c.iter().any(|v| !(v.z >= proj.vol.near) || !v.is_finite()) {
+            if c.iter().any(|v| !v.is_finite() || v.z < proj.vol.near) {
                 continue;
             }
             let t = [

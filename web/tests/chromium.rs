@@ -221,3 +221,38 @@ fn the_page_shows_the_default_scene_in_chromium() {
         "canvas region differs by up to {worst} levels ({off} pixels)"
     );
 }
+
+/// `&explain=X,Y&frame=K` explains the triangle under a pixel of the
+/// default scene in the page: the frame count and frame K's title are the
+/// native session's for the same click.
+#[test]
+fn a_clicked_triangle_is_explained_in_chromium() {
+    let Some((index, browser)) = setup("a_clicked_triangle_is_explained_in_chromium") else {
+        return;
+    };
+    let text =
+        std::fs::read_to_string(common::root().join("examples/scenes/default.toml")).unwrap();
+    let mut s = Session::new();
+    s.render(&text, "default").unwrap();
+    let n = s.explain_triangle(180, 230).unwrap();
+    assert!(n > 6, "{n} frames");
+    let title = s.explain_frame(6).unwrap().title.clone();
+    let dom = dom(
+        &browser,
+        &index,
+        "scene=default&explain=180,230&frame=6",
+        "explain",
+    );
+    assert_eq!(
+        between(&dom, "<output id=\"frame-no\">", "</output>"),
+        Some(format!("frame 7 of {n}").as_str())
+    );
+    let shown = between(&dom, "<h2 id=\"explain-title\">", "</h2>").unwrap_or("");
+    assert_eq!(
+        shown,
+        title
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    );
+}
