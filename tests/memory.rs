@@ -1,0 +1,105 @@
+//! Peak heap of a render against the README's formula (section "Memory"),
+//! measured by a counting global allocator: a 1M-triangle sphere at
+//! 1080p, with and without a shadow-casting light, and supersampled.
+
+use std::sync::Mutex;
+
+use peak_alloc::PeakAlloc;
+
+/// Counts every allocation of this test binary (current and peak bytes).
+#[global_allocator]
+static HEAP: PeakAlloc = PeakAlloc;
+
+/// One measurement at a time (the counters are global).
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// Peak heap above what was live before, over `f`.
+fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let base = HEAP.current_usage();
+    HEAP.reset_peak_usage();
+    let out = f();
+    (out, HEAP.peak_usage() - base)
+}
+
+fn sphere_scene(
+    width: u32,
+    height: u32,
+    segments: u32,
+    rings: u32,
+    shadows: bool,
+    ss: u32,
+) -> scanline::Scene {
+    let text = format!(
+        r#"
+[image]
+width = {width}
+height = {height}
+[camera]
+eye = [0, 0, 4]
+target = [0, 0, 0]
+fov_y = 45
+[render]
+shading = "gouraud"
+supersample = {ss}
+[ambient]
+intensity = 0.1
+[[lights]]
+type = "directional"
+direction = [-1, -1, -1]
+shadows = {shadows}
+[materials.m]
+kd = 0.7
+ks = 0.3
+shininess = 20
+[[objects]]
+sphere = {{ radius = 1.0, segments = {segments}, rings = {rings} }}
+material = "m"
+"#
+    );
+    scanline::Scene::from_toml_str(&text, std::path::Path::new("."), None).unwrap()
+}
+
+/// The README's formula, in bytes: 16 per sample (colour and depth), 16
+/// more per pixel when supersampled (the resolved frame), 59 per triangle
+/// of a closed mesh (its vertices, about half as many, included), and with
+/// shadow-casting lights 60 per sample for the receivers (visible point,
+/// N·L, normal), 16 per sample and light (mask and shading term), 40 per
+/// triangle (the light view's vertex stage, reused view after view) and 4
+/// per texel of the largest light view (one map, reused too).
+fn formula(pixels: f64, samples: f64, triangles: f64, shadow_lights: f64, map: f64) -> f64 {
+    let frame = 16.0 * pixels * samples + if samples > 1.0 { 16.0 * pixels } else { 0.0 };
+    let shadows = if shadow_lights > 0.0 {
+        (60.0 + 16.0 * shadow_lights) * pixels * samples + 40.0 * triangles + 4.0 * map * map
+    } else {
+        0.0
+    };
+    frame + 59.0 * triangles + shadows
+}
+
+#[test]
+fn peak_heap_follows_the_formula() {
+    let _g = SERIAL.lock().unwrap();
+    let px = 1920.0 * 1080.0;
+    // (segments, rings, shadows, supersample): 1000 × 501 is 1,000,000
+    // triangles; the default light view is 2·max(width, height) samples
+    // square: 3840 at 1080p, 7680 supersampled 2 × 2.
+    for (seg, rings, shadows, ss) in [
+        (1000, 501, false, 1),
+        (1000, 501, true, 1),
+        (8, 5, false, 2),
+        (8, 5, true, 2),
+    ] {
+        let scene = sphere_scene(1920, 1080, seg, rings, shadows, ss);
+        let triangles = f64::from(2 * seg * (rings - 1));
+        let (frame, peak) = peak_of(|| scanline::Renderer::new(&scene).unwrap().render());
+        assert_eq!(frame.color.len(), 1920 * 1080);
+        let map = 3840.0 * f64::from(ss);
+        let lights = if shadows { 1.0 } else { 0.0 };
+        let expected = formula(px, f64::from(ss * ss), triangles, lights, map);
+        let off = (peak as f64 - expected).abs();
+        assert!(
+            off <= 16.0 * 1024.0 * 1024.0,
+            "{seg} x {rings}, shadows {shadows}, supersample {ss}: peak {peak} B, formula {expected:.0} B"
+        );
+    }
+}
