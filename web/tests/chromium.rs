@@ -256,3 +256,59 @@ fn a_clicked_triangle_is_explained_in_chromium() {
             .replace('>', "&gt;")
     );
 }
+
+/// A page that loads the playground in a frame, sets the shading toggle
+/// to flat, then edits the scene's width and waits for the render after
+/// the edit pause, and writes what it saw into `<pre id="result">`.
+const HARNESS: &str = r#"<!DOCTYPE html><html><body><pre id="result">pending</pre>
+<iframe id="pg" src="index.html?scene=default" style="width:1400px;height:1000px"></iframe>
+<script>
+const frame = document.getElementById('pg');
+frame.addEventListener('load', () => {
+  const d = frame.contentDocument, out = document.getElementById('result');
+  const res = {};
+  const shading = d.querySelector('select[data-option=shading]');
+  shading.value = 'flat';
+  shading.dispatchEvent(new Event('change'));
+  res.flat = d.getElementById('digest').textContent;
+  const ed = d.getElementById('editor');
+  ed.value = ed.value.replace('width = 640', 'width = 320').replace('height = 480', 'height = 240');
+  ed.dispatchEvent(new Event('input'));
+  res.before = d.getElementById('stats').textContent;
+  setTimeout(() => {
+    res.after = d.getElementById('stats').textContent;
+    out.textContent = 'RESULT ' + JSON.stringify(res);
+  }, 2000);
+});
+</script></body></html>"#;
+
+/// The shading toggle re-renders with its override (the native session's
+/// digest for the same override), and an edit renders after the pause.
+#[test]
+fn toggles_and_edits_render_in_chromium() {
+    let Some((index, browser)) = setup("toggles_and_edits_render_in_chromium") else {
+        return;
+    };
+    let text =
+        std::fs::read_to_string(common::root().join("examples/scenes/default.toml")).unwrap();
+    let mut s = Session::new();
+    s.set_option("shading", "flat").unwrap();
+    s.render(&text, "default").unwrap();
+    let flat = s.digest();
+    assert_ne!(flat, common::golden_digest("default"));
+    let harness = index.with_file_name("test-harness.html");
+    std::fs::write(&harness, HARNESS).unwrap();
+    let url = format!("file://{}", harness.display());
+    let args = [
+        "--allow-file-access-from-files",
+        "--virtual-time-budget=20000",
+        "--dump-dom",
+    ];
+    let dom = chromium(&browser, &url, "harness", &args);
+    std::fs::remove_file(&harness).unwrap();
+    let result = between(&dom, "<pre id=\"result\">", "</pre>").unwrap_or("");
+    let want = format!(
+        r#"RESULT {{"flat":"{flat}","before":"640×480, 7054 triangles, 232567 fragments, 1 thread","after":"320×240, "#
+    );
+    assert!(result.starts_with(&want), "the harness saw: {result}");
+}
