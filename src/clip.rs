@@ -13,6 +13,11 @@
 //! from the inside end toward the outside end, so both triangles get the
 //! same bits for the new vertex.
 //!
+//! [`ClipVolume::clip_observed`] is the same clip with an observer told of
+//! each vertex made (its plane, edge and intersection parameter t) and of
+//! each plane's result, for `scanline explain --stage clip`; the renderer's
+//! [`ClipVolume::clip`] passes the observer that does nothing.
+//!
 //! What it does not do: culling, the divide, snapping (module `raster`).
 
 use glam::DVec3;
@@ -136,6 +141,21 @@ impl ClipVolume {
         n_attrs: usize,
         out: &mut [ClipVertex; MAX_POLY],
     ) -> usize {
+        self.clip_observed(input, planes, n_attrs, out, &mut ())
+    }
+
+    /// [`Self::clip`] with an observer told of every vertex made and of
+    /// every plane's result: the same code (the renderer's clip is this
+    /// with the observer that does nothing, which compiles away), for
+    /// `scanline explain --stage clip` and tests.
+    pub fn clip_observed(
+        &self,
+        input: &[ClipVertex],
+        planes: u8,
+        n_attrs: usize,
+        out: &mut [ClipVertex; MAX_POLY],
+        obs: &mut impl ClipObserver,
+    ) -> usize {
         let mut a = [input[0]; MAX_POLY];
         let mut n = input.len().min(MAX_POLY);
         a[..n].copy_from_slice(&input[..n]);
@@ -144,7 +164,9 @@ impl ClipVolume {
             if planes & (1 << plane) == 0 {
                 continue;
             }
-            n = clip_plane(self, &a[..n], plane, n_attrs, &mut b);
+            let m = clip_plane(self, &a[..n], plane, n_attrs, &mut b, obs);
+            obs.plane(plane, &a[..n], &b[..m]);
+            n = m;
             if n < 3 {
                 return 0;
             }
@@ -155,18 +177,63 @@ impl ClipVolume {
     }
 }
 
+/// A vertex made by clipping an edge against a plane: on the edge from the
+/// inside vertex toward the outside one, at `inside + t·(outside − inside)`
+/// with t = d_in / (d_in − d_out) ∈ [0, 1], d the signed distances to the
+/// plane (≥ 0 inside).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    /// The plane, by outcode bit index (0 near, 1 far, 2 left, 3 right,
+    /// 4 bottom, 5 top).
+    pub plane: usize,
+    /// Where the new vertex is in the plane's output polygon.
+    pub at: usize,
+    /// The edge's inside and outside vertices, by index in the plane's
+    /// input polygon.
+    pub inside: usize,
+    /// See `inside`.
+    pub outside: usize,
+    /// d_in, the inside vertex's distance to the plane (≥ 0).
+    pub d_in: f64,
+    /// d_out, the outside vertex's (< 0).
+    pub d_out: f64,
+    /// The intersection parameter t = d_in / (d_in − d_out).
+    pub t: f64,
+}
+
+/// Told what [`ClipVolume::clip_observed`] does, in order: each crossing
+/// of a plane as it is made, then that plane's input and output polygons.
+/// Both methods do nothing by default; `()` is the observer that does
+/// nothing.
+pub trait ClipObserver {
+    /// A vertex made by clipping an edge.
+    #[inline(always)]
+    fn crossing(&mut self, c: Crossing) {
+        let _ = c;
+    }
+    /// The polygon before and after clipping against `plane`.
+    #[inline(always)]
+    fn plane(&mut self, plane: usize, input: &[ClipVertex], output: &[ClipVertex]) {
+        let _ = (plane, input, output);
+    }
+}
+
+impl ClipObserver for () {}
+
 fn clip_plane(
     vol: &ClipVolume,
     poly: &[ClipVertex],
     plane: usize,
     n_attrs: usize,
     out: &mut [ClipVertex; MAX_POLY],
+    obs: &mut impl ClipObserver,
 ) -> usize {
     let mut n = 0;
     let dist = |v: &ClipVertex| vol.distances(v.pos)[plane];
     for i in 0..poly.len() {
         let cur = &poly[i];
-        let next = &poly[(i + 1) % poly.len()];
+        let j = (i + 1) % poly.len();
+        let next = &poly[j];
         let (dc, dn) = (dist(cur), dist(next));
         let (cin, nin) = (dc >= 0.0, dn >= 0.0);
         if cin && n < MAX_POLY {
@@ -175,12 +242,22 @@ fn clip_plane(
         }
         if cin != nin && n < MAX_POLY {
             // Always from the inside vertex toward the outside one.
-            let (inside, outside, din, dout) = if cin {
-                (cur, next, dc, dn)
+            let (inside, outside, din, dout, ii, oi) = if cin {
+                (cur, next, dc, dn, i, j)
             } else {
-                (next, cur, dn, dc)
+                (next, cur, dn, dc, j, i)
             };
-            out[n] = lerp(inside, outside, din / (din - dout), n_attrs);
+            let t = din / (din - dout);
+            out[n] = lerp(inside, outside, t, n_attrs);
+            obs.crossing(Crossing {
+                plane,
+                at: n,
+                inside: ii,
+                outside: oi,
+                d_in: din,
+                d_out: dout,
+                t,
+            });
             n += 1;
         }
     }

@@ -10,7 +10,9 @@
 //! where each rule is written once for both).
 //!
 //! Colours and coefficients are linear RGB triples (`DVec3`), one value per
-//! channel.
+//! channel. The file may give a colour by its spectrum instead (a
+//! wavelength, a line spectrum, a sampled curve); it is converted to
+//! linear RGB when the scene is read (module [`spectrum`]).
 
 mod build;
 pub(crate) mod display_settings;
@@ -21,6 +23,7 @@ pub(crate) mod overlay_settings;
 mod parse;
 pub mod primitives;
 pub(crate) mod rules;
+pub mod spectrum;
 mod transform;
 
 pub use display_settings::{DisplaySettings, Dither, Exposure, Gamma, BAYER_SIZES, DEFAULT_BAYER};

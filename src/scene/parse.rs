@@ -17,7 +17,7 @@
 //! tables) has its own decoder: `settings` (`[image]`, `[render]`,
 //! `[ambient]`), `check` (`[check]` and its regions), `camera`, `lights`,
 //! `materials`, `objects`,
-//! `display`, `overlay`. The tests are under `parse/tests/`.
+//! `display`, `overlay`; colours given by a spectrum are `spectral`'s. The tests are under `parse/tests/`.
 
 use std::path::Path;
 
@@ -49,6 +49,8 @@ mod overlay;
 mod settings;
 /// Terrains, polygons and adaptive tessellation.
 mod shapes;
+/// Colours given by a spectrum.
+mod spectral;
 #[cfg(test)]
 mod tests;
 

@@ -11,6 +11,7 @@ use glam::DVec3;
 
 use super::located::{table_array, Table};
 use crate::error::Result;
+use crate::scene::spectrum::Role;
 use crate::scene::{rules, Light, LightKind, Shadow};
 
 /// `[[lights]]`, in file order.
@@ -96,7 +97,7 @@ fn decode_light(t: &Table<'_, '_>) -> Result<Light> {
     };
     Ok(Light {
         kind,
-        intensity: t.triple_or("intensity", DVec3::ONE)?,
+        intensity: t.color_or("intensity", Role::Emitter, DVec3::ONE)?,
         attenuation: decode_attenuation(t)?,
         shadow: decode_shadow(t)?,
     })

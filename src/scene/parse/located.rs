@@ -8,7 +8,8 @@
 //! required keys (an error at the table's header), and typed reads of
 //! strings, booleans, integers in a range, numbers finite as `f32`, a
 //! number-or-array of N numbers (each component checked and located) and
-//! one-of-a-set words, each failing with "expected X, found Y" or the
+//! one-of-a-set words, colours (RGB or a spectrum, decoded by module
+//! `spectral`), each failing with "expected X, found Y" or the
 //! check's message at the offending value.
 //!
 //! What it does not do: know any table of the scene format (the sibling
@@ -24,6 +25,7 @@ use toml::Spanned;
 
 use crate::error::{Error, Location, Result};
 use crate::scene::rules;
+use crate::scene::spectrum::Role;
 
 /// A spanned TOML value.
 pub(super) type Value<'i> = Spanned<DeValue<'i>>;
@@ -240,6 +242,15 @@ impl<'a, 'i> Table<'a, 'i> {
     /// A scalar-or-triple value, or `default` if absent.
     pub(super) fn triple_or(&self, key: &str, default: DVec3) -> Result<DVec3> {
         self.get(key).map_or(Ok(default), |f| f.triple())
+    }
+
+    /// A colour, or `default` if absent: a number or three (RGB), or a
+    /// spectrum (`{ wavelength = nm }`, `{ lines = … }`, `{ spectrum = … }`,
+    /// module `spectral`) converted to linear RGB as `role` says. Every
+    /// colour key of the format is read here.
+    pub(super) fn color_or(&self, key: &str, role: Role, default: DVec3) -> Result<DVec3> {
+        self.get(key)
+            .map_or(Ok(default), |f| super::spectral::color(&f, role))
     }
 
     /// A count (integer ≥ `min`), or `default` if absent.

@@ -11,6 +11,7 @@ use glam::DVec3;
 
 use super::located::{Field, Table};
 use crate::error::Result;
+use crate::scene::spectrum::Role;
 use crate::scene::{rules, Material};
 
 /// The scene's materials while objects are decoded.
@@ -119,8 +120,8 @@ fn decode_material(name: &str, t: &Table<'_, '_>) -> Result<Material> {
     if let Some(f) = t.get("shininess") {
         m.shininess = f.number_where(rules::non_negative)?;
     }
-    m.diffuse_color = t.triple_or("diffuse_color", DVec3::ONE)?;
-    m.specular_color = t.triple_or("specular_color", DVec3::ONE)?;
+    m.diffuse_color = t.color_or("diffuse_color", Role::Reflectance, DVec3::ONE)?;
+    m.specular_color = t.color_or("specular_color", Role::Reflectance, DVec3::ONE)?;
     if let Some(f) = t.get("kt") {
         m.kt = f.number_where(rules::kt)?;
     }

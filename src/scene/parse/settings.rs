@@ -9,6 +9,7 @@ use glam::DVec3;
 
 use super::located::Table;
 use crate::error::Result;
+use crate::scene::spectrum::Role;
 use crate::scene::{rules, ImageSettings, Interpolation, RenderSettings, Shading};
 
 /// The keys of `[image]`.
@@ -33,7 +34,7 @@ pub(super) fn decode_image(t: &Table<'_, '_>) -> Result<ImageSettings> {
     Ok(ImageSettings {
         width: size("width")?,
         height: size("height")?,
-        background: t.triple_or("background", DVec3::ZERO)?,
+        background: t.color_or("background", Role::Emitter, DVec3::ZERO)?,
     })
 }
 
@@ -78,5 +79,5 @@ pub(super) fn decode_render(t: &Table<'_, '_>, image: &ImageSettings) -> Result<
 /// `[ambient]`.
 pub(super) fn decode_ambient(t: &Table<'_, '_>) -> Result<DVec3> {
     t.allow(&["intensity"])?;
-    t.triple_or("intensity", DVec3::ZERO)
+    t.color_or("intensity", Role::Emitter, DVec3::ZERO)
 }
