@@ -100,6 +100,7 @@ pub mod internals {
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
     };
+    pub use crate::render::ClippedPolygon;
     pub use crate::raster::{
         fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
         TraceEdge, TraceLine,

@@ -22,6 +22,7 @@
 //!
 //! Nothing here runs unless asked for: the renderer knows nothing of it.
 
+mod clip;
 mod draw;
 mod fill;
 mod frames;
@@ -33,6 +34,10 @@ use std::path::Path;
 
 use image::RgbaImage;
 
+pub use clip::{
+    clip_text, clip_trace, explain_clip, ClipTrace, PlaneCrossing, PlaneStep, ScreenVertex,
+    PLANE_NAMES, PLANE_RULES,
+};
 pub use draw::{FRAME_H, FRAME_W};
 pub use fill::MAX_LINE_FRAMES;
 pub use gif::{encode_gif, quantize};

@@ -216,7 +216,11 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
 
 /// The object, its mesh (normals repaired) and the triangle's vertex
 /// indices; located input errors when either index is out of range.
-fn find(scene: &Scene, object: usize, triangle: usize) -> Result<(&Object, Arc<Mesh>, [u32; 3])> {
+pub(super) fn find(
+    scene: &Scene,
+    object: usize,
+    triangle: usize,
+) -> Result<(&Object, Arc<Mesh>, [u32; 3])> {
     let Some(obj) = scene.objects.get(object) else {
         return Err(Error::input(
             Location::default().field("--object"),

@@ -58,6 +58,7 @@ use crate::transparency::{self, BandLists, Composite, Fragment, FragmentLists, O
 mod bin;
 mod fill;
 mod frame;
+mod inspect;
 mod prepare;
 mod shading_layers;
 mod shadow_pass;
@@ -68,6 +69,7 @@ mod vertex;
 use bin::Bins;
 use fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
+pub use inspect::ClippedPolygon;
 use prepare::{prepare, Prepared};
 use shadow_pass::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
