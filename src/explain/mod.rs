@@ -8,6 +8,10 @@
 //!   interpolated intensity (Gouraud) or normal (Phong).
 //! - [`explain_shadows`]: a light's depth pass and how one camera pixel
 //!   looks it up (module `shadows`).
+//! - [`explain_shade`]: the illumination model at one pixel, term by term,
+//!   down to the stored value (module `shade`).
+//! - [`explain_clip`]: one triangle through homogeneous clipping, plane by
+//!   plane, the divide by w and the snap (module `clip`).
 //!
 //! Every number shown comes from the renderer's own code: the fill is
 //! `raster::trace_polygon` (the fill with an observer, not a copy), the
@@ -27,6 +31,7 @@ mod draw;
 mod fill;
 mod frames;
 mod gif;
+mod shade;
 mod shadows;
 mod story;
 
@@ -41,6 +46,9 @@ pub use clip::{
 pub use draw::{FRAME_H, FRAME_W};
 pub use fill::MAX_LINE_FRAMES;
 pub use gif::{encode_gif, quantize};
+pub use shade::{
+    explain_shade, shade_text, shade_trace, Channel, Glass, LightTerm, Sample, ShadeTrace, Surface,
+};
 pub use shadows::{explain_shadows, ShadowProbe};
 pub use story::{plane_names, story, ClipOutcome, Fragment, Story};
 

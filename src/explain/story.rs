@@ -117,7 +117,7 @@ pub struct Story {
 
 /// The renderer's normal repair, mirrored: missing or zero normals are
 /// replaced by angle-weighted ones.
-fn prepared_mesh(mesh: Arc<Mesh>) -> Arc<Mesh> {
+pub(super) fn prepared_mesh(mesh: Arc<Mesh>) -> Arc<Mesh> {
     if mesh.normals.len() == mesh.positions.len() && !mesh.normals.contains(&DVec3::ZERO) {
         return mesh;
     }

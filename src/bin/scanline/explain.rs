@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use scanline::explain::{encode_gif, explain_shadows, explain_triangle, write_frames, ShadowProbe};
+use scanline::explain::{
+    clip_text, clip_trace, encode_gif, explain_clip, explain_shade, explain_shadows,
+    explain_triangle, shade_text, shade_trace, write_frames, ShadowProbe,
+};
 use scanline::{Error, Location, Scene};
 
 use crate::render::{InterpolationArg, ShadingArg};
@@ -17,6 +20,21 @@ pub enum Stage {
     /// A light's depth pass and how one camera pixel looks it up
     /// (--light, --pixel).
     Shadows,
+    /// The illumination model at one pixel, term by term, to the stored
+    /// value (--pixel).
+    Shade,
+    /// One triangle through homogeneous clipping, the divide and the snap
+    /// (--object, --triangle).
+    Clip,
+}
+
+/// How the explanation is given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Frames: -o FILE.gif and/or --frames DIR.
+    Frames,
+    /// The numbers as a plain-text table on stdout (--stage shade, clip).
+    Text,
 }
 
 #[derive(clap::Args, Debug)]
@@ -26,21 +44,21 @@ pub struct ExplainArgs {
     /// What to explain.
     #[arg(long, value_enum, default_value_t = Stage::Fill)]
     stage: Stage,
-    /// The object, 0-based in [[objects]] order (--stage fill).
+    /// The object, 0-based in [[objects]] order (--stage fill, clip).
     #[arg(long)]
     object: Option<usize>,
     /// The triangle, 0-based in the documented order of the object's
     /// triangles after tessellation (scanline::scene::primitives; adaptive
     /// primitives, terrains and polygons: scanline::tessellate) (--stage
-    /// fill).
+    /// fill, clip).
     #[arg(long)]
     triangle: Option<usize>,
     /// The shadow-casting light, 0-based in [[lights]] (--stage shadows;
     /// default the first that casts shadows).
     #[arg(long)]
     light: Option<usize>,
-    /// The camera pixel X,Y to look up (--stage shadows; default one on a
-    /// shadow's edge).
+    /// The camera pixel X,Y, 0-based from the top left (--stage shadows:
+    /// default one on a shadow's edge; --stage shade: required).
     #[arg(long, value_name = "X,Y")]
     pixel: Option<String>,
     /// Override the shading method.
@@ -55,6 +73,9 @@ pub struct ExplainArgs {
     /// Write the frames as frame-000.png, frame-001.png, … into this folder.
     #[arg(long, value_name = "DIR")]
     frames: Option<PathBuf>,
+    /// `text`: print the numbers to stdout instead (--stage shade, clip).
+    #[arg(long, value_enum, default_value_t = Format::Frames)]
+    format: Format,
 }
 
 fn usage(flag: &str, message: impl Into<String>) -> Error {
@@ -63,8 +84,18 @@ fn usage(flag: &str, message: impl Into<String>) -> Error {
 
 /// Runs the command.
 pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
-    if args.output.is_none() && args.frames.is_none() {
-        return Err(usage("--output", "give -o FILE.gif, --frames DIR, or both"));
+    let text = args.format == Format::Text;
+    if text && !matches!(args.stage, Stage::Shade | Stage::Clip) {
+        return Err(usage(
+            "--format",
+            "--format text is for --stage shade and --stage clip",
+        ));
+    }
+    if !text && args.output.is_none() && args.frames.is_none() {
+        return Err(usage(
+            "--output",
+            "give -o FILE.gif, --frames DIR, or both (or --format text)",
+        ));
     }
     let (mut scene, name) = match &args.scene {
         Some(path) => (
@@ -84,31 +115,11 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
     }
     let ex = match args.stage {
         Stage::Fill => {
-            let object = args.object.ok_or_else(|| {
-                usage("--object", "--stage fill needs --object N and --triangle M")
-            })?;
-            let triangle = args.triangle.ok_or_else(|| {
-                usage(
-                    "--triangle",
-                    "--stage fill needs --object N and --triangle M",
-                )
-            })?;
+            let (object, triangle) = object_triangle(&args, "fill")?;
             explain_triangle(&scene, object, triangle, &name)?
         }
         Stage::Shadows => {
-            let pixel = match &args.pixel {
-                None => None,
-                Some(p) => {
-                    let parse = || -> Option<(u32, u32)> {
-                        let (x, y) = p.split_once(',')?;
-                        Some((x.trim().parse().ok()?, y.trim().parse().ok()?))
-                    };
-                    Some(
-                        parse()
-                            .ok_or_else(|| usage("--pixel", format!("expected X,Y, got {p:?}")))?,
-                    )
-                }
-            };
+            let pixel = pixel_arg(args.pixel.as_deref())?;
             explain_shadows(
                 &scene,
                 &ShadowProbe {
@@ -117,6 +128,23 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
                 },
                 &name,
             )?
+        }
+        Stage::Shade => {
+            let pixel = pixel_arg(args.pixel.as_deref())?
+                .ok_or_else(|| usage("--pixel", "--stage shade needs --pixel X,Y"))?;
+            if text {
+                print!("{}", shade_text(&shade_trace(&scene, pixel)?));
+                return Ok(ExitCode::SUCCESS);
+            }
+            explain_shade(&scene, pixel, &name)?
+        }
+        Stage::Clip => {
+            let (object, triangle) = object_triangle(&args, "clip")?;
+            if text {
+                print!("{}", clip_text(&clip_trace(&scene, object, triangle)?));
+                return Ok(ExitCode::SUCCESS);
+            }
+            explain_clip(&scene, object, triangle, &name)?
         }
     };
     if let Some(dir) = &args.frames {
@@ -127,4 +155,26 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         scanline::write_atomic(path, &data)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--pixel X,Y`, parsed.
+fn pixel_arg(p: Option<&str>) -> Result<Option<(u32, u32)>, Error> {
+    let Some(p) = p else {
+        return Ok(None);
+    };
+    let parse = || -> Option<(u32, u32)> {
+        let (x, y) = p.split_once(',')?;
+        Some((x.trim().parse().ok()?, y.trim().parse().ok()?))
+    };
+    parse()
+        .map(Some)
+        .ok_or_else(|| usage("--pixel", format!("expected X,Y, got {p:?}")))
+}
+
+/// `--object N --triangle M`, both required by `stage`.
+fn object_triangle(args: &ExplainArgs, stage: &str) -> Result<(usize, usize), Error> {
+    let need = format!("--stage {stage} needs --object N and --triangle M");
+    let object = args.object.ok_or_else(|| usage("--object", need.clone()))?;
+    let triangle = args.triangle.ok_or_else(|| usage("--triangle", need))?;
+    Ok((object, triangle))
 }

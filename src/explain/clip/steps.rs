@@ -36,10 +36,6 @@ const AFTER: Rgba = [120, 200, 255, 255];
 /// A plane.
 const PLANE: Rgba = [255, 120, 90, 255];
 
-fn rgba(c: [u8; 3]) -> Rgba {
-    [c[0], c[1], c[2], 255]
-}
-
 /// One view of clip space: w across, x or y (`axis` 0 or 1) up, fitted to
 /// `points`, in `rect`.
 struct View {
