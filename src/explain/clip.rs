@@ -445,7 +445,7 @@ pub fn clip_text(t: &ClipTrace) -> String {
         }
         for c in &st.crossings {
             line(format!(
-                "    new {} on {}→{}: t = d_in/(d_in − d_out) = {}/({} − {}) = {} → {}",
+                "    new {} on {}→{}: t = d_in/(d_in − d_out) = {}/({} − ({})) = {} → {}",
                 c.name,
                 c.inside,
                 c.outside,

@@ -255,68 +255,101 @@ pub struct ShadeTrace {
 /// Traces pixel `pixel` (x, y from the top left, 0-based) of the scene's
 /// image.
 pub fn shade_trace(scene: &Scene, pixel: (u32, u32)) -> Result<ShadeTrace> {
+    let mut t = shade_traces(scene, &[pixel])?;
+    t.pop().ok_or_else(|| Error::input(Location::default().field("--pixel"), "no pixel"))
+}
+
+/// Traces several pixels of one render of the scene, in the order given.
+pub fn shade_traces(scene: &Scene, pixels: &[(u32, u32)]) -> Result<Vec<ShadeTrace>> {
     scene.validate()?;
     let (w, h) = (scene.image.width, scene.image.height);
-    let (px, py) = pixel;
-    if px >= w || py >= h {
-        return Err(Error::input(
-            Location::default().field("--pixel"),
-            format!("({px}, {py}) is outside the {w}x{h} image"),
-        ));
+    for &(px, py) in pixels {
+        if px >= w || py >= h {
+            return Err(Error::input(
+                Location::default().field("--pixel"),
+                format!("({px}, {py}) is outside the {w}x{h} image"),
+            ));
+        }
     }
     let renderer = Renderer::new(scene)?.with_layers(true);
     let frame = renderer.render();
-    let n = scene.render.supersample.max(1);
     let samples_frame = renderer.sample_frame();
     let sf: &Frame = samples_frame.as_ref().unwrap_or(&frame);
-    let mut samples = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let at = (px * n + i, py * n + j);
-            let k = (at.1 * sf.width + at.0) as usize;
-            samples.push(Sample {
-                at,
-                linear: sf.color[k],
-            });
+    let image = frame.to_display_image();
+    let exposed = crate::display::expose(scene);
+    let rendered = Rendered {
+        scene: &exposed,
+        frame: &frame,
+        samples: sf,
+        image: &image,
+    };
+    Ok(pixels.iter().map(|&p| rendered.trace(p)).collect())
+}
+
+/// One render, as the traces read it.
+struct Rendered<'a> {
+    /// The scene after the display's exposure.
+    scene: &'a Scene,
+    frame: &'a Frame,
+    /// The sample image (the frame itself at one sample a pixel).
+    samples: &'a Frame,
+    /// The stored image.
+    image: &'a DisplayImage,
+}
+
+impl Rendered<'_> {
+    fn trace(&self, pixel: (u32, u32)) -> ShadeTrace {
+        let (xs, frame, sf) = (self.scene, self.frame, self.samples);
+        let (px, py) = pixel;
+        let n = xs.render.supersample.max(1);
+        let mut samples = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let at = (px * n + i, py * n + j);
+                let k = (at.1 * sf.width + at.0) as usize;
+                samples.push(Sample {
+                    at,
+                    linear: sf.color[k],
+                });
+            }
+        }
+        // The sample at the centre (for even n, the one right and below it).
+        let detail = ((n / 2) * n + n / 2) as usize;
+        let (sx, sy) = samples[detail].at;
+        let rays = Rays::new(&xs.camera, sf.width, sf.height);
+        let q = sf.depth[(sy * sf.width + sx) as usize];
+        let surface = if q > 0.0 {
+            surface_at(xs, sf, &rays, (sx, sy), q)
+        } else {
+            None
+        };
+        let far = surface.as_ref().map_or(f64::INFINITY, |s| s.w);
+        let glass = glass_in_front(xs, &rays, (sx, sy), far);
+        let linear = frame.color[(py * frame.width + px) as usize];
+        let display = &frame.display;
+        let stored = stored_at(self.image, px, py);
+        let settings = display.settings();
+        ShadeTrace {
+            pixel,
+            size: (frame.width, frame.height),
+            supersample: n,
+            samples,
+            detail,
+            surface,
+            glass,
+            background: clamp_rgb(xs.image.background),
+            linear,
+            exposure: settings.exposure,
+            dither: settings.dither,
+            levels: display.levels()[0].count(),
+            ratio: display.levels()[0].ratio(),
+            min_intensity: [0, 1, 2].map(|c| display.levels()[c].min()),
+            transfer: display.transfer().map(|t| format!("{t:?}")),
+            bit_depth: display.bit_depth(),
+            channels: channels(display, linear, (px, py), stored),
+            stored,
         }
     }
-    // The sample at the centre (for even n, the one right and below it).
-    let detail = ((n / 2) * n + n / 2) as usize;
-    let exposed = crate::display::expose(scene);
-    let xs: &Scene = &exposed;
-    let (sx, sy) = samples[detail].at;
-    let rays = Rays::new(&xs.camera, sf.width, sf.height);
-    let si = (sy * sf.width + sx) as usize;
-    let q = sf.depth[si];
-    let surface = (q > 0.0).then(|| surface_at(xs, sf, &rays, (sx, sy), q));
-    let surface = surface.flatten();
-    let far = surface.as_ref().map_or(f64::INFINITY, |s| s.w);
-    let glass = glass_in_front(xs, &rays, (sx, sy), far);
-    let i = (py * w + px) as usize;
-    let linear = frame.color[i];
-    let display = &frame.display;
-    let stored = stored_at(&frame.to_display_image(), px, py);
-    let settings = display.settings();
-    Ok(ShadeTrace {
-        pixel,
-        size: (w, h),
-        supersample: n,
-        samples,
-        detail,
-        surface,
-        glass,
-        background: clamp_rgb(xs.image.background),
-        linear,
-        exposure: settings.exposure,
-        dither: settings.dither,
-        levels: display.levels()[0].count(),
-        ratio: display.levels()[0].ratio(),
-        min_intensity: [0, 1, 2].map(|c| display.levels()[c].min()),
-        transfer: display.transfer().map(|t| format!("{t:?}")),
-        bit_depth: display.bit_depth(),
-        channels: channels(display, linear, (px, py), stored),
-        stored,
-    })
 }
 
 /// The stored value of pixel (x, y).
