@@ -81,6 +81,30 @@ fn stored_value_equals_the_rendered_png_for_every_example_scene() {
     std::fs::remove_dir_all(&tmp).ok();
 }
 
+#[test]
+fn supersampled_pixel_lists_every_sample_and_their_mean() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/shading-phong.toml");
+    let mut scene = Scene::from_file(&path).unwrap();
+    scene.render.supersample = 3;
+    let pixels = [(160, 120), (200, 90), (100, 160)];
+    let traces = shade_traces(&scene, &pixels).unwrap();
+    let image = Renderer::new(&scene).unwrap().render().to_display_image();
+    let tmp = std::env::temp_dir().join(format!("scanline-shade-ss-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    for (t, &(x, y)) in traces.iter().zip(&pixels) {
+        assert_eq!(t.samples.len(), 9);
+        assert_eq!(t.samples[t.detail].at, (3 * x + 1, 3 * y + 1));
+        // The mean of the samples, per channel in f64 (as documented).
+        for c in 0..3 {
+            let mean: f64 = t.samples.iter().map(|s| f64::from(s.linear[c])).sum::<f64>() / 9.0;
+            assert!((mean - f64::from(t.linear[c])).abs() < 1e-6, "({x}, {y}) {c}");
+        }
+        assert_eq!(t.stored, png_pixel(&image, x, y, &tmp, "ss"));
+        assert!(shade_text(t).contains("samples (9 of them):"));
+    }
+    std::fs::remove_dir_all(&tmp).ok();
+}
+
 const HEAD_ON: &str = r#"
 [image]
 width = 41

@@ -277,8 +277,12 @@ pub fn shade_traces(scene: &Scene, pixels: &[(u32, u32)]) -> Result<Vec<ShadeTra
     let sf: &Frame = samples_frame.as_ref().unwrap_or(&frame);
     let image = frame.to_display_image();
     let exposed = crate::display::expose(scene);
+    let meshes: Vec<WorldMesh> = (0..scene.objects.len())
+        .map(|k| world_mesh(scene, k))
+        .collect();
     let rendered = Rendered {
         scene: &exposed,
+        meshes: &meshes,
         frame: &frame,
         samples: sf,
         image: &image,
@@ -290,6 +294,8 @@ pub fn shade_traces(scene: &Scene, pixels: &[(u32, u32)]) -> Result<Vec<ShadeTra
 struct Rendered<'a> {
     /// The scene after the display's exposure.
     scene: &'a Scene,
+    /// Every object's triangles in world space.
+    meshes: &'a [WorldMesh],
     frame: &'a Frame,
     /// The sample image (the frame itself at one sample a pixel).
     samples: &'a Frame,
@@ -319,12 +325,12 @@ impl Rendered<'_> {
         let rays = Rays::new(&xs.camera, sf.width, sf.height);
         let q = sf.depth[(sy * sf.width + sx) as usize];
         let surface = if q > 0.0 {
-            surface_at(xs, sf, &rays, (sx, sy), q)
+            surface_at(xs, self.meshes, sf, &rays, (sx, sy), q)
         } else {
             None
         };
         let far = surface.as_ref().map_or(f64::INFINITY, |s| s.w);
-        let glass = glass_in_front(xs, &rays, (sx, sy), far);
+        let glass = glass_in_front(xs, self.meshes, &rays, (sx, sy), far);
         let linear = frame.color[(py * frame.width + px) as usize];
         let display = &frame.display;
         let stored = stored_at(self.image, px, py);
@@ -439,13 +445,18 @@ fn barycentric(t: [DVec3; 3], p: DVec3) -> Option<([f64; 3], f64)> {
 /// The opaque triangle the visible point `p` lies on: the nearest plane
 /// among those whose triangle contains its projection (a small margin
 /// for the snapping), else the nearest overall.
-fn find_triangle(scene: &Scene, p: DVec3, tol: f64) -> Option<(usize, usize, [f64; 3])> {
+fn find_triangle(
+    scene: &Scene,
+    meshes: &[WorldMesh],
+    p: DVec3,
+    tol: f64,
+) -> Option<(usize, usize, [f64; 3])> {
     let mut best: Option<(f64, usize, usize, [f64; 3])> = None;
     for (oi, obj) in scene.objects.iter().enumerate() {
         if scene.materials[obj.material].kt > 0.0 {
             continue;
         }
-        let m = world_mesh(scene, oi);
+        let m = &meshes[oi];
         for (ti, tri) in m.triangles.iter().enumerate() {
             let t = tri.map(|i| m.positions[i as usize]);
             let Some((b, dist)) = barycentric(t, p) else {
@@ -463,13 +474,20 @@ fn find_triangle(scene: &Scene, p: DVec3, tol: f64) -> Option<(usize, usize, [f6
 }
 
 /// The visible opaque surface at sample `at` with the renderer's 1/w `q`.
-fn surface_at(scene: &Scene, sf: &Frame, rays: &Rays, at: (u32, u32), q: f32) -> Option<Surface> {
+fn surface_at(
+    scene: &Scene,
+    meshes: &[WorldMesh],
+    sf: &Frame,
+    rays: &Rays,
+    at: (u32, u32),
+    q: f32,
+) -> Option<Surface> {
     let p = rays.point(at.0 as usize, at.1 as usize, q);
     let w = 1.0 / f64::from(q);
     let tol = 2.0 * rays.pixel_size(w);
-    let (object, triangle, weights) = find_triangle(scene, p, tol)?;
+    let (object, triangle, weights) = find_triangle(scene, meshes, p, tol)?;
     let obj = &scene.objects[object];
-    let m = world_mesh(scene, object);
+    let m = &meshes[object];
     let tri = m.triangles[triangle].map(|i| i as usize);
     let vertices = tri.map(|i| m.positions[i]);
     let vertex_normals = tri.map(|i| m.normals[i]);
@@ -669,7 +687,13 @@ fn light_term(
 
 /// The transparent surfaces the ray through sample `at` meets before
 /// depth `far`, nearest first.
-fn glass_in_front(scene: &Scene, rays: &Rays, at: (u32, u32), far: f64) -> Vec<Glass> {
+fn glass_in_front(
+    scene: &Scene,
+    meshes: &[WorldMesh],
+    rays: &Rays,
+    at: (u32, u32),
+    far: f64,
+) -> Vec<Glass> {
     let eye = scene.camera.eye;
     // The ray at w = 1: eye + dir·w reaches view depth w.
     let dir = rays.point(at.0 as usize, at.1 as usize, 1.0) - eye;
@@ -680,7 +704,7 @@ fn glass_in_front(scene: &Scene, rays: &Rays, at: (u32, u32), far: f64) -> Vec<G
         if mat.kt <= 0.0 {
             continue;
         }
-        let m = world_mesh(scene, oi);
+        let m = &meshes[oi];
         for tri in &m.triangles {
             let idx = tri.map(|i| i as usize);
             let t = idx.map(|i| m.positions[i]);

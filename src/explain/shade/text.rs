@@ -199,6 +199,17 @@ pub(super) fn sum_lines(t: &ShadeTrace) -> Vec<String> {
     for g in &t.glass {
         out.extend(glass_lines(g));
     }
+    if let Some(g) = t.glass.first() {
+        // What the refracted look-up behind the nearest layer brought back,
+        // read off the renderer's composite.
+        let i = DVec3::from(t.samples[t.detail].linear.map(f64::from));
+        let r = DVec3::from(g.reflect.map(f64::from));
+        out.push(format!(
+            "the renderer's composite I {}: so I_trans = (I − (1 − k_t)·I_reflect)/k_t = {}",
+            v3(i),
+            v3((i - r * (1.0 - g.kt)) / g.kt)
+        ));
+    }
     out
 }
 
