@@ -263,7 +263,7 @@ impl Shown<'_> {
         for cr in &st.crossings {
             p.push(
                 format!(
-                    "{} on {}→{}: t = {}/({} − {}) = {}",
+                    "{} on {}→{}: t = {}/({} − ({})) = {}",
                     cr.name,
                     cr.inside,
                     cr.outside,

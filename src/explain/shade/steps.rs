@@ -109,23 +109,38 @@ impl Shown<'_> {
         Ok(())
     }
 
-    /// Frame 2: N, V and each light's L and H drawn at the point.
+    /// Frame 2: N, V and each light's L and H drawn at the point, on a
+    /// close-up of the image around the pixel.
     pub(super) fn vectors_frame(&self, out: &mut Frames, s: &Surface) -> Result<()> {
         let title = self.title("the vectors at P");
         let mut c = draw::frame(&title)?;
         let big = (AREA.0, AREA.1, AREA.2, STRIP.1 + STRIP.3 - AREA.1);
-        let (ix, iy, k) = self.image_with_pixel(&mut c, big)?;
+        let (w, h) = (self.image.width(), self.image.height());
+        // The close-up: a third of the image's height each way, inside it.
+        let half = (h / 3).max(4).min(w / 2).min(h / 2);
+        let (px, py) = self.t.pixel;
+        let x0 = px.saturating_sub(half).min(w - 2 * half);
+        let y0 = py.saturating_sub(half).min(h - 2 * half);
+        let crop = image::imageops::crop_imm(self.image, x0, y0, 2 * half, 2 * half).to_image();
+        let (ix, iy, k) = draw::draw_image(&mut c, &crop, big)?;
+        let (ix, iy) = (ix - x0 as f32 * k, iy - y0 as f32 * k);
+        let (mx, my) = (ix + (px as f32 + 0.5) * k, iy + (py as f32 + 0.5) * k);
+        c.circle(mx, my, (k * 0.7).max(5.0), None, Some(([255, 255, 255, 255], 2.0)));
         let mut one = self.scene.clone();
         one.render.supersample = 1;
         let proj = Projector::new(&one);
-        let len = 0.15 * s.w * libm::tan(self.scene.camera.fov_y.to_radians() * 0.5) * 2.0;
+        // A quarter of the close-up's height at the point's depth.
+        let len = 0.5 * f64::from(half) / f64::from(h)
+            * s.w
+            * libm::tan(self.scene.camera.fov_y.to_radians() * 0.5)
+            * 2.0;
         let arrow = |c: &mut Canvas, dir: DVec3, col: Rgba, label: &str| {
             if let Some((a, b)) = proj.segment(s.at, s.at + dir * len) {
                 let pa = (ix + a.screen.x as f32 * k, iy + a.screen.y as f32 * k);
                 let pb = (ix + b.screen.x as f32 * k, iy + b.screen.y as f32 * k);
-                c.arrow(pa, pb, [0, 0, 0, 200], 5.0, 10.0);
-                c.arrow(pa, pb, col, 2.5, 9.0);
-                c.label(pb.0 as i32 + 4, pb.1 as i32 - 6, 1, label, [col[0], col[1], col[2]]);
+                c.arrow(pa, pb, [0, 0, 0, 200], 6.0, 14.0);
+                c.arrow(pa, pb, col, 3.0, 12.0);
+                c.label(pb.0 as i32 + 6, pb.1 as i32 - 6, 2, label, [col[0], col[1], col[2]]);
             }
         };
         arrow(&mut c, s.n, NORMAL, "N");
@@ -134,6 +149,7 @@ impl Shown<'_> {
         p.head("the vectors, drawn at the point and projected");
         p.push(format!("N {} the unit normal", v3(s.n)), [90, 220, 110]);
         p.push(format!("V {} toward the eye", v3(s.v)), [200, 200, 210]);
+        p.dim("V points back at the camera, so it projects to little more than a point");
         for (j, l) in s.lights.iter().enumerate() {
             let col = light_color(j);
             if let Some(dir) = l.l {

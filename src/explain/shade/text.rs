@@ -255,7 +255,7 @@ pub(super) fn display_lines(t: &ShadeTrace) -> Vec<String> {
         t.transfer[0], t.transfer[1], t.transfer[2], t.bit_depth
     ));
     out.push(match t.dither {
-        Dither::None => "dithering: none (threshold ½, the nearest level)".into(),
+        Dither::None => "dithering: none (threshold 0.5, the nearest level)".into(),
         Dither::Ordered { size } => format!("dithering: ordered, {size}×{size} Bayer matrix"),
         Dither::FloydSteinberg => {
             "dithering: Floyd–Steinberg (the error of earlier pixels is added first)".into()
