@@ -250,6 +250,7 @@ impl Shown<'_> {
         }
         p.text(format!("average {}", c3(t.linear)));
         p.dim("outlined: the sample explained term by term");
+        p.dim("the squares show the linear values as bytes, before the display stage's levels and gamma");
         out.push(c, p, 2500, &title);
         Ok(())
     }
