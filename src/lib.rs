@@ -100,10 +100,10 @@ pub mod internals {
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
     };
-    pub use crate::render::ClippedPolygon;
     pub use crate::raster::{
         fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
         TraceEdge, TraceLine,
     };
+    pub use crate::render::ClippedPolygon;
     pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

@@ -96,8 +96,16 @@ fn supersampled_pixel_lists_every_sample_and_their_mean() {
         assert_eq!(t.samples[t.detail].at, (3 * x + 1, 3 * y + 1));
         // The mean of the samples, per channel in f64 (as documented).
         for c in 0..3 {
-            let mean: f64 = t.samples.iter().map(|s| f64::from(s.linear[c])).sum::<f64>() / 9.0;
-            assert!((mean - f64::from(t.linear[c])).abs() < 1e-6, "({x}, {y}) {c}");
+            let mean: f64 = t
+                .samples
+                .iter()
+                .map(|s| f64::from(s.linear[c]))
+                .sum::<f64>()
+                / 9.0;
+            assert!(
+                (mean - f64::from(t.linear[c])).abs() < 1e-6,
+                "({x}, {y}) {c}"
+            );
         }
         assert_eq!(t.stored, png_pixel(&image, x, y, &tmp, "ss"));
         assert!(shade_text(t).contains("samples (9 of them):"));
@@ -189,11 +197,16 @@ fn each_term_equals_a_hand_computation_for_a_sphere_lit_head_on() {
     // The renderer's own pixel and layers agree with the hand computation
     // (to the f32 depth the point is rebuilt from).
     let lin = DVec3::from(t.linear.map(f64::from));
-    assert!((lin - sum.min(DVec3::ONE)).length() < 1e-4, "{lin:?} vs {sum:?}");
+    assert!(
+        (lin - sum.min(DVec3::ONE)).length() < 1e-4,
+        "{lin:?} vs {sum:?}"
+    );
     let (ld, ls) = l.layer.unwrap();
     assert!((ld - diffuse).length() < 1e-4 && (ls - specular).length() < 1e-4);
     // 8-bit plain display: the stored byte is round(255·I).
-    let want = t.linear.map(|c| (f64::from(c) * 255.0 + 0.5).floor() as u16);
+    let want = t
+        .linear
+        .map(|c| (f64::from(c) * 255.0 + 0.5).floor() as u16);
     assert_eq!(t.stored, want);
     // Frames: pixel, vectors, one light, the sum, the display.
     let ex = explain_shade(&scene, (20, 20), "head-on").unwrap();
@@ -250,7 +263,11 @@ fn clipped_polygon_is_what_the_renderer_rasterizes() {
                 assert!((0.0..=1.0).contains(&c.t), "t = {}", c.t);
                 let (a, b) = (by_name(&c.inside), by_name(&c.outside));
                 let p = a + (b - a) * c.t;
-                assert!((p - c.pos).length() <= 1e-9 * (1.0 + c.pos.length()), "{p:?} vs {:?}", c.pos);
+                assert!(
+                    (p - c.pos).length() <= 1e-9 * (1.0 + c.pos.length()),
+                    "{p:?} vs {:?}",
+                    c.pos
+                );
                 assert!((c.t - c.d_in / (c.d_in - c.d_out)).abs() < 1e-15);
                 checked += 1;
             }

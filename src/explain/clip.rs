@@ -331,8 +331,17 @@ fn run_clip(
         return (0, Vec::new(), Vec::new(), Vec::new());
     }
     let n = vol.clip_observed(&input, or, 0, &mut out, &mut rec);
-    let names = if n >= 3 { rec.names.clone() } else { Vec::new() };
-    (n, rec.steps, names, out[..n].iter().map(|v| v.pos).collect())
+    let names = if n >= 3 {
+        rec.names.clone()
+    } else {
+        Vec::new()
+    };
+    (
+        n,
+        rec.steps,
+        names,
+        out[..n].iter().map(|v| v.pos).collect(),
+    )
 }
 
 /// Explains triangle `triangle` of object `object` through clipping, the
@@ -362,7 +371,10 @@ pub fn explain_clip(
 /// A number for the table: 6 significant decimals, no `-0`.
 fn n6(v: f64) -> String {
     let s = format!("{v:.6}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         "0.000000".into()
     } else {
         s
@@ -391,7 +403,10 @@ pub fn clip_text(t: &ClipTrace) -> String {
         t.grid.0,
         t.grid.1,
         if t.supersample > 1 {
-            format!(" (the sample image, {0}x{0} samples a pixel)", t.supersample)
+            format!(
+                " (the sample image, {0}x{0} samples a pixel)",
+                t.supersample
+            )
         } else {
             String::new()
         }

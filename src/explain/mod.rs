@@ -47,7 +47,8 @@ pub use draw::{FRAME_H, FRAME_W};
 pub use fill::MAX_LINE_FRAMES;
 pub use gif::{encode_gif, quantize};
 pub use shade::{
-    explain_shade, shade_text, shade_trace, shade_traces, Channel, Glass, LightTerm, Sample, ShadeTrace, Surface,
+    explain_shade, shade_text, shade_trace, shade_traces, Channel, Glass, LightTerm, Sample,
+    ShadeTrace, Surface,
 };
 pub use shadows::{explain_shadows, ShadowProbe};
 pub use story::{plane_names, story, ClipOutcome, Fragment, Story};

@@ -256,7 +256,8 @@ pub struct ShadeTrace {
 /// image.
 pub fn shade_trace(scene: &Scene, pixel: (u32, u32)) -> Result<ShadeTrace> {
     let mut t = shade_traces(scene, &[pixel])?;
-    t.pop().ok_or_else(|| Error::input(Location::default().field("--pixel"), "no pixel"))
+    t.pop()
+        .ok_or_else(|| Error::input(Location::default().field("--pixel"), "no pixel"))
 }
 
 /// Traces several pixels of one render of the scene, in the order given.
@@ -369,14 +370,17 @@ fn stored_at(img: &DisplayImage, x: u32, y: u32) -> [u16; 3] {
 /// The display stage per channel, through the display's own levels and
 /// table. With error diffusion the level is the one the stored value
 /// names (the diffused error depends on the pixels before).
-fn channels(display: &Display, linear: [f32; 3], (x, y): (u32, u32), stored: [u16; 3]) -> [Channel; 3] {
+fn channels(
+    display: &Display,
+    linear: [f32; 3],
+    (x, y): (u32, u32),
+    stored: [u16; 3],
+) -> [Channel; 3] {
     let levels = display.levels();
     let lut = display.lut();
     let threshold = match display.settings().dither {
         Dither::None => Some(0.5),
-        Dither::Ordered { size } => {
-            Bayer::new(size).map(|b| b.threshold(x as usize, y as usize))
-        }
+        Dither::Ordered { size } => Bayer::new(size).map(|b| b.threshold(x as usize, y as usize)),
         Dither::FloydSteinberg => None,
     };
     [0, 1, 2].map(|c| {
@@ -384,7 +388,11 @@ fn channels(display: &Display, linear: [f32; 3], (x, y): (u32, u32), stored: [u1
         let wanted = if v > 0.0 { v.min(1.0) } else { 0.0 };
         let level = match threshold {
             Some(t) => levels[c].level(wanted, t),
-            None => lut.codes(c).iter().position(|&k| k == stored[c]).unwrap_or(0),
+            None => lut
+                .codes(c)
+                .iter()
+                .position(|&k| k == stored[c])
+                .unwrap_or(0),
         };
         Channel {
             wanted,
@@ -650,9 +658,7 @@ fn light_term(
     let specular = contribution(light, &only(false), p, n, v);
     let m = sf.masks.iter().find(|m| m.light == k);
     let mask = m.map(|m| m.mask[si]);
-    let tint = m
-        .and_then(|m| m.tint.get(si).copied())
-        .unwrap_or([1.0; 3]);
+    let tint = m.and_then(|m| m.tint.get(si).copied()).unwrap_or([1.0; 3]);
     let factor = DVec3::from(tint.map(f64::from)) * f64::from(mask.unwrap_or(1.0));
     let layer = sf.layers.as_ref().and_then(|ls| {
         ls.lights.iter().find(|x| x.light == k).map(|x| {
@@ -697,7 +703,11 @@ fn glass_in_front(
     let eye = scene.camera.eye;
     // The ray at w = 1: eye + dir·w reaches view depth w.
     let dir = rays.point(at.0 as usize, at.1 as usize, 1.0) - eye;
-    let lights: Vec<ShadingLight> = scene.lights.iter().filter_map(ShadingLight::resolve).collect();
+    let lights: Vec<ShadingLight> = scene
+        .lights
+        .iter()
+        .filter_map(ShadingLight::resolve)
+        .collect();
     let mut out: Vec<(f64, Glass)> = Vec::new();
     for (oi, obj) in scene.objects.iter().enumerate() {
         let mat = &scene.materials[obj.material];

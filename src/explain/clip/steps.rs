@@ -100,12 +100,26 @@ impl View {
         if t.near > lo.x {
             c.fill_rect(x, y, (n0 - x).max(0.0), h, [90, 30, 30, 70]);
         }
-        self.segment(c, DVec2::new(lo.x, 0.0), DVec2::new(hi.x, 0.0), [70, 74, 82, 255], 1.0);
+        self.segment(
+            c,
+            DVec2::new(lo.x, 0.0),
+            DVec2::new(hi.x, 0.0),
+            [70, 74, 82, 255],
+            1.0,
+        );
         let planes: [(usize, DVec2, DVec2); 4] = [
             (0, DVec2::new(t.near, lo.y), DVec2::new(t.near, hi.y)),
             (1, DVec2::new(t.far, lo.y), DVec2::new(t.far, hi.y)),
-            (2 + 2 * self.axis, DVec2::ZERO, DVec2::new(hi.x, -self.g * hi.x)),
-            (3 + 2 * self.axis, DVec2::ZERO, DVec2::new(hi.x, self.g * hi.x)),
+            (
+                2 + 2 * self.axis,
+                DVec2::ZERO,
+                DVec2::new(hi.x, -self.g * hi.x),
+            ),
+            (
+                3 + 2 * self.axis,
+                DVec2::ZERO,
+                DVec2::new(hi.x, self.g * hi.x),
+            ),
         ];
         for (bit, a, b) in planes {
             let on = highlight == Some(bit);
@@ -114,9 +128,21 @@ impl View {
         }
         let eye = self.at2(DVec2::ZERO);
         c.circle(eye.0, eye.1, 4.0, Some([240, 240, 240, 255]), None);
-        c.label(eye.0 as i32 + 6, eye.1 as i32 + 4, 1, "eye", [240, 240, 240]);
+        c.label(
+            eye.0 as i32 + 6,
+            eye.1 as i32 + 4,
+            1,
+            "eye",
+            [240, 240, 240],
+        );
         let near = self.at2(DVec2::new(t.near, hi.y));
-        c.label(near.0 as i32 + 4, near.1 as i32 + 4, 1, "near", [255, 150, 120]);
+        c.label(
+            near.0 as i32 + 4,
+            near.1 as i32 + 4,
+            1,
+            "near",
+            [255, 150, 120],
+        );
         let label = if self.axis == 0 {
             "top view: w across, x up"
         } else {
@@ -126,7 +152,14 @@ impl View {
     }
 
     /// A polygon (closed), its vertices marked and named.
-    fn polygon(&self, c: &mut Canvas, poly: &[(String, DVec3)], col: Rgba, width: f32, names: bool) {
+    fn polygon(
+        &self,
+        c: &mut Canvas,
+        poly: &[(String, DVec3)],
+        col: Rgba,
+        width: f32,
+        names: bool,
+    ) {
         if poly.is_empty() {
             return;
         }
@@ -137,7 +170,13 @@ impl View {
             for (name, p) in poly {
                 let (px, py) = self.at(*p);
                 c.circle(px, py, 3.5, Some(col), None);
-                c.label(px as i32 + 5, py as i32 - 12, 1, name, [col[0], col[1], col[2]]);
+                c.label(
+                    px as i32 + 5,
+                    py as i32 - 12,
+                    1,
+                    name,
+                    [col[0], col[1], col[2]],
+                );
             }
         }
     }
@@ -239,7 +278,12 @@ impl Shown<'_> {
         let st = &t.steps[k];
         let title = format!("clipping against the {} plane", PLANE_NAMES[st.plane]);
         let mut c = draw::frame(&title)?;
-        views(&mut c, t, &[(&st.input, BEFORE), (&st.output, AFTER)], Some(st.plane));
+        views(
+            &mut c,
+            t,
+            &[(&st.input, BEFORE), (&st.output, AFTER)],
+            Some(st.plane),
+        );
         let mut p = Panel::default();
         p.head(format!(
             "plane {} of {}: {} ({})",
@@ -255,7 +299,11 @@ impl Shown<'_> {
                 format!(
                     "{name}: d = {} {}",
                     num(*d),
-                    if inside { "inside, kept" } else { "outside, dropped" }
+                    if inside {
+                        "inside, kept"
+                    } else {
+                        "outside, dropped"
+                    }
                 ),
                 if inside { PASS } else { FAIL },
             );
@@ -274,13 +322,23 @@ impl Shown<'_> {
                 ),
                 HEAD,
             );
-            p.text(format!("   = {} + t·({} − {}) = {}", cr.inside, cr.outside, cr.inside, xyw(cr.pos)));
+            p.text(format!(
+                "   = {} + t·({} − {}) = {}",
+                cr.inside,
+                cr.outside,
+                cr.inside,
+                xyw(cr.pos)
+            ));
         }
         let names: Vec<&str> = st.output.iter().map(|(n, _)| n.as_str()).collect();
         if st.output.len() < 3 {
             p.push("fewer than 3 vertices left: nothing to draw", FAIL);
         } else {
-            p.text(format!("after: {} ({} vertices)", names.join(" "), names.len()));
+            p.text(format!(
+                "after: {} ({} vertices)",
+                names.join(" "),
+                names.len()
+            ));
         }
         p.dim("grey: before, blue: after; red lines: the planes (this one yellow); shaded: behind the near plane");
         out.push(c, p, 3500, &title);
@@ -339,7 +397,10 @@ impl Shown<'_> {
     fn draw_on_image(&self, c: &mut Canvas) {
         let t = self.t;
         let n = f64::from(t.supersample);
-        let (iw, ih) = (f64::from(self.image.width()), f64::from(self.image.height()));
+        let (iw, ih) = (
+            f64::from(self.image.width()),
+            f64::from(self.image.height()),
+        );
         let pts: Vec<DVec2> = t
             .polygon
             .iter()
@@ -378,7 +439,13 @@ impl Shown<'_> {
             let made = v.name.starts_with('c');
             let col = if made { RULE } else { AFTER };
             c.circle(px, py, 4.0, Some(col), None);
-            c.label(px as i32 + 6, py as i32 - 12, 1, &v.name, [col[0], col[1], col[2]]);
+            c.label(
+                px as i32 + 6,
+                py as i32 - 12,
+                1,
+                &v.name,
+                [col[0], col[1], col[2]],
+            );
         }
     }
 }

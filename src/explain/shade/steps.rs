@@ -41,7 +41,12 @@ fn bars(c: &mut Canvas, rect: (f32, f32, f32, f32), items: &[(String, DVec3)]) {
     c.segments(&[((x, base), (x + w, base))], [90, 94, 102, 255], 1.0, None);
     // The clamp at 1.
     let one = base - (span as f64 / top) as f32;
-    c.segments(&[((x, one), (x + w, one))], [255, 80, 70, 255], 1.0, Some(4.0));
+    c.segments(
+        &[((x, one), (x + w, one))],
+        [255, 80, 70, 255],
+        1.0,
+        Some(4.0),
+    );
     c.text(x as i32 + 2, one as i32 - 11, 1, "1", [255, 80, 70]);
     let n = items.len().max(1) as f32;
     let slot = w / n;
@@ -67,14 +72,24 @@ fn bars(c: &mut Canvas, rect: (f32, f32, f32, f32), items: &[(String, DVec3)]) {
 impl Shown<'_> {
     /// The image fitted into the picture area with the pixel marked;
     /// returns the placement.
-    fn image_with_pixel(&self, c: &mut Canvas, area: (f32, f32, f32, f32)) -> Result<(f32, f32, f32)> {
+    fn image_with_pixel(
+        &self,
+        c: &mut Canvas,
+        area: (f32, f32, f32, f32),
+    ) -> Result<(f32, f32, f32)> {
         let placed = draw::draw_image(c, self.image, area)?;
         let (ix, iy, k) = placed;
         let (px, py) = self.t.pixel;
         let (x, y) = (ix + px as f32 * k, iy + py as f32 * k);
         let r = (k * 2.0).max(7.0);
         c.stroke_rect(x, y, k.max(1.0), k.max(1.0), [255, 255, 255, 255], 1.0);
-        c.circle(x + k / 2.0, y + k / 2.0, r, None, Some(([255, 255, 255, 255], 2.0)));
+        c.circle(
+            x + k / 2.0,
+            y + k / 2.0,
+            r,
+            None,
+            Some(([255, 255, 255, 255], 2.0)),
+        );
         Ok(placed)
     }
 
@@ -125,7 +140,13 @@ impl Shown<'_> {
         let (ix, iy, k) = draw::draw_image(&mut c, &crop, big)?;
         let (ix, iy) = (ix - x0 as f32 * k, iy - y0 as f32 * k);
         let (mx, my) = (ix + (px as f32 + 0.5) * k, iy + (py as f32 + 0.5) * k);
-        c.circle(mx, my, (k * 0.7).max(5.0), None, Some(([255, 255, 255, 255], 2.0)));
+        c.circle(
+            mx,
+            my,
+            (k * 0.7).max(5.0),
+            None,
+            Some(([255, 255, 255, 255], 2.0)),
+        );
         let mut one = self.scene.clone();
         one.render.supersample = 1;
         let proj = Projector::new(&one);
@@ -140,7 +161,13 @@ impl Shown<'_> {
                 let pb = (ix + b.screen.x as f32 * k, iy + b.screen.y as f32 * k);
                 c.arrow(pa, pb, [0, 0, 0, 200], 6.0, 14.0);
                 c.arrow(pa, pb, col, 3.0, 12.0);
-                c.label(pb.0 as i32 + 6, pb.1 as i32 - 6, 2, label, [col[0], col[1], col[2]]);
+                c.label(
+                    pb.0 as i32 + 6,
+                    pb.1 as i32 - 6,
+                    2,
+                    label,
+                    [col[0], col[1], col[2]],
+                );
             }
         };
         arrow(&mut c, s.n, NORMAL, "N");
@@ -154,11 +181,17 @@ impl Shown<'_> {
             let col = light_color(j);
             if let Some(dir) = l.l {
                 arrow(&mut c, dir, col, &format!("L{}", l.light));
-                p.push(format!("L{} {}", l.light, v3(dir)), [col[0], col[1], col[2]]);
+                p.push(
+                    format!("L{} {}", l.light, v3(dir)),
+                    [col[0], col[1], col[2]],
+                );
             }
             if let Some(hh) = l.h {
                 arrow(&mut c, hh, HALF, &format!("H{}", l.light));
-                p.push(format!("H{} {} (L + V normalised)", l.light, v3(hh)), [255, 205, 80]);
+                p.push(
+                    format!("H{} {} (L + V normalised)", l.light, v3(hh)),
+                    [255, 205, 80],
+                );
             }
             if l.emitters > 0 {
                 p.dim(format!(
@@ -180,7 +213,10 @@ impl Shown<'_> {
         let mut items = vec![
             ("diffuse".to_string(), l.diffuse),
             ("specular".to_string(), l.specular),
-            ("mask".to_string(), DVec3::splat(f64::from(l.mask.unwrap_or(1.0)))),
+            (
+                "mask".to_string(),
+                DVec3::splat(f64::from(l.mask.unwrap_or(1.0))),
+            ),
             ("term".to_string(), l.term),
         ];
         if let Some((d, sp)) = l.layer {
@@ -208,7 +244,10 @@ impl Shown<'_> {
         }
         items.push(("sum".to_string(), s.sum));
         items.push(("clamp".to_string(), DVec3::from(s.clamped.map(f64::from))));
-        items.push(("pixel".to_string(), DVec3::from(self.t.linear.map(f64::from))));
+        items.push((
+            "pixel".to_string(),
+            DVec3::from(self.t.linear.map(f64::from)),
+        ));
         bars(&mut c, STRIP, &items);
         let mut p = Panel::default();
         p.head("adding up");
@@ -241,8 +280,20 @@ impl Shown<'_> {
             }
         }
         let avg = t.linear.map(crate::to_byte);
-        c.fill_rect(STRIP.0, STRIP.1, STRIP.3, STRIP.3, [avg[0], avg[1], avg[2], 255]);
-        c.text(STRIP.0 as i32 + STRIP.3 as i32 + 10, STRIP.1 as i32 + 10, 2, "the average", HEAD);
+        c.fill_rect(
+            STRIP.0,
+            STRIP.1,
+            STRIP.3,
+            STRIP.3,
+            [avg[0], avg[1], avg[2], 255],
+        );
+        c.text(
+            STRIP.0 as i32 + STRIP.3 as i32 + 10,
+            STRIP.1 as i32 + 10,
+            2,
+            "the average",
+            HEAD,
+        );
         let mut p = Panel::default();
         p.head(format!("supersampling {n}×{n}: each sample, then the mean"));
         for s in &t.samples {

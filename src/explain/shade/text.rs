@@ -12,7 +12,10 @@ use crate::scene::Shading;
 /// A number: 6 decimals, no `-0`.
 pub(super) fn n6(v: f64) -> String {
     let s = format!("{v:.6}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         "0.000000".into()
     } else {
         s
@@ -74,10 +77,7 @@ pub(super) fn surface_lines(s: &Surface) -> Vec<String> {
                         n6(s.weights[k])
                     ));
                 }
-                out.push(format!(
-                    "    Σ weight·I_v = {}",
-                    v3(s.interpolated_color)
-                ));
+                out.push(format!("    Σ weight·I_v = {}", v3(s.interpolated_color)));
             }
         }
         Shading::Phong => {
@@ -188,10 +188,7 @@ pub(super) fn sum_lines(t: &ShadeTrace) -> Vec<String> {
         out.push(format!("    renderer's ambient layer {}", v3(a)));
     }
     if s.method == Shading::Gouraud && s.vertex_colors.is_some() {
-        out.push(format!(
-            "sum (gouraud: Σ weight·I_v) {}",
-            v3(s.sum)
-        ));
+        out.push(format!("sum (gouraud: Σ weight·I_v) {}", v3(s.sum)));
     } else {
         out.push(format!("sum ambient + Σ terms {}", v3(s.sum)));
     }
@@ -262,9 +259,7 @@ pub(super) fn display_lines(t: &ShadeTrace) -> Vec<String> {
         }
     });
     for (c, ch) in ["R", "G", "B"].iter().zip(&t.channels) {
-        let th = ch
-            .threshold
-            .map_or_else(|| "diffused".into(), n6);
+        let th = ch.threshold.map_or_else(|| "diffused".into(), n6);
         out.push(format!(
             "    {c}: wanted {} threshold {} → level k {} (I_k {}) → LUT V_k {} → code {}",
             n6(ch.wanted),
