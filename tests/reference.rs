@@ -541,7 +541,19 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
             27.0,
             "error diffusion: chaotic",
         ),
+        (
+            "explain-clip",
+            1,
+            36.0,
+            "Gouraud over the floor's two large triangles",
+        ),
         ("explain-fill", 1, 7.0, "Gouraud on a small image"),
+        (
+            "explain-shade",
+            2,
+            4.0,
+            "Phong through 64 levels, a PCF shadow edge",
+        ),
         (
             "glass-panes",
             4,
@@ -586,6 +598,13 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
         ),
         ("shadows-point", 4, 1.0, "shadow edges"),
         ("shadows-spot", 4, 2.6, "silhouettes, shadow edges"),
+        ("spectral-lamps", 4, 0.5, "Phong on spheres under two lamps"),
+        (
+            "spectrum-strip",
+            2,
+            0.5,
+            "flat bars under ambient light: exact",
+        ),
         (
             "terrain",
             4,

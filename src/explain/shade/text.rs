@@ -70,11 +70,11 @@ pub(super) fn surface_lines(s: &Surface) -> Vec<String> {
         Shading::Gouraud => {
             out.push("    the model at the vertices, intensities interpolated".into());
             if let Some(vc) = &s.vertex_colors {
-                for k in 0..3 {
+                for (k, (c, w)) in vc.iter().zip(s.weights).enumerate() {
                     out.push(format!(
                         "    I_v{k} = {} (clamped at the vertex), weight {}",
-                        v3(vc[k]),
-                        n6(s.weights[k])
+                        v3(*c),
+                        n6(w)
                     ));
                 }
                 out.push(format!("    Σ weight·I_v = {}", v3(s.interpolated_color)));
