@@ -47,6 +47,7 @@ fn stored_value_equals_the_rendered_png_for_every_example_scene() {
     std::fs::create_dir_all(&tmp).unwrap();
     let scenes = example_scenes();
     assert!(scenes.len() >= 20, "found only {scenes:?}");
+    let mut summed = 0;
     for path in scenes {
         let scene = Scene::from_file(&path).unwrap();
         let (w, h) = (scene.image.width, scene.image.height);
@@ -69,6 +70,21 @@ fn stored_value_equals_the_rendered_png_for_every_example_scene() {
                 text.lines().any(|l| l == line),
                 "{name} ({x}, {y}): no line {line:?} in\n{text}"
             );
+            // Where an opaque surface is seen and nothing transparent is
+            // in front, the terms added up and clamped are the renderer's
+            // pixel (to the f32 depth the point is rebuilt from).
+            if let (Some(s), true, 1) = (&t.surface, t.glass.is_empty(), t.supersample) {
+                let d = (0..3)
+                    .map(|c| (s.clamped[c] - t.linear[c]).abs())
+                    .fold(0.0f32, f32::max);
+                assert!(
+                    d < 1e-3,
+                    "{name} ({x}, {y}): sum {:?} vs pixel {:?}",
+                    s.clamped,
+                    t.linear
+                );
+                summed += 1;
+            }
             // Without error diffusion the level chosen per channel is the
             // stored value through the lookup table.
             for ch in &t.channels {
@@ -78,6 +94,7 @@ fn stored_value_equals_the_rendered_png_for_every_example_scene() {
             }
         }
     }
+    assert!(summed >= 50, "only {summed} pixels checked term by term");
     std::fs::remove_dir_all(&tmp).ok();
 }
 

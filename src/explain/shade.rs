@@ -54,7 +54,7 @@ use crate::light::{
     attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
 };
 use crate::render::{Frame, Renderer};
-use crate::scene::{LightKind, Scene, Shading};
+use crate::scene::{Interpolation, LightKind, Scene, Shading};
 use crate::shade::{clamp_rgb, face_normal, ShadeContext};
 use crate::transparency::{refract, Refraction};
 
@@ -146,10 +146,17 @@ pub struct Surface {
     pub vertices: [DVec3; 3],
     /// Their unit world normals.
     pub vertex_normals: [DVec3; 3],
-    /// The point's barycentric weights in the triangle.
+    /// The interpolation weights of the triangle's vertices: the point's
+    /// barycentric coordinates (perspective-correct interpolation), or the
+    /// sample centre's in the projected triangle (screen-linear).
     pub weights: [f64; 3],
-    /// Gouraud: the vertex intensities (clamped at the vertices).
+    /// Whether the weights are screen-linear.
+    pub screen_linear: bool,
+    /// Gouraud: the vertex intensities (clamped at the vertices; in the
+    /// shadow mode unclamped, each light's term times its mask).
     pub vertex_colors: Option<[DVec3; 3]>,
+    /// Whether the scene is in the shadow mode (a light casts shadows).
+    pub split: bool,
     /// Gouraud: Σ weight·vertex intensity.
     pub interpolated_color: DVec3,
     /// Phong: the interpolated normal before normalising.
@@ -481,6 +488,24 @@ fn find_triangle(
     best.map(|(_, o, t, b)| (o, t, b))
 }
 
+/// The barycentric weights of sample `at`'s centre in the triangle
+/// projected onto the sample grid; `None` when a vertex is behind the eye
+/// or the projection is degenerate.
+fn screen_weights(rays: &Rays, t: [DVec3; 3], at: (u32, u32)) -> Option<[f64; 3]> {
+    let s: Vec<(f64, f64)> = t
+        .iter()
+        .map(|p| rays.screen_of(*p))
+        .collect::<Option<_>>()?;
+    let (x, y) = (f64::from(at.0) + 0.5, f64::from(at.1) + 0.5);
+    let area = (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (s[1].1 - s[0].1);
+    if area == 0.0 || !area.is_finite() {
+        return None;
+    }
+    let w1 = ((x - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (y - s[0].1)) / area;
+    let w2 = ((s[1].0 - s[0].0) * (y - s[0].1) - (x - s[0].0) * (s[1].1 - s[0].1)) / area;
+    Some([1.0 - w1 - w2, w1, w2])
+}
+
 /// The visible opaque surface at sample `at` with the renderer's 1/w `q`.
 fn surface_at(
     scene: &Scene,
@@ -493,11 +518,20 @@ fn surface_at(
     let p = rays.point(at.0 as usize, at.1 as usize, q);
     let w = 1.0 / f64::from(q);
     let tol = 2.0 * rays.pixel_size(w);
-    let (object, triangle, weights) = find_triangle(scene, meshes, p, tol)?;
+    let (object, triangle, world_weights) = find_triangle(scene, meshes, p, tol)?;
     let obj = &scene.objects[object];
     let m = &meshes[object];
     let tri = m.triangles[triangle].map(|i| i as usize);
     let vertices = tri.map(|i| m.positions[i]);
+    // Perspective-correct weights are the point's barycentric coordinates
+    // in the triangle; screen-linear ones are those of the sample centre
+    // in the projected triangle.
+    let screen = scene.render.interpolation == Interpolation::Screen;
+    let weights = if screen {
+        screen_weights(rays, vertices, at).unwrap_or(world_weights)
+    } else {
+        world_weights
+    };
     let vertex_normals = tri.map(|i| m.normals[i]);
     let mat = &scene.materials[obj.material];
     let coeffs = Coefficients::new(mat, scene.ambient);
@@ -523,8 +557,13 @@ fn surface_at(
         .filter(|n| *n != DVec3::ZERO);
     let (at_p, n) = match scene.render.shading {
         Shading::Flat => ((vertices[0] + vertices[1] + vertices[2]) / 3.0, fnrm * side),
+        // Screen-linear Phong interpolates the position too.
         _ => (
-            p,
+            if screen {
+                (0..3).fold(DVec3::ZERO, |a, k| a + vertices[k] * weights[k])
+            } else {
+                p
+            },
             layer_n.unwrap_or_else(|| (raw_normal * side).try_normalize().unwrap_or(fnrm * side)),
         ),
     };
@@ -535,14 +574,28 @@ fn surface_at(
         .collect();
     let ambient = coeffs.ambient;
     let model_sum = terms.iter().fold(ambient, |a, t| a + t.term);
-    let (vertex_colors, interpolated) = if scene.render.shading == Shading::Gouraud {
-        let vc = gouraud_vertices(scene, &lights, &coeffs, vertices, vertex_normals, side);
-        let i = (0..3).fold(DVec3::ZERO, |a, k| a + vc[k] * weights[k]);
-        (Some(vc), i)
-    } else {
-        (None, DVec3::ZERO)
-    };
-    let sum = if vertex_colors.is_some() && sf.masks.is_empty() {
+    // Gouraud: without shadows the vertex colours are clamped at the
+    // vertices; in the shadow mode each light's vertex term is
+    // interpolated and its mask applied per pixel (the same as masking
+    // the vertex terms, the mask being one number per pixel).
+    let split = !sf.masks.is_empty();
+    let vertex_colors = (scene.render.shading == Shading::Gouraud).then(|| {
+        let factors: Vec<DVec3> = terms
+            .iter()
+            .map(|t| DVec3::from(t.tint.map(f64::from)) * f64::from(t.mask.unwrap_or(1.0)))
+            .collect();
+        gouraud_vertices(
+            scene,
+            &lights,
+            &coeffs,
+            (vertices, vertex_normals, side),
+            split.then_some(factors.as_slice()),
+        )
+    });
+    let interpolated = vertex_colors.map_or(DVec3::ZERO, |vc| {
+        (0..3).fold(DVec3::ZERO, |a, k| a + vc[k] * weights[k])
+    });
+    let sum = if vertex_colors.is_some() {
         interpolated
     } else {
         model_sum
@@ -558,7 +611,9 @@ fn surface_at(
         vertices,
         vertex_normals,
         weights,
+        screen_linear: screen,
         vertex_colors,
+        split,
         interpolated_color: interpolated,
         raw_normal,
         at: at_p,
@@ -582,23 +637,40 @@ fn material_name(scene: &Scene, index: usize) -> String {
 }
 
 /// Gouraud: the vertex intensities, as the vertex stage computes them
-/// (through [`ShadeContext::vertex_attrs`], clamped at the vertex).
+/// (through [`ShadeContext::vertex_attrs`], clamped at the vertex); in the
+/// shadow mode (`factors`: each light's mask and tint at the pixel) the
+/// base plus each light's vertex term times its factor, unclamped
+/// ([`ShadeContext::split_illuminate`] with every light apart).
 fn gouraud_vertices(
     scene: &Scene,
     lights: &[(usize, ShadingLight)],
     coeffs: &Coefficients,
-    vertices: [DVec3; 3],
-    normals: [DVec3; 3],
-    side: f64,
+    (vertices, normals, side): ([DVec3; 3], [DVec3; 3], f64),
+    factors: Option<&[DVec3]>,
 ) -> [DVec3; 3] {
     let ls: Vec<ShadingLight> = lights.iter().map(|(_, l)| l.clone()).collect();
     let n = ls.len();
-    let ctx = ShadeContext::new(ls, scene.camera.eye, Shading::Gouraud, vec![None; n], 0);
-    [0, 1, 2].map(|k| {
-        let mut a = [0.0; MAX_ATTRS];
-        ctx.vertex_attrs(coeffs, vertices[k], normals[k] * side, false, &mut a[..3]);
-        DVec3::new(a[0], a[1], a[2])
-    })
+    let eye = scene.camera.eye;
+    match factors {
+        None => {
+            let ctx = ShadeContext::new(ls, eye, Shading::Gouraud, vec![None; n], 0);
+            [0, 1, 2].map(|k| {
+                let mut a = [0.0; MAX_ATTRS];
+                ctx.vertex_attrs(coeffs, vertices[k], normals[k] * side, false, &mut a[..3]);
+                DVec3::new(a[0], a[1], a[2])
+            })
+        }
+        Some(f) => {
+            let ctx = ShadeContext::new(ls, eye, Shading::Gouraud, (0..n).map(Some).collect(), n);
+            [0, 1, 2].map(|k| {
+                let nv = normals[k] * side;
+                let v = (eye - vertices[k]).try_normalize().unwrap_or(nv);
+                let mut terms = vec![DVec3::ZERO; n];
+                let base = ctx.split_illuminate(coeffs, vertices[k], nv, v, &mut terms);
+                terms.iter().zip(f).fold(base, |a, (t, m)| a + *t * *m)
+            })
+        }
+    }
 }
 
 /// One light's terms at point `p` with unit normal `n`, toward-eye `v`.
@@ -800,7 +872,9 @@ pub fn explain_shade(scene: &Scene, pixel: (u32, u32), name: &str) -> Result<Exp
         for k in 0..s.lights.len() {
             x.light_frame(&mut out, s, k)?;
         }
-        x.sum_frame(&mut out, s)?;
+        x.sum_frame(&mut out, Some(s))?;
+    } else if !t.glass.is_empty() {
+        x.sum_frame(&mut out, None)?;
     }
     if t.supersample > 1 {
         x.samples_frame(&mut out)?;

@@ -110,6 +110,13 @@ impl Shown<'_> {
             "scene {}: {}x{}",
             self.name, self.t.size.0, self.t.size.1
         ));
+        if self.t.supersample > 1 {
+            let at = self.t.samples[self.t.detail].at;
+            p.dim(format!(
+                "supersampling {0}×{0}: the terms are of sample ({1}, {2}) of the {0}·W × {0}·H sample image, the pixel's centre",
+                self.t.supersample, at.0, at.1
+            ));
+        }
         match &self.t.surface {
             Some(s) => {
                 for l in surface_lines(s) {
@@ -234,27 +241,46 @@ impl Shown<'_> {
     }
 
     /// The sum, the clamp and transparency, a bar per term.
-    pub(super) fn sum_frame(&self, out: &mut Frames, s: &Surface) -> Result<()> {
+    pub(super) fn sum_frame(&self, out: &mut Frames, s: Option<&Surface>) -> Result<()> {
         let title = self.title("the sum");
         let mut c = draw::frame(&title)?;
         self.image_with_pixel(&mut c, AREA)?;
-        let mut items = vec![("ambient".to_string(), s.coeffs.ambient)];
-        for l in &s.lights {
-            items.push((format!("L{}", l.light), l.term));
+        let mut items = Vec::new();
+        if let Some(s) = s {
+            items.push(("ambient".to_string(), s.coeffs.ambient));
+            for l in &s.lights {
+                items.push((format!("L{}", l.light), l.term));
+            }
+            items.push(("sum".to_string(), s.sum));
+            items.push(("clamp".to_string(), DVec3::from(s.clamped.map(f64::from))));
         }
-        items.push(("sum".to_string(), s.sum));
-        items.push(("clamp".to_string(), DVec3::from(s.clamped.map(f64::from))));
-        items.push((
-            "pixel".to_string(),
-            DVec3::from(self.t.linear.map(f64::from)),
-        ));
+        for (k, g) in self.t.glass.iter().enumerate().take(2) {
+            items.push((format!("I_refl{k}"), DVec3::from(g.reflect.map(f64::from))));
+        }
+        let sample = self.t.samples[self.t.detail].linear;
+        items.push(("renderer".to_string(), DVec3::from(sample.map(f64::from))));
         bars(&mut c, STRIP, &items);
         let mut p = Panel::default();
         p.head("adding up");
         for line in sum_lines(self.t) {
             p.text(line);
         }
-        p.text(format!("the renderer's pixel {}", c3(self.t.linear)));
+        if self.t.supersample > 1 {
+            let at = self.t.samples[self.t.detail].at;
+            p.text(format!(
+                "the renderer's sample ({}, {}) {}",
+                at.0,
+                at.1,
+                c3(sample)
+            ));
+            p.dim(format!(
+                "the pixel is the mean of its {} samples: {}",
+                self.t.samples.len(),
+                c3(self.t.linear)
+            ));
+        } else {
+            p.text(format!("the renderer's pixel {}", c3(self.t.linear)));
+        }
         out.push(c, p, 3000, &title);
         Ok(())
     }

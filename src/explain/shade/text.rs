@@ -55,7 +55,12 @@ pub(super) fn surface_lines(s: &Surface) -> Vec<String> {
             n6(f64::from(s.q))
         ),
         format!(
-            "weights (barycentric) {} {} {}",
+            "weights ({}) {} {} {}",
+            if s.screen_linear {
+                "screen-linear"
+            } else {
+                "perspective-correct: P's barycentric coordinates"
+            },
             n6(s.weights[0]),
             n6(s.weights[1]),
             n6(s.weights[2])
@@ -70,12 +75,13 @@ pub(super) fn surface_lines(s: &Surface) -> Vec<String> {
         Shading::Gouraud => {
             out.push("    the model at the vertices, intensities interpolated".into());
             if let Some(vc) = &s.vertex_colors {
+                let how = if s.split {
+                    "base + Σ mask·term, clamped after"
+                } else {
+                    "clamped at the vertex"
+                };
                 for (k, (c, w)) in vc.iter().zip(s.weights).enumerate() {
-                    out.push(format!(
-                        "    I_v{k} = {} (clamped at the vertex), weight {}",
-                        v3(*c),
-                        n6(w)
-                    ));
+                    out.push(format!("    I_v{k} = {} ({how}), weight {}", v3(*c), n6(w)));
                 }
                 out.push(format!("    Σ weight·I_v = {}", v3(s.interpolated_color)));
             }
@@ -181,6 +187,8 @@ pub(super) fn sum_lines(t: &ShadeTrace) -> Vec<String> {
     let mut out = Vec::new();
     let Some(s) = &t.surface else {
         out.push(format!("background {}", c3(t.background)));
+        out.extend(t.glass.iter().flat_map(glass_lines));
+        out.extend(composite_line(t));
         return out;
     };
     out.push(format!("ambient k_a·S_d·I_a {}", v3(s.coeffs.ambient)));
@@ -193,21 +201,22 @@ pub(super) fn sum_lines(t: &ShadeTrace) -> Vec<String> {
         out.push(format!("sum ambient + Σ terms {}", v3(s.sum)));
     }
     out.push(format!("clamp to [0, 1] {}", c3(s.clamped)));
-    for g in &t.glass {
-        out.extend(glass_lines(g));
-    }
-    if let Some(g) = t.glass.first() {
-        // What the refracted look-up behind the nearest layer brought back,
-        // read off the renderer's composite.
-        let i = DVec3::from(t.samples[t.detail].linear.map(f64::from));
-        let r = DVec3::from(g.reflect.map(f64::from));
-        out.push(format!(
-            "the renderer's composite I {}: so I_trans = (I − (1 − k_t)·I_reflect)/k_t = {}",
-            v3(i),
-            v3((i - r * (1.0 - g.kt)) / g.kt)
-        ));
-    }
+    out.extend(t.glass.iter().flat_map(glass_lines));
+    out.extend(composite_line(t));
     out
+}
+
+/// What the refracted look-up behind the nearest transparent layer
+/// brought back, read off the renderer's composite.
+fn composite_line(t: &ShadeTrace) -> Option<String> {
+    let g = t.glass.first()?;
+    let i = DVec3::from(t.samples[t.detail].linear.map(f64::from));
+    let r = DVec3::from(g.reflect.map(f64::from));
+    Some(format!(
+        "the renderer's composite I {}: so I_trans = (I − (1 − k_t)·I_reflect)/k_t = {}",
+        v3(i),
+        v3((i - r * (1.0 - g.kt)) / g.kt)
+    ))
 }
 
 fn glass_lines(g: &Glass) -> Vec<String> {
