@@ -313,3 +313,108 @@ fn a_triangle_inside_every_plane_needs_no_clipping() {
     // One frame for the homogeneous triangle, one for divide and snap.
     assert_eq!(ex.frames.len(), 2);
 }
+
+/// Runs the built `scanline` binary.
+fn scanline(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_scanline"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_prints_the_tables_and_rejects_bad_flags() {
+    let out = scanline(&[
+        "explain",
+        "examples/scenes/explain-shade.toml",
+        "--stage",
+        "shade",
+        "--pixel",
+        "90,50",
+        "--format",
+        "text",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let scene = Scene::from_file(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/explain-shade.toml"),
+    )
+    .unwrap();
+    let px = Renderer::new(&scene).unwrap().render().to_rgb8();
+    let p = px.get_pixel(90, 50);
+    assert_eq!(
+        text.lines().last().unwrap(),
+        format!("stored: {} {} {}", p[0], p[1], p[2])
+    );
+    let out = scanline(&[
+        "explain",
+        "examples/scenes/explain-clip.toml",
+        "--stage",
+        "clip",
+        "--object",
+        "0",
+        "--triangle",
+        "0",
+        "--format",
+        "text",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("plane near (w ≥ near), Sutherland–Hodgman:"),
+        "{text}"
+    );
+    // Bad input: exit 2, one line on stderr.
+    for args in [
+        &[
+            "explain",
+            "examples/scenes/explain-shade.toml",
+            "--stage",
+            "shade",
+            "--format",
+            "text",
+        ][..],
+        &[
+            "explain",
+            "examples/scenes/explain-shade.toml",
+            "--stage",
+            "shade",
+            "--pixel",
+            "900,1",
+            "--format",
+            "text",
+        ],
+        &[
+            "explain",
+            "examples/scenes/explain-clip.toml",
+            "--stage",
+            "clip",
+            "--object",
+            "0",
+            "--format",
+            "text",
+        ],
+        &[
+            "explain",
+            "examples/scenes/explain-clip.toml",
+            "--stage",
+            "fill",
+            "--object",
+            "0",
+            "--triangle",
+            "0",
+            "--format",
+            "text",
+        ],
+    ] {
+        let out = scanline(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}
