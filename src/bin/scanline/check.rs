@@ -137,6 +137,16 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let jobs = args.jobs.unwrap_or(cores).clamp(1, scenes.len());
     let names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
+    let mut outputs = vec![scanline::Output::folder(
+        &args.report,
+        "--report",
+        vec!["index.html".into()],
+    )];
+    if args.bless {
+        let goldens = names.iter().map(|n| format!("{n}.png")).collect();
+        outputs.push(scanline::Output::folder(&args.golden, "--golden", goldens));
+    }
+    scanline::check_outputs(&outputs)?;
     let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
 
     let start = Instant::now();
@@ -180,9 +190,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     let orphans = upkeep::orphans(&args.golden, &names)?;
     for o in &orphans {
         if args.prune {
-            println!("PRUNE {}  removed (no scene produces it)", o.display());
+            out!("PRUNE {}  removed (no scene produces it)", o.display());
         } else {
-            println!(
+            out!(
                 "ORPHAN {}  no scene produces it (remove it with --prune{})",
                 o.display(),
                 if args.allow_orphans {
@@ -197,7 +207,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
         upkeep::prune(&orphans)?;
     }
     if args.bless {
-        println!("{}", bless_summary(&results));
+        out!("{}", bless_summary(&results));
     }
 
     let count = |f: &dyn Fn(Status) -> bool| results.iter().filter(|r| f(r.status)).count();
@@ -236,7 +246,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
             orphans_removed: args.prune,
         },
     )?;
-    println!("check: {total}; report: {}", page.display());
+    out!("check: {total}; report: {}", page.display());
     let orphans_fail = !orphans.is_empty() && !args.prune && !args.allow_orphans;
     Ok(if errors > 0 {
         ExitCode::from(2)
@@ -339,7 +349,10 @@ fn check_scene(
     let parts = scene_parts(&tolerance, &scene.check);
     let checked = match compare_parts_with_golden(&golden_path, &actual, &tolerance, &parts) {
         Ok(c) => c,
-        Err(e) if golden_path.exists() && matches!(e, Error::Input { .. }) => {
+        // A bad input of the scene's own (a region's mask) is an error; a
+        // golden that cannot be read (corrupt, or declaring a size beyond
+        // the bound) fails that scene, and the suite goes on.
+        Err(e) if golden_path.exists() && is_scene_input(&e, &golden_path) => {
             return error(format!("{}: {e}", path.display()))
         }
         Err(e) => {
@@ -393,6 +406,14 @@ fn check_scene(
         message,
         result,
     )
+}
+
+/// Whether `e` is a bad input of the scene (not of its golden image).
+fn is_scene_input(e: &Error, golden: &Path) -> bool {
+    match e {
+        Error::Input { location, .. } => location.path.as_deref() != Some(golden),
+        _ => false,
+    }
 }
 
 /// A scene that did not pass: blessed (its golden written) with
@@ -466,7 +487,7 @@ impl Progress {
     fn line(&self, text: &str) {
         match &self.bar {
             Some(bar) => bar.println(text),
-            None => println!("{text}"),
+            None => out!("{text}"),
         }
     }
 

@@ -123,6 +123,9 @@ fn tolerance(args: &DiffArgs) -> Tolerance {
 pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
     let tolerance = tolerance(&args);
     tolerance.validate().map_err(flag_error)?;
+    if let Some(out) = &args.out {
+        scanline::check_outputs(&[scanline::Output::file(out, "--out")])?;
+    }
     let a = Image::load_png(&args.a)?;
     let b = Image::load_png(&args.b)?;
     if a.dimensions() != b.dimensions() {
@@ -183,13 +186,13 @@ pub fn run(args: DiffArgs) -> Result<ExitCode, Error> {
     }
     let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
     if args.json {
-        println!("{}", comparison.to_json(Some([&pa, &pb])));
+        out!("{}", comparison.to_json(Some([&pa, &pb])));
         if !comparison.passed {
             eprintln!("{}", comparison.verdict());
         }
     } else {
-        println!("{pa} vs {pb}");
-        println!("{}", comparison.report());
+        out!("{pa} vs {pb}");
+        out!("{}", comparison.report());
     }
     Ok(if comparison.passed {
         ExitCode::SUCCESS

@@ -7,9 +7,9 @@ use std::process::ExitCode;
 use clap::ValueEnum;
 use scanline::explain::{
     clip_text, clip_trace, encode_gif, explain_clip, explain_shade, explain_shadows,
-    explain_triangle, shade_text, shade_trace, write_frames, ShadowProbe,
+    explain_triangle, frame_name, shade_text, shade_trace, write_frames, ShadowProbe,
 };
-use scanline::{Error, Location, Scene};
+use scanline::{Error, Location, Output, Scene};
 
 use crate::render::{InterpolationArg, ShadingArg};
 
@@ -99,7 +99,7 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
     }
     let (mut scene, name) = match &args.scene {
         Some(path) => (
-            Scene::from_file(path)?,
+            crate::render::load_scene(path)?,
             path.file_name().map_or_else(
                 || path.display().to_string(),
                 |n| n.to_string_lossy().into_owned(),
@@ -107,6 +107,14 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         ),
         None => (Scene::default_scene(), "default scene".to_string()),
     };
+    let mut outputs = Vec::new();
+    if let Some(path) = &args.output {
+        outputs.push(Output::file(path, "--output"));
+    }
+    if let Some(dir) = &args.frames {
+        outputs.push(Output::folder(dir, "--frames", Vec::new()));
+    }
+    scanline::check_outputs(&outputs)?;
     if let Some(s) = args.shading {
         scene.render.shading = s.into();
     }
@@ -133,7 +141,8 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
             let pixel = pixel_arg(args.pixel.as_deref())?
                 .ok_or_else(|| usage("--pixel", "--stage shade needs --pixel X,Y"))?;
             if text {
-                print!("{}", shade_text(&shade_trace(&scene, pixel)?));
+                let table = shade_text(&shade_trace(&scene, pixel)?);
+                out!("{}", table.trim_end_matches('\n'));
                 return Ok(ExitCode::SUCCESS);
             }
             explain_shade(&scene, pixel, &name)?
@@ -141,17 +150,26 @@ pub fn run(args: ExplainArgs) -> Result<ExitCode, Error> {
         Stage::Clip => {
             let (object, triangle) = object_triangle(&args, "clip")?;
             if text {
-                print!("{}", clip_text(&clip_trace(&scene, object, triangle)?));
+                let table = clip_text(&clip_trace(&scene, object, triangle)?);
+                out!("{}", table.trim_end_matches('\n'));
                 return Ok(ExitCode::SUCCESS);
             }
             explain_clip(&scene, object, triangle, &name)?
         }
     };
     if let Some(dir) = &args.frames {
+        // The frames' own names, now that their number is known.
+        let files = (0..ex.frames.len()).map(frame_name).collect();
+        scanline::check_outputs(&[Output::folder(dir, "--frames", files)])?;
+    }
+    let gif = match &args.output {
+        Some(_) => Some(encode_gif(&ex.frames)?),
+        None => None,
+    };
+    if let Some(dir) = &args.frames {
         write_frames(&ex, dir)?;
     }
-    if let Some(path) = &args.output {
-        let data = encode_gif(&ex.frames)?;
+    if let (Some(path), Some(data)) = (&args.output, gif) {
         scanline::write_atomic(path, &data)?;
     }
     Ok(ExitCode::SUCCESS)
