@@ -110,5 +110,6 @@ pub mod internals {
         fill_polygon, first_row, signed_area2, snap, trace_polygon, Exact, FillPath, Point, Skip,
         Trace, TraceCrossing, TraceEdge, TraceLine,
     };
+    pub use crate::render::ClippedPolygon;
     pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

@@ -117,7 +117,7 @@ pub struct Story {
 
 /// The renderer's normal repair, mirrored: missing or zero normals are
 /// replaced by angle-weighted ones.
-fn prepared_mesh(mesh: Arc<Mesh>) -> Arc<Mesh> {
+pub(super) fn prepared_mesh(mesh: Arc<Mesh>) -> Arc<Mesh> {
     if mesh.normals.len() == mesh.positions.len() && !mesh.normals.contains(&DVec3::ZERO) {
         return mesh;
     }
@@ -216,7 +216,11 @@ pub fn story(scene: &Scene, object: usize, triangle: usize) -> Result<Story> {
 
 /// The object, its mesh (normals repaired) and the triangle's vertex
 /// indices; located input errors when either index is out of range.
-fn find(scene: &Scene, object: usize, triangle: usize) -> Result<(&Object, Arc<Mesh>, [u32; 3])> {
+pub(super) fn find(
+    scene: &Scene,
+    object: usize,
+    triangle: usize,
+) -> Result<(&Object, Arc<Mesh>, [u32; 3])> {
     let Some(obj) = scene.objects.get(object) else {
         return Err(Error::input(
             Location::default().field("--object"),

@@ -7,7 +7,8 @@
 // and writes the SHA-256 of its RGBA8 pixels into <output id="digest">;
 // &source=TEXT replaces the scene's text (still labelled NAME); &bench=N
 // renders N more times and shows the median time; &explain=X,Y explains
-// the triangle at pixel (X, Y) and &frame=K shows its frame K. Rendering is
+// the triangle at pixel (X, Y) (&click=pixel: its shading, &click=shadow:
+// its shadow look-up) and &frame=K shows frame K. Rendering is
 // synchronous, so a page load (and Chromium's --dump-dom) finishes after
 // the first render.
 "use strict";
@@ -194,7 +195,9 @@ function explainAt(x, y) {
   const mode = document.querySelector("input[name=click]:checked").value;
   let n;
   try {
-    n = mode === "pixel" ? pg.explain_pixel(x, y) : pg.explain_triangle(x, y);
+    if (mode === "pixel") n = pg.explain_pixel(x, y);
+    else if (mode === "shadow") n = pg.explain_shadow(x, y);
+    else n = pg.explain_triangle(x, y);
   } catch (e) {
     hideExplain();
     const f = failure(e);
@@ -364,6 +367,8 @@ function firstRender() {
   // &explain=X,Y explains that pixel's triangle (&frame=K shows frame K).
   const at = (params.get("explain") || "").split(",").map(Number);
   if (at.length === 2 && at.every(Number.isInteger) && pg.width() > 0) {
+    const mode = ["pixel", "shadow"].includes(params.get("click")) ? params.get("click") : "triangle";
+    document.querySelector("input[name=click][value=" + mode + "]").checked = true;
     explainAt(at[0], at[1]);
     showFrame(Number(params.get("frame") || 0));
   }

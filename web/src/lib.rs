@@ -131,6 +131,11 @@ impl Playground {
         Ok(self.session.explain_pixel(x, y)?)
     }
 
+    /// Explains the shadow look-up at pixel (x, y); the frame count.
+    pub fn explain_shadow(&mut self, x: u32, y: u32) -> Result<usize, PageError> {
+        Ok(self.session.explain_shadow(x, y)?)
+    }
+
     /// Explanation frame `k` as RGBA8 (empty if there is none).
     pub fn frame_rgba(&self, k: usize) -> Vec<u8> {
         self.session

@@ -211,6 +211,15 @@ impl Session {
         Ok(self.keep(ex))
     }
 
+    /// Explains the shadow look-up at pixel (`x`, `y`) (see
+    /// `explain::shadow`); returns the number of frames.
+    pub fn explain_shadow(&mut self, x: u32, y: u32) -> Result<usize, Failure> {
+        let r = self.rendered()?;
+        let ex = crate::explain::shadow(&r.scene, x, y, &r.name)
+            .map_err(|e| Failure::of(&e, Path::new("")))?;
+        Ok(self.keep(ex))
+    }
+
     fn keep(&mut self, ex: Explanation) -> usize {
         let n = ex.frames.len();
         self.explanation = Some(ex);
