@@ -224,7 +224,8 @@ fn the_page_shows_the_default_scene_in_chromium() {
 
 /// `&explain=X,Y&frame=K` explains the triangle under a pixel of the
 /// default scene in the page: the frame count and frame K's title are the
-/// native session's for the same click.
+/// native session's for the same click; `&click=pixel` explains the
+/// pixel's shading with the native frame count.
 #[test]
 fn a_clicked_triangle_is_explained_in_chromium() {
     let Some((index, browser)) = setup("a_clicked_triangle_is_explained_in_chromium") else {
@@ -254,6 +255,15 @@ fn a_clicked_triangle_is_explained_in_chromium() {
             .replace('&', "&amp;")
             .replace('<', "&lt;")
             .replace('>', "&gt;")
+    );
+    // The pixel's shading (explain --stage shade), its last frame.
+    let n = s.explain_pixel(180, 230).unwrap();
+    assert!(n > 1, "{n} frames");
+    let query = format!("scene=default&explain=180,230&click=pixel&frame={}", n - 1);
+    let dom = dom(&browser, &index, &query, "explain");
+    assert_eq!(
+        between(&dom, "<output id=\"frame-no\">", "</output>"),
+        Some(format!("frame {n} of {n}").as_str())
     );
 }
 
