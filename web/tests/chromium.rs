@@ -238,17 +238,17 @@ fn a_clicked_triangle_is_explained_in_chromium() {
     let n = s.explain_triangle(180, 230).unwrap();
     assert!(n > 6, "{n} frames");
     let title = s.explain_frame(6).unwrap().title.clone();
-    let dom = dom(
+    let fill = dom(
         &browser,
         &index,
         "scene=default&explain=180,230&frame=6",
         "explain",
     );
     assert_eq!(
-        between(&dom, "<output id=\"frame-no\">", "</output>"),
+        between(&fill, "<output id=\"frame-no\">", "</output>"),
         Some(format!("frame 7 of {n}").as_str())
     );
-    let shown = between(&dom, "<h2 id=\"explain-title\">", "</h2>").unwrap_or("");
+    let shown = between(&fill, "<h2 id=\"explain-title\">", "</h2>").unwrap_or("");
     assert_eq!(
         shown,
         title
@@ -260,9 +260,9 @@ fn a_clicked_triangle_is_explained_in_chromium() {
     let n = s.explain_pixel(180, 230).unwrap();
     assert!(n > 1, "{n} frames");
     let query = format!("scene=default&explain=180,230&click=pixel&frame={}", n - 1);
-    let dom = dom(&browser, &index, &query, "explain");
+    let page = dom(&browser, &index, &query, "explain");
     assert_eq!(
-        between(&dom, "<output id=\"frame-no\">", "</output>"),
+        between(&page, "<output id=\"frame-no\">", "</output>"),
         Some(format!("frame {n} of {n}").as_str())
     );
 }
