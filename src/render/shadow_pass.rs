@@ -93,7 +93,14 @@ impl Renderer {
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
             for emitter in &plan.emitters {
                 self.incidence(emitter, &mut rx);
+                let used = views_used(&rx);
                 for (vi, view) in emitter.views.iter().enumerate() {
+                    // A view no receiver is looked up in (a cube face
+                    // toward the sky) is left out: its look-ups would add
+                    // nothing. Kept when its depth map is asked for.
+                    if !self.keep_depth && used & (1u64 << vi) == 0 {
+                        continue;
+                    }
                     let deep = depth_pass(
                         &self.objects,
                         view,
@@ -297,6 +304,18 @@ pub(super) struct FragmentMask {
 }
 
 /// The accumulated light through transparent occluders of a tinted scene:
+/// The emitter's views some receiver (pixel or fragment) is looked up
+/// in, as bits: those where N·L > 0 named the view (see `incidence`).
+fn views_used(rx: &Receivers<'_>) -> u64 {
+    let mut used = 0u64;
+    for &(ndotl, face) in rx.lit.iter().chain(&rx.frag_lit) {
+        if ndotl > 0.0 {
+            used |= 1u64 << (face & 63);
+        }
+    }
+    used
+}
+
 /// Σ weight·(scalar) and Σ weight·(RGB) per receiver. Empty otherwise.
 pub(super) struct Light {
     pub(super) plain: Vec<f64>,
