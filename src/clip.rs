@@ -52,7 +52,8 @@ pub struct ClipVolume {
     pub ortho: bool,
 }
 
-/// Outcode bits, one per plane.
+/// Outcode bits, one per plane (named for `explain`, feature `overlay`).
+#[cfg_attr(not(feature = "overlay"), allow(dead_code))]
 pub mod outcode {
     /// Nearer than the near plane.
     pub const NEAR: u8 = 1;

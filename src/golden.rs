@@ -358,11 +358,9 @@ pub fn check(path: impl AsRef<Path>, image: &Image, tolerance: Tolerance) -> Res
     };
     let actual = written("actual", &actual_out, Ok(image.clone()));
     let diff = match (&checked.golden, &checked.status) {
-        (Some(golden), GoldenStatus::Compared(_)) => written(
-            "diff",
-            &diff_out,
-            diff::diff_image(golden, image, &tolerance, &Ignore::NONE).map(|d| Image::from(&d)),
-        ),
+        (Some(golden), GoldenStatus::Compared(_)) => {
+            written("diff", &diff_out, diff_image(golden, image, &tolerance))
+        }
         _ => {
             remove_files(&[&diff_out]);
             None
@@ -374,6 +372,21 @@ pub fn check(path: impl AsRef<Path>, image: &Image, tolerance: Tolerance) -> Res
         diff,
         notes,
     }))
+}
+
+/// The diff image of a failed check (drawn with tiny-skia: feature
+/// `overlay`).
+#[cfg(feature = "overlay")]
+fn diff_image(golden: &Image, image: &Image, tolerance: &Tolerance) -> Result<Image> {
+    diff::diff_image(golden, image, tolerance, &Ignore::NONE).map(|d| Image::from(&d))
+}
+
+/// Without the `overlay` feature there is no diff image: the failure says so.
+#[cfg(not(feature = "overlay"))]
+fn diff_image(_: &Image, _: &Image, _: &Tolerance) -> Result<Image> {
+    Err(Error::Internal(
+        "diff images are drawn by the `overlay` feature, which is off".into(),
+    ))
 }
 
 /// Asserts that `image` matches the golden PNG at `path` (relative paths

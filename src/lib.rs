@@ -49,27 +49,43 @@
 //!
 //! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
 //!
-//! Cargo features: `obj` (OBJ/MTL loading through tobj), `cli` (the
-//! `scanline` command) and `triangulate` (spade: adaptive tessellation,
-//! terrains, polygons with holes; module [`tessellate`]), all on by
-//! default.
+//! Before it renders, a [`Renderer`] plans the passes the scene needs and
+//! runs exactly that [`Plan`] ([`Renderer::plan`], [`plan`]): what runs,
+//! what is left out, and why (`scanline plan SCENE` prints it).
+//!
+//! Cargo features, all on by default: `obj` (OBJ/MTL loading through
+//! tobj), `png` (PNG files through `image`: [`Frame::save_png`], PNG
+//! comparison and golden suites), `overlay` (tiny-skia drawing: overlays,
+//! `compare`, `explain`, `plot`, `study`, diff images; needs `png`),
+//! `triangulate` (spade: adaptive tessellation, terrains, polygons with
+//! holes; module [`tessellate`]) and `cli` (the `scanline` command; needs
+//! `png` and `overlay`). Without any, the library reads scenes, renders
+//! and maps the frame through its display stage into stored values
+//! ([`Frame::stored_values`]).
 
 pub use glam;
 
 mod camera;
 mod clip;
+#[cfg(feature = "overlay")]
 pub mod compare;
 pub mod diff;
 pub mod display;
 mod error;
+#[cfg(feature = "overlay")]
 pub mod explain;
+#[cfg(feature = "overlay")]
 mod font;
+#[cfg(feature = "png")]
 pub mod golden;
 mod light;
 mod output;
+#[cfg(feature = "overlay")]
 pub mod overlay;
 mod parallel;
+#[cfg(feature = "overlay")]
 pub mod plot;
+#[cfg(feature = "overlay")]
 mod ramp;
 mod raster;
 pub mod reference;
@@ -77,13 +93,18 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+#[cfg(feature = "overlay")]
 pub mod study;
 pub mod tessellate;
 mod transparency;
 
-pub use display::{Display, DisplayImage, DisplaySettings};
+#[cfg(feature = "png")]
+pub use display::DisplayImage;
+pub use display::{Display, DisplaySettings};
 pub use error::{Error, Location, Result};
-pub use output::{save_gray_png, save_rgb8_png, to_byte, write_atomic};
+#[cfg(feature = "png")]
+pub use output::{save_gray_png, save_rgb8_png};
+pub use output::{to_byte, write_atomic};
 pub use render::{
     render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
 };

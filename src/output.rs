@@ -12,6 +12,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "png")]
 use image::{ImageEncoder, RgbImage};
 
 use crate::error::{Error, Result};
@@ -27,6 +28,7 @@ pub fn to_byte(v: f32) -> u8 {
 
 /// Raw samples (row-major, `color`'s layout, 16-bit samples in native byte
 /// order) encoded as PNG: the one place the crate calls the encoder.
+#[cfg(feature = "png")]
 pub(crate) fn png_bytes(
     raw: &[u8],
     width: u32,
@@ -40,6 +42,7 @@ pub(crate) fn png_bytes(
 
 /// [`png_bytes`] written to `path` atomically; an encoding error names
 /// the file.
+#[cfg(feature = "png")]
 pub(crate) fn save_png(
     raw: &[u8],
     width: u32,
@@ -55,6 +58,7 @@ pub(crate) fn save_png(
 }
 
 /// Writes an RGB image as PNG atomically (temporary file, then rename).
+#[cfg(feature = "png")]
 pub fn save_rgb8_png(img: &RgbImage, path: &Path) -> Result<()> {
     save_png(
         img.as_raw(),
@@ -94,6 +98,7 @@ fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// Writes a grey image as PNG atomically.
+#[cfg(feature = "png")]
 pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
     save_png(
         img.as_raw(),

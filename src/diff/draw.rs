@@ -181,8 +181,7 @@ pub fn diff_image(
     Ok(draw_diff(a, b, &[*tolerance], &owner, tint.as_deref()))
 }
 
-/// `owner` value of a pixel that no tolerance judges.
-pub(crate) const SKIP: u16 = u16::MAX;
+pub(crate) use super::parts::SKIP;
 
 /// The diff image with each pixel judged under `tolerances[owner[i]]`
 /// (not at all where `owner[i]` is [`SKIP`]), the `tint` pixels tinted.

@@ -16,18 +16,23 @@
 //! What it does not do: formats other than PNG, animation (only the first
 //! frame of an APNG is read, as pngjs does).
 
+#[cfg(feature = "png")]
 use std::io::Cursor;
+#[cfg(feature = "png")]
 use std::path::Path;
 
+#[cfg(feature = "png")]
 use image::{ImageDecoder, RgbImage, RgbaImage};
 
 use crate::error::{Error, Location, Result};
 
 /// The PNG file signature.
+#[cfg(feature = "png")]
 const PNG_SIGNATURE: &[u8; 8] = b"\x89PNG\r\n\x1a\n";
 
 /// The most memory a decoded PNG may take (2 GiB: a 16384×16384 RGBA8 image,
 /// the largest scanline renders, fits twice).
+#[cfg(feature = "png")]
 const MAX_DECODED_BYTES: u64 = 2 << 30;
 
 /// Bits per sample of an image, or of a comparison.
@@ -233,7 +238,11 @@ impl Image {
                 .collect(),
         }
     }
+}
 
+/// Conversion to and from `image` buffers and PNG (feature `png`).
+#[cfg(feature = "png")]
+impl Image {
     /// The 8-bit pixels as an `image` RGBA buffer.
     #[must_use]
     pub fn to_rgba8_image(&self) -> RgbaImage {
@@ -368,6 +377,7 @@ impl Image {
 }
 
 /// One decoded pixel of `n` samples (grey, grey+alpha, RGB, RGBA) as RGBA.
+#[cfg(feature = "png")]
 fn expand8(p: &[u8], n: usize) -> [u8; 4] {
     match n {
         1 => [p[0], p[0], p[0], 255],
@@ -378,6 +388,7 @@ fn expand8(p: &[u8], n: usize) -> [u8; 4] {
 }
 
 /// [`expand8`] at 16 bits.
+#[cfg(feature = "png")]
 fn expand16(p: &[u16], n: usize) -> [u16; 4] {
     match n {
         1 => [p[0], p[0], p[0], u16::MAX],
@@ -388,6 +399,7 @@ fn expand16(p: &[u16], n: usize) -> [u16; 4] {
 }
 
 /// An error's text on one line.
+#[cfg(feature = "png")]
 fn one_line(e: &dyn std::fmt::Display) -> String {
     e.to_string()
         .split_whitespace()
@@ -395,6 +407,7 @@ fn one_line(e: &dyn std::fmt::Display) -> String {
         .join(" ")
 }
 
+#[cfg(feature = "png")]
 impl From<&RgbImage> for Image {
     fn from(img: &RgbImage) -> Image {
         let rgba8: Vec<[u8; 4]> = img
@@ -412,6 +425,7 @@ impl From<&RgbImage> for Image {
     }
 }
 
+#[cfg(feature = "png")]
 impl From<&RgbaImage> for Image {
     fn from(img: &RgbaImage) -> Image {
         let rgba8 = img
@@ -429,7 +443,7 @@ impl From<&Image> for Image {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "png"))]
 mod tests {
     use super::*;
     use image::ImageEncoder;

@@ -6,6 +6,7 @@
 //! ⌊255·c + 0.5⌋, as the reference tool writes its PNG error maps. What it
 //! does not do: compute FLIP (module `flip`).
 
+#[cfg(feature = "png")]
 use image::RgbImage;
 
 /// matplotlib's magma, dark (0) to light (255), sRGB in [0, 1].
@@ -87,6 +88,7 @@ pub fn magma(v: f64) -> [u8; 3] {
 /// A map of values in [0, 1] (row-major, `width × height`) drawn with
 /// magma.
 #[must_use]
+#[cfg(feature = "png")]
 pub fn magma_image(width: u32, height: u32, values: &[f64]) -> RgbImage {
     let raw: Vec<u8> = values.iter().flat_map(|&v| magma(v)).collect();
     RgbImage::from_raw(width, height, raw).unwrap_or_else(|| RgbImage::new(width, height))
@@ -104,7 +106,10 @@ mod tests {
         assert_eq!(magma(2.0), magma(1.0));
         // 0.5 → entry ⌊128.0⌋ = 128.
         assert_eq!(magma(0.5), MAGMA[128].map(|c| (255.0 * c + 0.5) as u8));
-        let img = magma_image(2, 1, &[0.0, 1.0]);
-        assert_eq!(img.as_raw(), &[0, 0, 4, 252, 253, 191]);
+        #[cfg(feature = "png")]
+        {
+            let img = magma_image(2, 1, &[0.0, 1.0]);
+            assert_eq!(img.as_raw(), &[0, 0, 4, 252, 253, 191]);
+        }
     }
 }

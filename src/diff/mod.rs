@@ -78,6 +78,7 @@
 //! and thread count. What this module does not do: HDR FLIP, CIEDE2000,
 //! alignment, or resizing.
 
+#[cfg(feature = "overlay")]
 mod draw;
 mod flip;
 mod image;
@@ -91,18 +92,22 @@ mod ssim;
 mod tolerance;
 mod verdict;
 
+#[cfg(feature = "overlay")]
 pub use self::draw::{diff_image, heatmap_image};
 pub use self::flip::{FlipStats, DEFAULT_PPD};
 pub use self::image::{BitDepth, Image};
-pub use self::magma::{magma, magma_image};
-pub use self::parts::{
-    compare_parts, parts_diff_image, Area, Part, PartComparison, PartsComparison,
-};
+pub use self::magma::magma;
+#[cfg(feature = "png")]
+pub use self::magma::magma_image;
+#[cfg(feature = "overlay")]
+pub use self::parts::parts_diff_image;
+pub use self::parts::{compare_parts, Area, Part, PartComparison, PartsComparison};
 pub use self::speckle::Density;
 pub use self::ssim::{SSIM_SIGMA, SSIM_WINDOW};
 pub use self::tolerance::{DensityLimit, FailOver, Tolerance};
 pub use self::verdict::{Comparison, Rule, RuleCheck};
 
+#[cfg(feature = "png")]
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
@@ -186,6 +191,7 @@ impl Mask {
     }
 
     /// Reads a mask PNG.
+    #[cfg(feature = "png")]
     pub fn load(path: impl AsRef<Path>) -> Result<Mask> {
         Ok(Mask::from_image(&Image::load_png(path)?))
     }

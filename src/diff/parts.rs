@@ -16,11 +16,16 @@
 //! are drawn as the unchanged ones are. What it does not do: read region
 //! definitions from files (the caller builds the [`Part`]s).
 
+#[cfg(feature = "overlay")]
 use image::RgbImage;
 
-use super::draw::{draw_diff, SKIP};
+#[cfg(feature = "overlay")]
+use super::draw::draw_diff;
 use super::{flip, measure, ssim, Comparison, Ignore, Image, Mask, Region, Tolerance};
 use crate::error::{Error, Location, Result};
+
+/// `owner` value of a pixel that no tolerance judges.
+pub(crate) const SKIP: u16 = u16::MAX;
 
 /// Where a part lies.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -218,6 +223,7 @@ pub fn compare_parts(
 /// The diff image with each pixel judged under its part's tolerance;
 /// ignored parts are drawn as unchanged pixels are (not tinted), pixels
 /// the Ignore leaves out are tinted as [`super::diff_image`] tints them.
+#[cfg(feature = "overlay")]
 pub fn parts_diff_image(
     a: &Image,
     b: &Image,
@@ -316,11 +322,16 @@ mod tests {
             compare_parts(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE, false).unwrap();
         assert!(c.passed && c.parts[0].comparison.is_none());
         assert_eq!(c.rest.metrics.compared_pixels, 240);
-        let d = parts_diff_image(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE).unwrap();
-        assert_eq!(d.get_pixel(5, 5), d.get_pixel(0, 0));
-        assert_eq!(d.get_pixel(5, 5), d.get_pixel(6, 6));
-        let marked = parts_diff_image(&a, &inside, &Tolerance::EXACT, &[], &Ignore::NONE).unwrap();
-        assert_eq!(marked.get_pixel(5, 5).0, [255, 0, 0]);
+        #[cfg(feature = "overlay")]
+        {
+            let d =
+                parts_diff_image(&a, &inside, &Tolerance::EXACT, &parts, &Ignore::NONE).unwrap();
+            assert_eq!(d.get_pixel(5, 5), d.get_pixel(0, 0));
+            assert_eq!(d.get_pixel(5, 5), d.get_pixel(6, 6));
+            let marked =
+                parts_diff_image(&a, &inside, &Tolerance::EXACT, &[], &Ignore::NONE).unwrap();
+            assert_eq!(marked.get_pixel(5, 5).0, [255, 0, 0]);
+        }
     }
 
     #[test]

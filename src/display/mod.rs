@@ -57,12 +57,16 @@ mod levels;
 mod lut;
 mod table;
 
+#[cfg(feature = "png")]
 use std::path::Path;
 use std::sync::Arc;
 
+#[cfg(feature = "png")]
 use image::{ImageBuffer, Rgb, RgbImage};
 
-use crate::error::{Error, Result};
+#[cfg(feature = "png")]
+use crate::error::Error;
+use crate::error::Result;
 
 pub use crate::scene::{DisplaySettings, Dither, Exposure, Gamma, DEFAULT_BAYER};
 pub use dither::{bayer_matrix, Bayer, BAYER_SIZES};
@@ -217,6 +221,7 @@ impl Display {
 
     /// Maps an image of `width`×`height` linear pixels to its stored image
     /// (8 or 16 bits per channel).
+    #[cfg(feature = "png")]
     #[must_use]
     pub fn apply(&self, width: u32, height: u32, color: &[[f32; 3]]) -> DisplayImage {
         if self.inner.plain {
@@ -241,6 +246,7 @@ impl Display {
 /// The plain display stage, byte = round(255·clamp(I, 0, 1)) per channel
 /// ([`to_byte`](crate::to_byte)), straight into the image's buffer: no level
 /// search, no table, no intermediate values.
+#[cfg(feature = "png")]
 fn plain_rgb8(width: u32, height: u32, color: &[[f32; 3]]) -> RgbImage {
     let npix = width as usize * height as usize;
     let mut bytes = vec![0u8; npix * 3];
@@ -279,9 +285,11 @@ pub fn expose(scene: &crate::Scene) -> std::borrow::Cow<'_, crate::Scene> {
 }
 
 /// A 16-bit RGB image.
+#[cfg(feature = "png")]
 pub type Rgb16Image = ImageBuffer<Rgb<u16>, Vec<u16>>;
 
 /// An image as stored: 8 or 16 bits per channel.
+#[cfg(feature = "png")]
 #[derive(Debug, Clone, PartialEq)]
 pub enum DisplayImage {
     /// 8 bits per channel.
@@ -290,6 +298,7 @@ pub enum DisplayImage {
     Rgb16(Rgb16Image),
 }
 
+#[cfg(feature = "png")]
 impl DisplayImage {
     /// Width in pixels.
     #[must_use]
@@ -360,6 +369,7 @@ impl DisplayImage {
     }
 }
 
+#[cfg(feature = "png")]
 impl From<&DisplayImage> for crate::diff::Image {
     /// An opaque 8- or 16-bit RGB image.
     fn from(img: &DisplayImage) -> crate::diff::Image {
@@ -406,9 +416,12 @@ mod tests {
         let mut general = vec![0u16; color.len() * 3];
         dither::quantize(&color, &i.levels, &i.lut, &mut general);
         assert_eq!(d.stored_values(color.len() as u32, 1, &color), general);
-        let img = d.apply(color.len() as u32, 1, &color).to_rgb8();
-        let bytes: Vec<u16> = img.as_raw().iter().map(|&b| u16::from(b)).collect();
-        assert_eq!(bytes, general);
+        #[cfg(feature = "png")]
+        {
+            let img = d.apply(color.len() as u32, 1, &color).to_rgb8();
+            let bytes: Vec<u16> = img.as_raw().iter().map(|&b| u16::from(b)).collect();
+            assert_eq!(bytes, general);
+        }
         // Not plain: any level, gamma, bit depth or dither setting.
         for s in [
             DisplaySettings {
@@ -432,12 +445,14 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "png")]
     fn display(f: impl FnOnce(&mut DisplaySettings)) -> Display {
         let mut s = DisplaySettings::default();
         f(&mut s);
         Display::new(&s).unwrap()
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn default_display_is_the_plain_byte_conversion() {
         let d = Display::default();
@@ -454,6 +469,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn intensities_above_one_clip_per_channel() {
         let color = [[0.5f32, 2.0, 4.0], [1.6, 0.8, 0.2]];
@@ -477,6 +493,7 @@ mod tests {
         assert_eq!(exposed.objects, scene.objects);
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn sixteen_bits() {
         let d = display(|s| s.bit_depth = 16);
@@ -491,6 +508,7 @@ mod tests {
         assert_eq!(eight.get_pixel(1, 0).0, [64, 0, 191]);
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn short_color_is_black() {
         let img = Display::default().apply(2, 2, &[[1.0; 3]]).to_rgb8();

@@ -5,13 +5,19 @@
 //! What it does not do: render (the rest of `render`), map intensities to
 //! stored values (module `display`), or encode (module `output`).
 
+#[cfg(feature = "png")]
 use std::path::Path;
 
+#[cfg(feature = "png")]
 use image::RgbImage;
 
+#[cfg(feature = "png")]
 use crate::diff::Image;
+#[cfg(feature = "png")]
 use crate::display::DisplayImage;
+#[cfg(feature = "png")]
 use crate::error::Result;
+#[cfg(feature = "png")]
 use crate::output::to_byte;
 use crate::shadow_map::LightView;
 
@@ -148,8 +154,37 @@ impl Frame {
         }
     }
 
+    /// The stored values of the image, three per pixel (R, G, B), row-major
+    /// from the top left: the colour through the frame's display stage
+    /// (levels, lookup table, dithering), each in 0..=255 or, for a 16-bit
+    /// display, 0..=65535. What a PNG of the frame holds; needs no feature.
+    #[must_use]
+    pub fn stored_values(&self) -> Vec<u16> {
+        self.display
+            .stored_values(self.width, self.height, &self.color)
+    }
+
+    /// The stored image at 8 bits per channel as R, G, B bytes, row-major
+    /// (a 16-bit display's values v reduced to round(v·255/65535), as
+    /// [`Frame::to_rgb8`] does); needs no feature.
+    #[must_use]
+    pub fn rgb8_bytes(&self) -> Vec<u8> {
+        let sixteen = self.display.bit_depth() == 16;
+        self.stored_values()
+            .into_iter()
+            .map(|v| {
+                if sixteen {
+                    ((u32::from(v) * 255 + 32767) / 65535) as u8
+                } else {
+                    v as u8
+                }
+            })
+            .collect()
+    }
+
     /// The image as stored: the colour through the frame's display stage
     /// (levels, lookup table, dithering), 8 or 16 bits per channel.
+    #[cfg(feature = "png")]
     #[must_use]
     pub fn to_display_image(&self) -> DisplayImage {
         self.display.apply(self.width, self.height, &self.color)
@@ -158,6 +193,7 @@ impl Frame {
     /// The colour through the display stage as 8-bit RGB (a 16-bit display
     /// reduced to 8 bits, see [`DisplayImage::to_rgb8`]). With the default
     /// display this is byte = round(255·I) per channel.
+    #[cfg(feature = "png")]
     #[must_use]
     pub fn to_rgb8(&self) -> RgbImage {
         self.to_display_image().to_rgb8()
@@ -165,6 +201,7 @@ impl Frame {
 
     /// Writes the image as a PNG of the display's bit depth (8- or 16-bit
     /// RGB), atomically.
+    #[cfg(feature = "png")]
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<()> {
         self.to_display_image().save_png(path)
     }
@@ -173,6 +210,7 @@ impl Frame {
 impl LightMask {
     /// The mask as 8-bit grey at the image size: 255 fully lit, 0
     /// shadowed (or facing away from the light).
+    #[cfg(feature = "png")]
     #[must_use]
     pub fn mask_image(&self, width: u32, height: u32) -> image::GrayImage {
         let data = self.mask.iter().map(|m| to_byte(*m)).collect();
@@ -183,6 +221,7 @@ impl LightMask {
     /// The light's depth maps as one 8-bit grey image (views side by side,
     /// at most six to a row): black near the light, white far or empty.
     /// `None` when the maps were not kept.
+    #[cfg(feature = "png")]
     #[must_use]
     pub fn depth_image(&self) -> Option<image::GrayImage> {
         let size = self.depth_maps.first()?.size;
@@ -201,6 +240,7 @@ impl LightMask {
     }
 }
 
+#[cfg(feature = "png")]
 impl From<&Frame> for Image {
     /// The frame as it is saved: through its display stage, at the
     /// display's bit depth (8 or 16 bits).

@@ -31,6 +31,7 @@ pub use overlay_settings::{Edges, HiddenLines, OverlaySettings, OVERLAY_NAMES};
 pub use primitives::tessellate;
 pub use primitives::PRIMITIVE_KEYS;
 
+#[cfg(feature = "overlay")]
 pub(crate) use parse::TABLE_KEYS;
 
 use glam::DVec3;

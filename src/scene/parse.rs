@@ -56,6 +56,7 @@ mod tests;
 /// them, by table (`lights[*]`: every light, its keys in groups): what
 /// `compare` resolves a bare key through, so that it knows exactly the
 /// keys the parser takes.
+#[cfg(feature = "overlay")]
 pub(crate) const TABLE_KEYS: &[(&str, &[&[&str]])] = &[
     ("image", &[settings::IMAGE_KEYS]),
     ("camera", &[camera::KEYS]),

@@ -164,7 +164,21 @@ fn decode_mask(t: &Table<'_, '_>, f: &Field<'_, '_>) -> Result<Mask> {
         return Err(f.err("must not be empty"));
     }
     let path = t.ctx.base_dir.join(relative);
-    Mask::load(&path).map_err(|e| f.err(format!("cannot read the mask: {e}")))
+    load_mask(&path).map_err(|e| f.err(format!("cannot read the mask: {e}")))
+}
+
+#[cfg(feature = "png")]
+fn load_mask(path: &std::path::Path) -> Result<Mask> {
+    Mask::load(path)
+}
+
+/// Without the `png` feature no PNG is read: the region is an error.
+#[cfg(not(feature = "png"))]
+fn load_mask(path: &std::path::Path) -> Result<Mask> {
+    Err(crate::error::Error::input(
+        crate::error::Location::file(path),
+        "PNG files need the `png` feature, which this build leaves out",
+    ))
 }
 
 #[cfg(test)]
@@ -226,6 +240,7 @@ mod tests {
         assert!(!c.regions[0].ignore && c.regions[1].ignore);
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn masks_are_read_relative_to_the_scene() {
         let dir = std::env::temp_dir().join(format!("scanline-check-mask-{}", std::process::id()));
