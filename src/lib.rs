@@ -106,7 +106,8 @@ pub use error::{Error, Location, Result};
 pub use output::{save_gray_png, save_rgb8_png};
 pub use output::{to_byte, write_atomic};
 pub use render::{
-    render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
+    plan, render, DepthMap, Frame, LightLayer, LightMask, Plan, PlanEntry, PlanPass, Renderer,
+    ShadingLayers, Stats, BAND_ROWS,
 };
 pub use scene::{
     Camera, CheckRegion, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material,
@@ -119,7 +120,8 @@ pub use shadow_map::LightView;
 #[doc(hidden)]
 pub mod internals {
     pub use crate::light::{
-        attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
+        attenuate, contribution, illuminate, spec_pow, unattenuated, Coefficients, Emitter,
+        ShadingLight,
     };
     pub use crate::raster::{
         fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,

@@ -162,7 +162,29 @@ fn point_incidence(
     if d == 0.0 || !d.is_finite() {
         return None;
     }
+    if unattenuated(attenuation) {
+        // f(d) = 1 exactly: I_L·1 is I_L, the same bits without the
+        // polynomial.
+        return Some((to / d, intensity));
+    }
     Some((to / d, intensity * attenuate(attenuation, d)))
+}
+
+/// Whether f(d) = 1 at every finite distance, so that attenuation can be
+/// left out: a1 = a2 = 0 and a0 ≤ 1 (then a0 + a1·d + a2·d² = a0 ≤ 1 and
+/// [`attenuate`] gives exactly 1). The renderer and its plan both decide
+/// with this.
+///
+/// ```
+/// use scanline::internals::unattenuated;
+/// assert!(unattenuated([1.0, 0.0, 0.0]));
+/// assert!(!unattenuated([1.0, 0.0, 0.01]));
+/// assert!(!unattenuated([2.0, 0.0, 0.0])); // a constant 1/2
+/// ```
+#[inline]
+#[must_use]
+pub fn unattenuated(a: [f64; 3]) -> bool {
+    a[1] == 0.0 && a[2] == 0.0 && a[0] <= 1.0
 }
 
 /// f(d) = min(1, 1/(a0 + a1·d + a2·d²)). A zero denominator (possible only
@@ -340,10 +362,11 @@ pub(crate) fn unit(v: DVec3) -> Option<DVec3> {
 pub(crate) enum Lamp {
     /// A directional light: the unit vector toward it and I_L.
     Directional { to_light: DVec3, intensity: DVec3 },
-    /// A point light: position, a0, a1, a2 and I_L.
+    /// A point light: position, a0, a1, a2 (`None` where f(d) = 1 at
+    /// every distance, [`unattenuated`]) and I_L.
     Point {
         position: DVec3,
-        attenuation: [f64; 3],
+        attenuation: Option<[f64; 3]>,
         intensity: DVec3,
     },
     /// Any other kind: its index among the lights.
@@ -376,7 +399,7 @@ impl Lamps {
                     attenuation,
                 } => Lamp::Point {
                     position,
-                    attenuation,
+                    attenuation: (!unattenuated(attenuation)).then_some(attenuation),
                     intensity: l.intensity,
                 },
                 _ => Lamp::Other(k),
@@ -417,7 +440,11 @@ impl Lamps {
                 let to = position - p;
                 let d = to.length();
                 if d > 0.0 && d < f64::INFINITY {
-                    reflect(c, to / d, intensity * attenuate(attenuation, d), n, v)
+                    let il = match attenuation {
+                        Some(a) => intensity * attenuate(a, d),
+                        None => intensity,
+                    };
+                    reflect(c, to / d, il, n, v)
                 } else {
                     DVec3::ZERO
                 }

@@ -207,8 +207,17 @@ fn size_overrides_and_stats() {
     let err = stderr(&out);
     assert!(err.contains("triangles"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    // The default scene has no glass: no transparency line.
-    assert!(!err.contains("transparency"), "{err}");
+    // The default scene has no glass: no transparency line (the plan
+    // lists the pass as left out).
+    assert!(
+        !err.lines().any(|l| l.starts_with("transparency: ")),
+        "{err}"
+    );
+    assert!(
+        err.lines()
+            .any(|l| l.trim_start().starts_with("skip  transparency")),
+        "{err}"
+    );
 }
 
 #[test]

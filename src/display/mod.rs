@@ -184,6 +184,14 @@ impl Display {
         &self.inner.lut
     }
 
+    /// Whether this is the plain display, byte = round(255·clamp(I, 0, 1))
+    /// with no level search, table or dithering (the default display's
+    /// fast path, decided once from the built table).
+    #[must_use]
+    pub fn is_plain(&self) -> bool {
+        self.inner.plain
+    }
+
     /// Bits per stored channel value, 8 or 16.
     #[must_use]
     pub fn bit_depth(&self) -> u32 {

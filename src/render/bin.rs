@@ -52,11 +52,12 @@ pub(super) struct Poly {
 }
 
 /// The chunks of [`CHUNK_TRIS`] triangles of the objects `which` selects,
-/// in scene order.
-pub(super) fn chunks_of(objects: &[Prepared], which: Which) -> Vec<Chunk> {
+/// in scene order; a camera pass (`mode` not a light's) leaves out the
+/// objects culled as wholly outside the view.
+pub(super) fn chunks_of(objects: &[Prepared], which: Which, mode: Mode) -> Vec<Chunk> {
     let mut chunks = Vec::new();
     for (object, o) in objects.iter().enumerate() {
-        if !which.takes(o) {
+        if !which.takes(o) || o.culled && !mode.from_light() {
             continue;
         }
         let n = o.mesh.triangles.len();

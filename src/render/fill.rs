@@ -95,6 +95,12 @@ impl Mode {
         matches!(self, Mode::Fragments | Mode::DepthFragments)
     }
 
+    /// Whether the pass is a light's (its hidden-surface or transparency
+    /// pass), not the camera's.
+    pub(super) fn from_light(self) -> bool {
+        matches!(self, Mode::Depth | Mode::DepthFragments)
+    }
+
     /// Whether both faces are drawn whatever the object says.
     pub(super) fn all_faces(self) -> bool {
         matches!(self, Mode::Depth | Mode::DepthFragments)
@@ -236,7 +242,7 @@ pub(super) fn raster_stage(
         mode,
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
-    let chunks = chunks_of(objects, which);
+    let chunks = chunks_of(objects, which, mode);
     bins.resize_with(chunks.len(), Bins::default);
     bins.truncate(chunks.len());
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();

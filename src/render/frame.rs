@@ -129,6 +129,13 @@ pub struct Stats {
     pub raster_ms: f64,
     /// Milliseconds making shadow masks (light passes and look-ups).
     pub shadow_ms: f64,
+    /// Per shadow-casting light, in scene order: its index in `[[lights]]`
+    /// and the milliseconds of its depth passes and look-ups (part of
+    /// `shadow_ms`).
+    pub shadow_light_ms: Vec<(usize, f64)>,
+    /// Milliseconds box-filtering the samples of a supersampled render
+    /// (0 without supersampling).
+    pub supersample_ms: f64,
     /// Transparent fragments kept in the per-pixel lists (in front of the
     /// opaque depth, at most `transparency::MAX_LAYERS` per pixel).
     pub transparent_fragments: u64,

@@ -56,8 +56,11 @@ use crate::shadow_map::{self, LightPlan};
 use crate::transparency::{self, BandLists, Composite, Fragment, FragmentLists, Optics};
 
 mod bin;
+mod casters;
+mod cull;
 mod fill;
 mod frame;
+mod plan;
 mod prepare;
 mod shading_layers;
 mod shadow_pass;
@@ -66,8 +69,10 @@ mod supersample;
 mod vertex;
 
 use bin::Bins;
+use casters::Casting;
 use fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
 pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
+pub use plan::{Plan, PlanEntry, PlanPass};
 use prepare::{prepare, Prepared};
 use shadow_pass::{resolve_fragments, world_bounds, ShadowScratch};
 use vertex::{vertex_stage, Geometry, Verts};
@@ -84,6 +89,19 @@ pub const BAND_ROWS: i32 = 32;
 /// ```
 pub fn render(scene: &Scene) -> Result<Frame> {
     Ok(Renderer::new(scene)?.render())
+}
+
+/// The plan a render of `scene` runs: every pass and term, whether it
+/// runs and why ([`Renderer::plan`] of a renderer prepared for it).
+///
+/// ```
+/// use scanline::PlanPass;
+/// let plan = scanline::plan(&scanline::Scene::default_scene()).unwrap();
+/// assert!(plan.runs(PlanPass::CameraRaster, None));
+/// assert!(!plan.runs(PlanPass::Transparency, None)); // no k_t > 0
+/// ```
+pub fn plan(scene: &Scene) -> Result<Plan> {
+    Ok(Renderer::new(scene)?.plan().clone())
 }
 
 /// A scene prepared for rendering: validated, tessellated, with its
@@ -127,6 +145,11 @@ pub struct Renderer {
     supersample: u32,
     /// The sample frame of a supersampled render, kept between frames.
     samples: std::sync::Mutex<Option<Frame>>,
+    /// Per entry of `shadows`, what the light has to cast (module
+    /// `casters`): its depth passes run only for `Casting::Casters`.
+    casting: Vec<Casting>,
+    /// What a render runs and leaves out, from the fields above.
+    plan: Plan,
 }
 
 /// Buffers kept between frames.
@@ -234,6 +257,21 @@ impl Renderer {
                 .collect()
         };
         let vp = projection_matrix(&scene.camera, w, h) * view_matrix(&scene.camera);
+        cull::mark(
+            &mut objects,
+            &vp,
+            (w, h),
+            (scene.camera.near, scene.camera.far),
+        );
+        let casting = if shadows.is_empty() {
+            Vec::new()
+        } else {
+            let boxes = casters::world_boxes(&objects);
+            shadows
+                .iter()
+                .map(|p| casters::casting(&objects, &boxes, p))
+                .collect()
+        };
         let geo = Geometry {
             vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
             half_w: f64::from(w) * 0.5,
@@ -241,7 +279,7 @@ impl Renderer {
             perspective: scene.render.interpolation == Interpolation::Perspective,
             ortho_far: None,
         };
-        Ok(Renderer {
+        let mut renderer = Renderer {
             display,
             objects,
             ctx,
@@ -265,7 +303,18 @@ impl Renderer {
             far: scene.camera.far,
             supersample: n,
             samples: std::sync::Mutex::new(None),
-        })
+            casting,
+            plan: Plan::default(),
+        };
+        renderer.plan = plan::build(scene, &renderer);
+        Ok(renderer)
+    }
+
+    /// What a render runs and leaves out, and why: the renderer's own
+    /// decisions as plain data (`scanline plan` prints them).
+    #[must_use]
+    pub fn plan(&self) -> &Plan {
+        &self.plan
     }
 
     /// Whether frames carry the shading split into layers
@@ -305,7 +354,9 @@ impl Renderer {
         let kept = self.samples.lock().ok().and_then(|mut g| g.take());
         let mut samples = kept.unwrap_or_else(|| Frame::empty(self.display.clone()));
         self.render_samples(&mut samples);
+        let t = Instant::now();
         supersample::resolve(&mut samples, self.supersample, frame, self.threads);
+        frame.stats.supersample_ms = t.elapsed().as_secs_f64() * 1e3;
         if let Ok(mut g) = self.samples.lock() {
             *g = Some(samples);
         }
@@ -324,6 +375,9 @@ impl Renderer {
         let verts = &mut scratch.verts;
         verts.resize_with(self.objects.len(), Verts::default);
         for (o, v) in self.objects.iter().zip(verts.iter_mut()) {
+            if o.culled {
+                continue; // wholly outside the view: no camera pass reads it
+            }
             let extra = if o.normal_at.is_some() { 3 } else { 0 };
             let na = self.ctx.vertex_attr_count(o.two_sided) + extra;
             vertex_stage(o, na, &self.vp, &self.geo, threads, v);
@@ -385,9 +439,15 @@ impl Renderer {
         let t4 = Instant::now();
         // The previous frame's mask buffers are reused by the shadow pass.
         scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
+        let mut light_ms = Vec::new();
         if split {
-            let fragment_masks =
-                self.shadow_pass(frame, &scratch.normal, lists.as_ref(), &mut scratch.shadow);
+            let fragment_masks = self.shadow_pass(
+                frame,
+                &scratch.normal,
+                lists.as_ref(),
+                &mut scratch.shadow,
+                &mut light_ms,
+            );
             self.resolve(frame, &scratch.terms);
             if let Some(lists) = &mut lists {
                 resolve_fragments(lists, &fragment_masks);
@@ -424,6 +484,8 @@ impl Renderer {
             vertex_ms: ms(t1, t2),
             raster_ms: ms(t2, t3),
             shadow_ms: if split { ms(t4, t5) } else { 0.0 },
+            shadow_light_ms: light_ms,
+            supersample_ms: 0.0,
             transparent_fragments: lists.as_ref().map_or(0, |l| l.len() as u64),
             transparency_ms: if self.transparent {
                 ms(t3, t4) + ms(t5, t6)

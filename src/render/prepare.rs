@@ -31,6 +31,9 @@ pub(super) struct Prepared {
     /// For a transparent Gouraud object outside the shadow mode, where its
     /// vertex normal follows the colours among the vertex attributes.
     pub(super) normal_at: Option<usize>,
+    /// Wholly outside the camera's view (module `cull`): the camera's
+    /// passes leave it out; the light passes still draw it.
+    pub(super) culled: bool,
 }
 
 pub(super) fn prepare(scene: &Scene) -> Vec<Prepared> {
@@ -56,6 +59,7 @@ pub(super) fn prepare(scene: &Scene) -> Vec<Prepared> {
                 transparent: scene.materials[o.material].is_transparent(),
                 rank: 0,
                 normal_at: None,
+                culled: false,
             }
         })
         .collect()

@@ -47,13 +47,17 @@ struct MaskSums {
 impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
     /// then a look-up per visible pixel, and per transparent fragment of
-    /// `lists` (returned, in the same order as `frame.masks`).
+    /// `lists` (returned, in the same order as `frame.masks`). A light
+    /// nothing can cast a shadow from (module `casters`) has no depth
+    /// pass: its look-ups read an empty map, which is lit. Each light's
+    /// time is pushed to `light_ms`.
     pub(super) fn shadow_pass(
         &self,
         frame: &mut Frame,
         normal: &[[f32; 3]],
         lists: Option<&FragmentLists<Fragment>>,
         scratch: &mut ShadowScratch,
+        light_ms: &mut Vec<(usize, f64)>,
     ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
         let ShadowScratch {
@@ -75,7 +79,9 @@ impl Renderer {
             lit,
         };
         let mut fragment_masks = Vec::new();
-        for plan in &self.shadows {
+        for (plan, casting) in self.shadows.iter().zip(&self.casting) {
+            let t0 = std::time::Instant::now();
+            let casts = *casting == super::Casting::Casters;
             let mut mask = spare_masks.pop().unwrap_or_default();
             mask.clear();
             mask.resize(w * h, 0.0);
@@ -94,13 +100,18 @@ impl Renderer {
             for emitter in &plan.emitters {
                 self.incidence(emitter, &mut rx);
                 for (vi, view) in emitter.views.iter().enumerate() {
-                    let deep = depth_pass(
-                        &self.objects,
-                        view,
-                        self.threads,
-                        self.transparent,
-                        (map, verts, bins),
-                    );
+                    let deep = if casts {
+                        depth_pass(
+                            &self.objects,
+                            view,
+                            self.threads,
+                            self.transparent,
+                            (map, verts, bins),
+                        )
+                    } else {
+                        map.clear(); // empty: every look-up is lit
+                        None
+                    };
                     let deep = deep.filter(|d| !d.is_empty());
                     let at = ViewLookup {
                         plan,
@@ -123,6 +134,7 @@ impl Renderer {
                 mask: sums.frag_mask,
                 tint: sums.frag_light.tint(),
             });
+            light_ms.push((plan.light, t0.elapsed().as_secs_f64() * 1e3));
         }
         fragment_masks
     }
@@ -187,6 +199,15 @@ impl Renderer {
     fn look_up_view(&self, at: &ViewLookup<'_>, rx: &Receivers<'_>, sums: &mut MaskSums) {
         let w = self.width as usize;
         let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
+        // An empty map (no depth pass: nothing casts) is lit everywhere,
+        // as `visibility` finds a map nothing was drawn into: k/k = 1.
+        let visibility = |p: DVec3, ndotl: f64| -> f32 {
+            if map.is_empty() {
+                1.0
+            } else {
+                view.visibility(map, p, ndotl, plan.pcf, plan.bias)
+            }
+        };
         // Light through at p: the scalar and the RGB fraction.
         let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
             match at.deep {
@@ -196,7 +217,7 @@ impl Renderer {
                     })
                 }
                 None => {
-                    let v = f64::from(view.visibility(map, p, ndotl, plan.pcf, plan.bias));
+                    let v = f64::from(visibility(p, ndotl));
                     (v, DVec3::splat(v))
                 }
             }
@@ -213,7 +234,7 @@ impl Renderer {
                         continue;
                     };
                     if usize::from(face) == vi {
-                        *m += weight * view.visibility(map, p, ndotl, plan.pcf, plan.bias);
+                        *m += weight * visibility(p, ndotl);
                     }
                 }
             };
@@ -250,6 +271,15 @@ impl Renderer {
             sums.frag_light.add(&mut sums.frag_mask, &got, at.weight);
         }
         if self.keep_depth {
+            let empty = vec![
+                0.0;
+                if map.is_empty() {
+                    (view.size as usize).pow(2)
+                } else {
+                    0
+                }
+            ];
+            let map = if map.is_empty() { &empty } else { map };
             sums.depth_maps.push(display_depth(view, map));
         }
     }

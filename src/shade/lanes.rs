@@ -322,11 +322,17 @@ pub(crate) fn phong4(
                     let d = to.dot(to).sqrt();
                     let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
                     let l = to.div(d);
-                    let [a0, a1, a2] = attenuation.map(F4::splat);
-                    let denom = a0 + d * (a1 + d * a2);
-                    let one = F4::splat(1.0);
-                    let f = denom.le(one).select(one, one / denom);
-                    let il = V4::splat(intensity).scale(f);
+                    // No attenuation (f = 1): I_L as it is, the same bits.
+                    let il = match attenuation {
+                        Some(a) => {
+                            let [a0, a1, a2] = a.map(F4::splat);
+                            let denom = a0 + d * (a1 + d * a2);
+                            let one = F4::splat(1.0);
+                            let f = denom.le(one).select(one, one / denom);
+                            V4::splat(intensity).scale(f)
+                        }
+                        None => V4::splat(intensity),
+                    };
                     reflect4(c, power, l, il, n, v, Some(ok))
                 }
                 Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {

@@ -277,7 +277,7 @@ fn bless_summary(results: &[SceneResult]) -> String {
 }
 
 /// Every `*.toml` in the folder, sorted by file name.
-fn scene_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn scene_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,

@@ -15,6 +15,7 @@ mod display;
 mod explain;
 mod lut;
 mod overlay;
+mod plan;
 mod render;
 mod study;
 
@@ -31,8 +32,13 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Render a scene (or the built-in default scene) to a PNG.
+    /// Render a scene (or the built-in default scene) to a PNG, or every
+    /// scene of a folder (--out-dir).
     Render(render::RenderArgs),
+    /// Show what a render of the scene runs and leaves out, and why: each
+    /// pass and term (camera raster, shadow passes, specular, attenuation,
+    /// transparency, supersampling, display, overlays…); --json for JSON.
+    Plan(plan::PlanArgs),
     /// Compare two PNG images: pixelmatch-compatible count, max delta,
     /// MAE, RMSE, PSNR, SSIM, FLIP; exit 0 within tolerance, 1 different.
     Diff(diff::DiffArgs),
@@ -78,6 +84,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Render(args) => render::run(args),
+        Command::Plan(args) => plan::run(args),
         Command::Diff(args) => diff::run(args),
         Command::Check(args) => check::run(args),
         Command::Lut(args) => lut::run(args),

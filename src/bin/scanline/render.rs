@@ -1,4 +1,6 @@
-//! `scanline render`: scene file (or the default scene) → PNG.
+//! `scanline render`: scene file (or the default scene) → PNG; with
+//! `--out-dir OUT`, every `*.toml` of a folder (not its subfolders) →
+//! `OUT/<stem>.png`, in file-name order.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -8,11 +10,16 @@ use scanline::{Error, Interpolation, Scene, Shading};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
-    /// The scene file (TOML). Without it, the built-in default scene.
+    /// The scene file (TOML), or with --out-dir a folder of them. Without
+    /// it, the built-in default scene.
     scene: Option<PathBuf>,
     /// Output PNG.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required_unless_present = "out_dir")]
+    output: Option<PathBuf>,
+    /// Render every `*.toml` of the folder SCENE (not recursively) to
+    /// OUT/<stem>.png, creating OUT if needed.
+    #[arg(long, value_name = "OUT", conflicts_with_all = ["output", "masks", "layers"])]
+    out_dir: Option<PathBuf>,
     /// Override the image width.
     #[arg(long)]
     width: Option<u32>,
@@ -109,10 +116,66 @@ fn write_masks(frame: &scanline::Frame, dir: &std::path::Path) -> Result<(), Err
 
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
-    let mut scene = match &args.scene {
+    if let Some(out) = &args.out_dir {
+        return run_folder(&args, out);
+    }
+    let scene = match &args.scene {
+        Some(path) if path.is_dir() => {
+            return Err(Error::input(
+                scanline::Location::file(path),
+                "is a folder: render its scenes with --out-dir OUT",
+            ))
+        }
         Some(path) => Scene::from_file(path)?,
         None => Scene::default_scene(),
     };
+    let output = args.output.clone().unwrap_or_default();
+    render_scene(&args, scene, &output)
+}
+
+/// `--out-dir`: every scene of the folder, in file-name order, each to
+/// `OUT/<stem>.png`; stops at the first scene that cannot be read or
+/// rendered (exit 2).
+fn run_folder(args: &RenderArgs, out: &std::path::Path) -> Result<ExitCode, Error> {
+    let Some(dir) = &args.scene else {
+        return Err(Error::input(
+            scanline::Location::default().field("--out-dir"),
+            "needs a folder of scenes: scanline render DIR --out-dir OUT",
+        ));
+    };
+    if !dir.is_dir() {
+        return Err(Error::input(
+            scanline::Location::file(dir),
+            "--out-dir renders a folder of scenes, and this is not a folder",
+        ));
+    }
+    let files = crate::check::scene_files(dir)?;
+    std::fs::create_dir_all(out).map_err(|source| Error::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    for file in &files {
+        let stem = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let target = out.join(format!("{stem}.png"));
+        let scene = Scene::from_file(file)?;
+        if args.stats {
+            eprintln!("== {}", file.display());
+        }
+        render_scene(args, scene, &target)?;
+        println!("{}", target.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Renders one scene (the flags applied) to `output`.
+fn render_scene(
+    args: &RenderArgs,
+    mut scene: Scene,
+    output: &std::path::Path,
+) -> Result<ExitCode, Error> {
     if let Some(w) = args.width {
         scene.image.width = w;
     }
@@ -133,23 +196,31 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
-    let frame = if args.exact {
-        scanline::reference::render_exact(&scene, scene.render.supersample)?
+    let (frame, plan) = if args.exact {
+        let frame = scanline::reference::render_exact(&scene, scene.render.supersample)?;
+        (frame, None)
     } else {
-        scanline::Renderer::new(&scene)?
+        let renderer = scanline::Renderer::new(&scene)?
             .keep_light_depth(args.masks.is_some())
-            .with_layers(args.layers.is_some())
-            .render()
+            .with_layers(args.layers.is_some());
+        (renderer.render(), Some(renderer.plan().clone()))
     };
     // The display stage, timed for --stats (with overlays the image is
     // drawn from the frame again, so it is only timed then).
     let t = std::time::Instant::now();
     let stored = (args.stats || !scene.overlay.any()).then(|| frame.to_display_image());
     let display_ms = t.elapsed().as_secs_f64() * 1e3;
-    match stored {
-        Some(img) if !scene.overlay.any() => img.save_png(&args.output)?,
-        _ => crate::overlay::save(&scene, &frame, &args.output)?,
-    }
+    let t = std::time::Instant::now();
+    let overlay_ms = match stored {
+        Some(img) if !scene.overlay.any() => {
+            img.save_png(output)?;
+            None
+        }
+        _ => {
+            crate::overlay::save(&scene, &frame, output)?;
+            Some(t.elapsed().as_secs_f64() * 1e3)
+        }
+    };
     if let Some(dir) = &args.layers {
         crate::overlay::write_layers(&frame, dir)?;
     }
@@ -157,29 +228,40 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
         write_masks(&frame, dir)?;
     }
     if args.stats {
-        print_stats(&frame.stats, args.exact, display_ms);
+        print_stats(&frame.stats, plan.as_ref(), display_ms, overlay_ms);
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// `--stats` on stderr: the first line as it always was (tools parse it),
-/// then the transparency pass (when it ran) and the display stage.
-fn print_stats(s: &scanline::Stats, exact: bool, display_ms: f64) {
-    if exact {
-        eprintln!(
+/// then the plan with what each pass cost, the transparency pass (when it
+/// ran) and the display stage. `plan` is `None` for the exact reference.
+fn print_stats(
+    s: &scanline::Stats,
+    plan: Option<&scanline::Plan>,
+    display_ms: f64,
+    overlay_ms: Option<f64>,
+) {
+    match plan {
+        None => eprintln!(
             "exact reference, {} threads: prepare {:.2} ms, trace {:.2} ms",
             s.threads, s.prepare_ms, s.raster_ms
-        );
-    } else {
-        eprintln!(
-            "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
-            s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms, s.shadow_ms
-        );
-        if s.transparent_fragments > 0 || s.transparency_ms > 0.0 {
+        ),
+        Some(plan) => {
             eprintln!(
-                "transparency: {} fragments kept, {:.2} ms",
-                s.transparent_fragments, s.transparency_ms
+                "{} triangles, {} fragments, {} threads: prepare {:.2} ms, vertex {:.2} ms, raster {:.2} ms, shadows {:.2} ms",
+                s.triangles, s.fragments, s.threads, s.prepare_ms, s.vertex_ms, s.raster_ms, s.shadow_ms
             );
+            eprint!(
+                "{}",
+                crate::plan::with_costs(plan, s, display_ms, overlay_ms)
+            );
+            if s.transparent_fragments > 0 || s.transparency_ms > 0.0 {
+                eprintln!(
+                    "transparency: {} fragments kept, {:.2} ms",
+                    s.transparent_fragments, s.transparency_ms
+                );
+            }
         }
     }
     eprintln!("display: {display_ms:.2} ms");
