@@ -117,7 +117,9 @@ impl Plan {
     }
 
     /// The plan as JSON: `{"passes": [{"pass": "specular", "light": null,
-    /// "object": null, "runs": false, "reason": "…"}, …]}`.
+    /// "runs": false, "reason": "…"}, …]}`, one line per entry. An
+    /// object's entry (a culled object) names the object at the start of
+    /// its reason (`object 2: …`).
     #[must_use]
     pub fn to_json(&self) -> String {
         let mut out = String::from("{\"passes\": [");
@@ -125,13 +127,12 @@ impl Plan {
             let index = |v: Option<usize>| v.map_or_else(|| "null".to_string(), |k| k.to_string());
             let _ = write!(
                 out,
-                "{}{{\"pass\": {}, \"light\": {}, \"object\": {}, \"runs\": {}, \"reason\": {}}}",
+                "{}{{\"pass\": {}, \"light\": {}, \"runs\": {}, \"reason\": {}}}",
                 if i == 0 { "\n  " } else { ",\n  " },
                 json_string(e.pass.name()),
                 index(e.light),
-                index(e.object),
                 e.runs,
-                json_string(&e.reason)
+                json_string(&e.full_reason())
             );
         }
         out.push_str("\n]}\n");
@@ -158,6 +159,16 @@ impl Plan {
 }
 
 impl PlanEntry {
+    /// The reason, led by the object's index where the entry belongs to
+    /// one (`object 2: entirely outside …`), as the JSON form holds it.
+    #[must_use]
+    pub fn full_reason(&self) -> String {
+        match self.object {
+            Some(o) => format!("object {o}: {}", self.reason),
+            None => self.reason.clone(),
+        }
+    }
+
     /// The pass's name with its light or object: `shadow pass (light 0)`.
     #[must_use]
     pub fn label(&self) -> String {

@@ -11,7 +11,7 @@ use scanline::{Error, PlanPass, Scene, Stats};
 pub struct PlanArgs {
     /// The scene file (TOML). Without it, the built-in default scene.
     scene: Option<PathBuf>,
-    /// Print JSON: {"passes": [{"pass", "light", "object", "runs", "reason"}, …]}.
+    /// Print JSON: {"passes": [{"pass", "light", "runs", "reason"}, …]}.
     #[arg(long)]
     json: bool,
 }
