@@ -31,6 +31,7 @@
 
 pub mod hints;
 pub mod report;
+pub mod shard;
 pub mod upkeep;
 
 use std::fmt;

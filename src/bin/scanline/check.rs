@@ -37,6 +37,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use scanline::diff::{self, FailOver, Ignore, Image, Tolerance};
 use scanline::golden::hints::tighter_tolerances;
 use scanline::golden::report::{write_report, ReportPage, ReportScene};
+use scanline::golden::shard::{junit_xml, Case, Outcome, Shard};
 use scanline::golden::{
     compare_parts_with_golden, scene_parts, scene_tolerance, upkeep, GoldenStatus,
 };
@@ -82,6 +83,16 @@ pub struct CheckArgs {
     /// Scenes rendered at once (default: the number of cores).
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
+    /// Run only shard K of N (1-based): the scenes whose file stem's
+    /// FNV-1a hash is K − 1 mod N. The N shards together run every scene
+    /// once; a scene's shard does not change as others are added.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Write JUnit XML here: one <testcase name="STEM"> per scene run, a
+    /// <failure> with the metrics where one failed (written whether or not
+    /// scenes fail).
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
 }
 
 /// What happened to one scene.
@@ -112,6 +123,8 @@ struct SceneResult {
     report: ReportScene,
     /// The golden file (for the bless summary).
     golden: PathBuf,
+    /// Seconds it took (load, render, compare).
+    seconds: f64,
 }
 
 /// Runs the command.
@@ -134,50 +147,30 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
             "the golden folder does not exist (create it, or run with --bless)",
         ));
     }
-    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    let jobs = args.jobs.unwrap_or(cores).clamp(1, scenes.len());
-    let names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
-    let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
-
+    let all_names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
+    let shard = match &args.shard {
+        Some(text) => Shard::parse(text)?,
+        None => Shard::ALL,
+    };
+    let scenes: Vec<PathBuf> = scenes
+        .into_iter()
+        .filter(|p| shard.takes(&stem(p)))
+        .collect();
+    if shard != Shard::ALL {
+        println!(
+            "shard {}/{}: {} of {} scenes",
+            shard.index,
+            shard.count,
+            scenes.len(),
+            all_names.len()
+        );
+    }
     let start = Instant::now();
-    let progress = Progress::new(scenes.len() as u64);
-    let mut results: Vec<Option<SceneResult>> = (0..scenes.len()).map(|_| None).collect();
-    let next = AtomicUsize::new(0);
-    let (tx, rx) = mpsc::channel::<(usize, SceneResult)>();
-    std::thread::scope(|s| {
-        for _ in 0..jobs {
-            let tx = tx.clone();
-            let (next, scenes, names, args, base) = (&next, &scenes, &names, &args, &base);
-            s.spawn(move || loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= scenes.len() {
-                    break;
-                }
-                let r = check_scene(&scenes[i], &names[i], args, base, jobs > 1);
-                if tx.send((i, r)).is_err() {
-                    break;
-                }
-            });
-        }
-        drop(tx);
-        let mut printed = 0;
-        for (i, r) in rx {
-            results[i] = Some(r);
-            progress.tick(&names[i]);
-            while let Some(Some(r)) = results.get(printed) {
-                progress.line(&format!(
-                    "{:<5} {:<width$}  {}",
-                    r.status.label(),
-                    names[printed],
-                    r.message
-                ));
-                printed += 1;
-            }
-        }
-    });
-    progress.finish();
-    let results: Vec<SceneResult> = results.into_iter().flatten().collect();
-    let orphans = upkeep::orphans(&args.golden, &names)?;
+    let results = run_scenes(&scenes, &args, &base);
+    if let Some(path) = &args.junit {
+        write_junit(path, &args, shard, &results)?;
+    }
+    let orphans = upkeep::orphans(&args.golden, &all_names)?;
     for o in &orphans {
         if args.prune {
             println!("PRUNE {}  removed (no scene produces it)", o.display());
@@ -247,6 +240,89 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     })
 }
 
+/// Checks `scenes` on `--jobs` workers, printing each line in file order
+/// as soon as every earlier one is in; the results in file order.
+fn run_scenes(scenes: &[PathBuf], args: &CheckArgs, base: &Tolerance) -> Vec<SceneResult> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let jobs = args.jobs.unwrap_or(cores).clamp(1, scenes.len().max(1));
+    let names: Vec<String> = scenes.iter().map(|p| stem(p)).collect();
+    let width = names.iter().map(|n| n.chars().count()).max().unwrap_or(0);
+
+    let progress = Progress::new(scenes.len() as u64);
+    let mut results: Vec<Option<SceneResult>> = (0..scenes.len()).map(|_| None).collect();
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = mpsc::channel::<(usize, SceneResult)>();
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let (next, scenes, names, args, base) = (&next, &scenes, &names, &args, &base);
+            s.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= scenes.len() {
+                    break;
+                }
+                let r = check_scene(&scenes[i], &names[i], args, base, jobs > 1);
+                if tx.send((i, r)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        let mut printed = 0;
+        for (i, r) in rx {
+            results[i] = Some(r);
+            progress.tick(&names[i]);
+            while let Some(Some(r)) = results.get(printed) {
+                progress.line(&format!(
+                    "{:<5} {:<width$}  {}",
+                    r.status.label(),
+                    names[printed],
+                    r.message
+                ));
+                printed += 1;
+            }
+        }
+    });
+    progress.finish();
+    results.into_iter().flatten().collect()
+}
+
+/// The shard's results as JUnit XML at `path` (module
+/// `scanline::golden::shard`).
+fn write_junit(
+    path: &Path,
+    args: &CheckArgs,
+    shard: Shard,
+    results: &[SceneResult],
+) -> Result<(), Error> {
+    let cases: Vec<Case> = results
+        .iter()
+        .map(|r| Case {
+            name: r.report.name.clone(),
+            seconds: r.seconds,
+            outcome: match r.status {
+                Status::Pass | Status::Blessed(_) => Outcome::Passed,
+                Status::Fail => Outcome::Failed(r.message.clone()),
+                Status::Error => Outcome::Error(r.message.clone()),
+            },
+            output: r.message.clone(),
+        })
+        .collect();
+    let suite = format!(
+        "scanline check {} (shard {}/{})",
+        args.scenes.display(),
+        shard.index,
+        shard.count
+    );
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    scanline::write_atomic(path, junit_xml(&suite, &cases).as_bytes())
+}
+
 /// `bless: rewrote a.png, b.png; created c.png; 3 passing goldens left as
 /// they were`.
 fn bless_summary(results: &[SceneResult]) -> String {
@@ -310,8 +386,10 @@ fn check_scene(
     base: &Tolerance,
     single_thread: bool,
 ) -> SceneResult {
+    let t0 = Instant::now();
     let golden_path = args.golden.join(format!("{name}.png"));
     let result = |status: Status, message: String, report: ReportScene| SceneResult {
+        seconds: t0.elapsed().as_secs_f64(),
         status,
         report: ReportScene {
             name: name.to_string(),

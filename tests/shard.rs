@@ -1,0 +1,222 @@
+//! `scanline check --shard K/N --junit FILE`: every shard of the examples
+//! suite run through the binary, the union of their JUnit files the whole
+//! suite with each scene once; an empty shard exits 0 with an empty
+//! suite; a failing scene's `<testcase>` carries a `<failure>` with its
+//! metrics, and the file is written although the check fails.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh folder under target/ for this test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = root().join("target/test-shard").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+fn check(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_scanline"))
+        .arg("check")
+        .args(args)
+        .output()
+        .expect("run scanline check")
+}
+
+/// The `name` attributes of the `<testcase>` elements of a JUnit file.
+fn testcases(xml: &str) -> Vec<String> {
+    xml.split("<testcase name=\"")
+        .skip(1)
+        .map(|rest| rest.split('"').next().unwrap_or_default().to_string())
+        .collect()
+}
+
+fn example_stems() -> Vec<String> {
+    let mut stems: Vec<String> = std::fs::read_dir(root().join("examples/scenes"))
+        .expect("examples/scenes")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().expect("stem").to_string_lossy().into_owned())
+        .collect();
+    stems.sort();
+    stems
+}
+
+#[test]
+fn every_shard_of_the_examples_suite_together_runs_each_scene_once() {
+    let dir = scratch("union");
+    let n = 3;
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    for k in 1..=n {
+        let junit = dir.join(format!("junit-{k}.xml"));
+        let report = dir.join(format!("report-{k}"));
+        let out = check(&[
+            root().join("examples/scenes").as_os_str(),
+            "--golden".as_ref(),
+            root().join("tests/golden").as_os_str(),
+            "--shard".as_ref(),
+            format!("{k}/{n}").as_ref(),
+            "--junit".as_ref(),
+            junit.as_os_str(),
+            "--report".as_ref(),
+            report.as_os_str(),
+            "--jobs".as_ref(),
+            "2".as_ref(),
+        ]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "shard {k}/{n}:\n{stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(report.join("index.html").is_file());
+        let xml = std::fs::read_to_string(&junit).expect("JUnit written");
+        assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites "));
+        assert!(!xml.contains("<failure"), "{xml}");
+        let cases = testcases(&xml);
+        assert!(
+            stdout.contains(&format!("shard {k}/{n}: {} of ", cases.len())),
+            "{stdout}"
+        );
+        for c in cases {
+            *seen.entry(c).or_default() += 1;
+        }
+    }
+    let stems = example_stems();
+    assert_eq!(seen.keys().cloned().collect::<Vec<_>>(), stems);
+    assert!(seen.values().all(|c| *c == 1), "{seen:?}");
+}
+
+/// A folder of two tiny scenes, `a` and `b`, with goldens blessed for them.
+fn tiny_suite(dir: &Path) -> (PathBuf, PathBuf) {
+    let scenes = dir.join("scenes");
+    let golden = dir.join("golden");
+    std::fs::create_dir_all(&scenes).expect("scenes folder");
+    for (name, colour) in [("a", "0.2, 0.4, 0.6"), ("b", "0.5, 0.5, 0.5")] {
+        let text = format!(
+            "[image]\nwidth = 8\nheight = 6\nbackground = [{colour}]\n\n[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 40.0\n\n[materials.m]\nkd = 0.5\n\n# Behind the eye: every pixel is background.\n[[objects]]\ncube = {{ size = 1.0 }}\nmaterial = \"m\"\ntranslate = [0.0, 0.0, 10.0]\n"
+        );
+        std::fs::write(scenes.join(format!("{name}.toml")), text).expect("scene");
+    }
+    let out = check(&[
+        scenes.as_os_str(),
+        "--golden".as_ref(),
+        golden.as_os_str(),
+        "--bless".as_ref(),
+        "--report".as_ref(),
+        dir.join("bless-report").as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (scenes, golden)
+}
+
+#[test]
+fn an_empty_shard_exits_zero_with_an_empty_junit_suite() {
+    let dir = scratch("empty");
+    let (scenes, golden) = tiny_suite(&dir);
+    // Two scenes over 8 shards: at least six shards are empty. Which, by
+    // the library's own assignment.
+    let n = 8;
+    let taken = ["a", "b"].map(|s| scanline::golden::shard::shard_of(s, n));
+    let k = (1..=n)
+        .find(|k| !taken.contains(k))
+        .expect("an empty shard");
+    let junit = dir.join("nested/junit.xml");
+    let out = check(&[
+        scenes.as_os_str(),
+        "--golden".as_ref(),
+        golden.as_os_str(),
+        "--shard".as_ref(),
+        format!("{k}/{n}").as_ref(),
+        "--junit".as_ref(),
+        junit.as_os_str(),
+        "--report".as_ref(),
+        dir.join("report").as_os_str(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let xml = std::fs::read_to_string(&junit).expect("JUnit written");
+    assert!(testcases(&xml).is_empty(), "{xml}");
+    assert!(xml.contains("tests=\"0\""));
+    assert!(String::from_utf8_lossy(&out.stdout).contains(&format!("shard {k}/{n}: 0 of 2 scenes")));
+}
+
+#[test]
+fn a_failing_scene_gets_a_failure_with_its_metrics_and_the_file_is_still_written() {
+    let dir = scratch("fail");
+    let (scenes, golden) = tiny_suite(&dir);
+    // Change b's background after blessing: every pixel differs.
+    let b = scenes.join("b.toml");
+    let text = std::fs::read_to_string(&b).expect("b");
+    std::fs::write(&b, text.replace("0.5, 0.5, 0.5", "0.9, 0.1, 0.1")).expect("b");
+    let junit = dir.join("junit.xml");
+    let out = check(&[
+        scenes.as_os_str(),
+        "--golden".as_ref(),
+        golden.as_os_str(),
+        "--junit".as_ref(),
+        junit.as_os_str(),
+        "--report".as_ref(),
+        dir.join("report").as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let xml = std::fs::read_to_string(&junit).expect("JUnit written");
+    assert_eq!(testcases(&xml), ["a", "b"]);
+    assert!(xml.contains("failures=\"1\""), "{xml}");
+    let b_case = xml
+        .split("<testcase name=\"b\"")
+        .nth(1)
+        .expect("b's testcase");
+    let failure = b_case.split("</testcase>").next().unwrap_or_default();
+    // 8×6 pixels all changed: the metrics name 48 failing pixels.
+    assert!(
+        failure.contains("<failure message=\"48 failing"),
+        "{failure}"
+    );
+    let a_case = xml
+        .split("<testcase name=\"a\"")
+        .nth(1)
+        .expect("a's testcase");
+    assert!(!a_case
+        .split("</testcase>")
+        .next()
+        .unwrap_or_default()
+        .contains("<failure"));
+}
+
+#[test]
+fn bad_shard_flags_exit_two() {
+    let dir = scratch("bad");
+    for bad in ["0/2", "3/2", "x"] {
+        let out = check(&[
+            root().join("examples/scenes").as_os_str(),
+            "--golden".as_ref(),
+            root().join("tests/golden").as_os_str(),
+            "--shard".as_ref(),
+            bad.as_ref(),
+            "--report".as_ref(),
+            dir.join("report").as_os_str(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains("--shard"), "{stderr}");
+    }
+}
