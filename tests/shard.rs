@@ -1,6 +1,8 @@
 //! `scanline check --shard K/N --junit FILE`: every shard of the examples
-//! suite run through the binary, the union of their JUnit files the whole
-//! suite with each scene once; an empty shard exits 0 with an empty
+//! suite run through the binary with the `scanline check` line of each CI
+//! example (examples/ci/: the GitHub Actions matrix, the GitLab
+//! `parallel:` job), the union of their JUnit files the whole suite with
+//! each scene once; an empty shard exits 0 with an empty
 //! suite; a failing scene's `<testcase>` carries a `<failure>` with its
 //! metrics, and the file is written although the check fails.
 
@@ -47,35 +49,62 @@ fn example_stems() -> Vec<String> {
     stems
 }
 
-#[test]
-fn every_shard_of_the_examples_suite_together_runs_each_scene_once() {
-    let dir = scratch("union");
-    let n = 3;
+/// The arguments of the `scanline check …` line of a CI file (after
+/// `check`), as text.
+fn check_line(ci_file: &str) -> String {
+    let text = std::fs::read_to_string(root().join(ci_file)).expect("CI file");
+    let line = text
+        .lines()
+        .find(|l| l.contains("target/release/scanline check "))
+        .unwrap_or_else(|| panic!("{ci_file}: no scanline check line"));
+    let args = line
+        .split("target/release/scanline check ")
+        .nth(1)
+        .unwrap_or_default();
+    args.to_string()
+}
+
+/// Runs `line` (a CI file's check arguments, with `vars` substituted) for each
+/// shard 1..=n in a folder where `examples` and `tests` are the
+/// repository's; asserts that every shard passes and writes its report and
+/// JUnit file, and that together their JUnit files hold every example
+/// scene once.
+fn run_every_shard(name: &str, line: &str, n: u64, vars: impl Fn(u64, &str) -> String) {
+    let dir = scratch(name);
+    for linked in ["examples", "tests"] {
+        std::os::unix::fs::symlink(root().join(linked), dir.join(linked)).expect("symlink");
+    }
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     for k in 1..=n {
-        let junit = dir.join(format!("junit-{k}.xml"));
-        let report = dir.join(format!("report-{k}"));
-        let out = check(&[
-            root().join("examples/scenes").as_os_str(),
-            "--golden".as_ref(),
-            root().join("tests/golden").as_os_str(),
-            "--shard".as_ref(),
-            format!("{k}/{n}").as_ref(),
-            "--junit".as_ref(),
-            junit.as_os_str(),
-            "--report".as_ref(),
-            report.as_os_str(),
-            "--jobs".as_ref(),
-            "2".as_ref(),
-        ]);
+        let line = vars(k, line);
+        let args: Vec<String> = line.split_whitespace().map(str::to_string).collect();
+        let value = |f: &str| {
+            let i = args
+                .iter()
+                .position(|a| a == f)
+                .unwrap_or_else(|| panic!("{name}: no {f}"));
+            args.get(i + 1).cloned().unwrap_or_default()
+        };
+        let flag = |f: &str| dir.join(value(f));
+        // The file's shard count is the matrix's (or parallel:'s) size.
+        assert_eq!(value("--shard"), format!("{k}/{n}"), "{name}: {args:?}");
+        let out = Command::new(env!("CARGO_BIN_EXE_scanline"))
+            .arg("check")
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .expect("run scanline check");
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert!(
             out.status.success(),
-            "shard {k}/{n}:\n{stdout}\n{}",
+            "{name} shard {k}/{n}:\n{stdout}\n{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        assert!(report.join("index.html").is_file());
-        let xml = std::fs::read_to_string(&junit).expect("JUnit written");
+        assert!(
+            flag("--report").join("index.html").is_file(),
+            "{name}: no report"
+        );
+        let xml = std::fs::read_to_string(flag("--junit")).expect("JUnit written");
         assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites "));
         assert!(!xml.contains("<failure"), "{xml}");
         let cases = testcases(&xml);
@@ -87,9 +116,51 @@ fn every_shard_of_the_examples_suite_together_runs_each_scene_once() {
             *seen.entry(c).or_default() += 1;
         }
     }
-    let stems = example_stems();
-    assert_eq!(seen.keys().cloned().collect::<Vec<_>>(), stems);
-    assert!(seen.values().all(|c| *c == 1), "{seen:?}");
+    assert_eq!(
+        seen.keys().cloned().collect::<Vec<_>>(),
+        example_stems(),
+        "{name}"
+    );
+    assert!(seen.values().all(|c| *c == 1), "{name}: {seen:?}");
+}
+
+#[cfg(unix)]
+#[test]
+fn every_shard_of_the_github_actions_matrix_together_runs_each_scene_once() {
+    let file = "examples/ci/github-actions.yml";
+    let text = std::fs::read_to_string(root().join(file)).expect("workflow");
+    let matrix = text
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("shard: ["))
+        .and_then(|l| l.strip_suffix(']'))
+        .expect("a shard matrix");
+    let shards: Vec<u64> = matrix
+        .split(',')
+        .map(|s| s.trim().parse().expect("a number"))
+        .collect();
+    let n = shards.len() as u64;
+    assert_eq!(shards, (1..=n).collect::<Vec<_>>(), "the matrix is 1..=N");
+    let args = check_line(file);
+    run_every_shard("github", &args, n, |k, a| {
+        a.replace("${{ matrix.shard }}", &k.to_string())
+    });
+}
+
+#[cfg(unix)]
+#[test]
+fn every_node_of_the_gitlab_parallel_job_together_runs_each_scene_once() {
+    let file = "examples/ci/gitlab-ci.yml";
+    let text = std::fs::read_to_string(root().join(file)).expect("GitLab CI file");
+    let n: u64 = text
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("parallel:"))
+        .and_then(|v| v.trim().parse().ok())
+        .expect("parallel: N");
+    let args = check_line(file);
+    run_every_shard("gitlab", &args, n, |k, a| {
+        a.replace("${CI_NODE_INDEX}", &k.to_string())
+            .replace("${CI_NODE_TOTAL}", &n.to_string())
+    });
 }
 
 /// A folder of two tiny scenes, `a` and `b`, with goldens blessed for them.
