@@ -627,13 +627,17 @@ impl Stage<'_> {
         for &(row, x0, x1) in &spans[..n] {
             fragments += match (self.mode, self.ctx.shading) {
                 (Mode::Color, Shading::Flat) => {
-                    self.span::<FLAT>(&mut target, o, setup, row, x0, x1)
+                    self.span::<FLAT, false>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Color, Shading::Gouraud) => {
-                    self.span::<GOURAUD>(&mut target, o, setup, row, x0, x1)
+                    self.span::<GOURAUD, false>(&mut target, o, setup, row, x0, x1)
+                }
+                // The plan's specular decision picks the span's instance.
+                (Mode::Color, Shading::Phong) if o.coeffs.has_specular => {
+                    self.span::<PHONG, true>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Color, Shading::Phong) => {
-                    self.span::<PHONG>(&mut target, o, setup, row, x0, x1)
+                    self.span::<PHONG, false>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Split, _) => self.span_split(&mut target, o, setup, row, x0, x1),
                 (Mode::Depth, _) => span_depth(&mut target, setup, self.width, row, x0, x1),

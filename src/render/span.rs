@@ -15,8 +15,11 @@ use super::prepare::Prepared;
 
 impl Stage<'_> {
     /// Depth-tests and shades the pixels `x0..x1` of scan line `row`.
+    /// `SPECULAR` (Phong only): whether the object's material has a
+    /// specular term, decided per span by the caller, so the instance
+    /// without it carries no specular code (see `shade::phong4`).
     #[inline]
-    pub(super) fn span<const SHADING: u8>(
+    pub(super) fn span<const SHADING: u8, const SPECULAR: bool>(
         &self,
         band: &mut Target<'_, '_>,
         o: &Prepared,
@@ -62,7 +65,7 @@ impl Stage<'_> {
                         waiting[count] = i;
                         count += 1;
                         if count == LANES {
-                            self.shade_batch(o, s, &batch, &waiting, color);
+                            self.shade_batch::<SPECULAR>(o, s, &batch, &waiting, color);
                             count = 0;
                         }
                     }
@@ -73,7 +76,7 @@ impl Stage<'_> {
         if count > 0 {
             // The last, partial batch: the unused lanes repeat lane 0.
             batch.pad(count);
-            self.shade_batch(o, s, &batch, &waiting[..count], color);
+            self.shade_batch::<SPECULAR>(o, s, &batch, &waiting[..count], color);
         }
         fragments
     }
@@ -81,7 +84,7 @@ impl Stage<'_> {
     /// Shades a batch of Phong pixels and stores the first
     /// `pixels.len()` colours at those indices of `color`.
     #[inline(always)]
-    fn shade_batch(
+    fn shade_batch<const SPECULAR: bool>(
         &self,
         o: &Prepared,
         s: &Setup,
@@ -90,7 +93,7 @@ impl Stage<'_> {
         color: &mut [[f32; 3]],
     ) {
         let ctx = self.ctx;
-        let c = phong4(
+        let c = phong4::<SPECULAR>(
             &ctx.lamps,
             &ctx.lights,
             &o.coeffs,

@@ -284,8 +284,13 @@ pub(crate) struct Batch {
 
 /// Colours of four pixels: `ShadeContext::phong_color` per lane, the same
 /// bits. `face_normal` stands in where an interpolated normal vanishes.
+///
+/// `SPECULAR` is the plan's decision for the object (`c.has_specular`,
+/// chosen once per span by the caller): the instance without it has no
+/// halfway vector, no power and no specular code at all, rather than a
+/// branch on the option per batch.
 #[inline(always)]
-pub(crate) fn phong4(
+pub(crate) fn phong4<const SPECULAR: bool>(
     lamps: &Lamps,
     lights: &[ShadingLight],
     c: &Coefficients,
@@ -302,7 +307,8 @@ pub(crate) fn phong4(
     let (vu, ok) = V4::splat(eye).sub(b.p).unit();
     let v = ok.select3(vu, n);
     let mut i = V4::splat(c.ambient);
-    if c.has_diffuse || c.has_specular {
+    debug_assert_eq!(SPECULAR, c.has_specular);
+    if c.has_diffuse || SPECULAR {
         let power = Power::of(c.shininess);
         for (k, lamp) in lamps.lamps().iter().enumerate() {
             let term = match *lamp {
@@ -311,7 +317,7 @@ pub(crate) fn phong4(
                     intensity,
                 } => {
                     let l = V4::splat(to_light);
-                    reflect4(c, power, l, V4::splat(intensity), n, v, None)
+                    reflect4::<SPECULAR>(c, power, l, V4::splat(intensity), n, v, None)
                 }
                 Lamp::Point {
                     position,
@@ -333,7 +339,7 @@ pub(crate) fn phong4(
                         }
                         None => V4::splat(intensity),
                     };
-                    reflect4(c, power, l, il, n, v, Some(ok))
+                    reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
                 }
                 Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
                     let (p, nl, vl) = (b.p.lane(lane), n.lane(lane), v.lane(lane));
@@ -352,9 +358,18 @@ pub(crate) fn phong4(
 }
 
 /// `light::reflect` per lane: k_d·max(0, N·L) + k_s·max(0, N·H)^s, times
-/// the incident intensity; 0 where N·L ≤ 0 or `valid` is unset.
+/// the incident intensity; 0 where N·L ≤ 0 or `valid` is unset. The
+/// specular half only in the `SPECULAR` instance.
 #[inline(always)]
-fn reflect4(c: &Coefficients, power: Power, l: V4, il: V4, n: V4, v: V4, valid: Option<M4>) -> V4 {
+fn reflect4<const SPECULAR: bool>(
+    c: &Coefficients,
+    power: Power,
+    l: V4,
+    il: V4,
+    n: V4,
+    v: V4,
+    valid: Option<M4>,
+) -> V4 {
     let ndotl = n.dot(l);
     let mut lit = ndotl.gt(F4::splat(0.0));
     if let Some(ok) = valid {
@@ -369,7 +384,7 @@ fn reflect4(c: &Coefficients, power: Power, l: V4, il: V4, n: V4, v: V4, valid: 
         let m = ndotl.min(F4::splat(1.0));
         term = term.add(V4::splat(c.diffuse).scale(m));
     }
-    if c.has_specular {
+    if SPECULAR {
         let (h, ok) = l.add(v).unit();
         let ndoth = n.dot(h).max(F4::splat(0.0)).min(F4::splat(1.0));
         let spec = V4::splat(c.specular).scale(power.pow(ndoth));
@@ -490,7 +505,11 @@ mod tests {
                     b.set(lane, p, n);
                 }
                 let face = DVec3::Y;
-                let got = phong4(&ctx.lamps, &ctx.lights, &c, eye, face, &b);
+                let got = if c.has_specular {
+                    phong4::<true>(&ctx.lamps, &ctx.lights, &c, eye, face, &b)
+                } else {
+                    phong4::<false>(&ctx.lamps, &ctx.lights, &c, eye, face, &b)
+                };
                 for (lane, got) in got.iter().enumerate() {
                     let want = ctx.phong_color(&c, b.p[lane], b.n[lane], face);
                     assert_eq!(
