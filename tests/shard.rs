@@ -291,3 +291,40 @@ fn bad_shard_flags_exit_two() {
         assert!(stderr.contains("--shard"), "{stderr}");
     }
 }
+
+#[test]
+fn render_out_dir_renders_each_scene_of_the_folder_not_recursively() {
+    let dir = scratch("out-dir");
+    let (scenes, golden) = tiny_suite(&dir);
+    // Not scenes of the folder: a sub-folder's scene and a non-TOML file.
+    std::fs::create_dir_all(scenes.join("sub")).expect("sub-folder");
+    std::fs::copy(scenes.join("a.toml"), scenes.join("sub/c.toml")).expect("copy");
+    std::fs::write(scenes.join("notes.txt"), "not a scene").expect("notes");
+    let out = dir.join("out/nested");
+    let run = Command::new(env!("CARGO_BIN_EXE_scanline"))
+        .arg("render")
+        .arg(&scenes)
+        .arg("--out-dir")
+        .arg(&out)
+        .output()
+        .expect("run scanline render");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut written: Vec<String> = std::fs::read_dir(&out)
+        .expect("OUT created")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    written.sort();
+    assert_eq!(written, ["a.png", "b.png"]);
+    // The same pixels as `check --bless` wrote for each scene.
+    for stem in ["a", "b"] {
+        let got = scanline::diff::Image::load_png(out.join(format!("{stem}.png"))).expect("PNG");
+        let want =
+            scanline::diff::Image::load_png(golden.join(format!("{stem}.png"))).expect("PNG");
+        assert_eq!(got.dimensions(), (8, 6));
+        assert_eq!(got.rgba8(), want.rgba8(), "{stem}");
+    }
+}
