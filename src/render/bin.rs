@@ -57,7 +57,7 @@ pub(super) struct Poly {
 pub(super) fn chunks_of(objects: &[Prepared], which: Which, mode: Mode) -> Vec<Chunk> {
     let mut chunks = Vec::new();
     for (object, o) in objects.iter().enumerate() {
-        if !which.takes(o) || o.culled && !mode.from_light() {
+        if !which.takes(o) || o.culled && !mode.is_light_pass() {
             continue;
         }
         let n = o.mesh.triangles.len();

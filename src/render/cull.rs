@@ -74,7 +74,7 @@ pub(super) fn outside_view(
         &|c| c.y > gy * c.w,
         &|c| c.y < -gy * c.w,
     ];
-    planes.iter().any(|outside| clip.iter().all(|c| outside(c)))
+    planes.iter().any(|outside| clip.iter().all(outside))
 }
 
 /// Marks every object wholly outside the camera's view ([`outside_view`]).

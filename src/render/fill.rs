@@ -97,7 +97,7 @@ impl Mode {
 
     /// Whether the pass is a light's (its hidden-surface or transparency
     /// pass), not the camera's.
-    pub(super) fn from_light(self) -> bool {
+    pub(super) fn is_light_pass(self) -> bool {
         matches!(self, Mode::Depth | Mode::DepthFragments)
     }
 
