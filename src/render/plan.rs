@@ -33,7 +33,8 @@ pub enum PlanPass {
     Vertices,
     /// A light as a whole (listed only when it lights nothing).
     Lighting,
-    /// A light's shadow pass: its depth maps and mask look-ups.
+    /// A light's shadow pass: its depth maps (left out, the mask still
+    /// looked up and lit, where nothing can cast on what the light lights).
     ShadowPass,
     /// The diffuse term k_d·(N·L).
     Diffuse,
@@ -435,12 +436,12 @@ fn shadow_pass(scene: &Scene, r: &Renderer, i: usize) -> PlanEntry {
         Casting::NothingLit => entry(
             PlanPass::ShadowPass,
             false,
-            "no object can cast a shadow on what this light lights: it reaches no object in view",
+            "no object can cast a shadow on what this light lights: it reaches no object in view (no depth maps; the mask's look-ups read lit)",
         ),
         Casting::NoCasters => entry(
             PlanPass::ShadowPass,
             false,
-            "no object can cast a shadow on what this light lights",
+            "no object can cast a shadow on what this light lights (no depth maps; the mask's look-ups read lit)",
         ),
         Casting::Casters => entry(
             PlanPass::ShadowPass,
