@@ -78,6 +78,7 @@ pub mod explain;
 mod font;
 #[cfg(feature = "png")]
 pub mod golden;
+pub mod input;
 mod light;
 mod output;
 #[cfg(feature = "overlay")]
@@ -102,9 +103,12 @@ mod transparency;
 pub use display::DisplayImage;
 pub use display::{Display, DisplaySettings};
 pub use error::{Error, Location, Result};
+pub use output::{
+    check_outputs, png_compression, set_png_compression, to_byte, write_atomic, Output,
+    PngCompression,
+};
 #[cfg(feature = "png")]
 pub use output::{save_gray_png, save_rgb8_png};
-pub use output::{to_byte, write_atomic};
 pub use render::{
     plan, render, DepthMap, Frame, LightLayer, LightMask, Plan, PlanEntry, PlanPass, Renderer,
     ShadingLayers, Stats, BAND_ROWS,
@@ -119,13 +123,14 @@ pub use shadow_map::LightView;
 /// benchmarks and fuzz targets. Not a stable API: it changes with the code.
 #[doc(hidden)]
 pub mod internals {
+    pub use crate::clip::{outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, unattenuated, Coefficients, Emitter,
         ShadingLight,
     };
     pub use crate::raster::{
-        fill_polygon, snap, trace_polygon, Exact, FillPath, Point, Skip, Trace, TraceCrossing,
-        TraceEdge, TraceLine,
+        fill_polygon, first_row, signed_area2, snap, trace_polygon, Exact, FillPath, Point, Skip,
+        Trace, TraceCrossing, TraceEdge, TraceLine,
     };
     pub use crate::transparency::{blend, refract, tint, Refraction, MAX_FRAGMENTS};
 }

@@ -201,28 +201,29 @@ impl Renderer {
         let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
         // An empty map (no depth pass: nothing casts) is lit everywhere,
         // as `visibility` finds a map nothing was drawn into: k/k = 1.
-        let visibility = |p: DVec3, ndotl: f64| -> f32 {
+        let visibility = |p: DVec3, n: DVec3, ndotl: f64| -> f32 {
             if map.is_empty() {
                 1.0
             } else {
-                view.visibility(map, p, ndotl, plan.pcf, plan.bias)
+                view.visibility(map, (p, n), ndotl, plan.pcf, plan.bias)
             }
         };
         // Light through at p: the scalar and the RGB fraction.
-        let look = |p: DVec3, ndotl: f64| -> (f64, DVec3) {
+        let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
             match at.deep {
                 Some(deep) => {
-                    view.transmission(map, p, ndotl, plan.pcf, plan.bias, |texel, d, b| {
+                    view.transmission(map, (p, n), ndotl, plan.pcf, plan.bias, |texel, d, b| {
                         transparency::transmittance(deep, &self.optics, view, texel, d, b)
                     })
                 }
                 None => {
-                    let v = f64::from(visibility(p, ndotl));
+                    let v = f64::from(visibility(p, n, ndotl));
                     (v, DVec3::splat(v))
                 }
             }
         };
         let (points, lit) = (rx.points, &**rx.lit);
+        let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
         if at.deep.is_none() && !self.tinted {
             // Nothing transparent in this view: the plain masks.
             let weight = at.weight;
@@ -234,7 +235,8 @@ impl Renderer {
                         continue;
                     };
                     if usize::from(face) == vi {
-                        *m += weight * visibility(p, ndotl);
+                        let pn = normal(i);
+                        *m += weight * visibility(p, pn, ndotl);
                     }
                 }
             };
@@ -249,7 +251,7 @@ impl Renderer {
                         continue;
                     };
                     if usize::from(face) == vi {
-                        *g = look(p, ndotl);
+                        *g = look(p, normal(i), ndotl);
                     }
                 }
             };
@@ -263,7 +265,8 @@ impl Renderer {
                     let i = start + k;
                     let (ndotl, face) = rx.frag_lit[i];
                     if ndotl > 0.0 && usize::from(face) == vi {
-                        *g = look(rx.frags[i].0, ndotl);
+                        let (p, n) = rx.frags[i];
+                        *g = look(p, n, ndotl);
                     }
                 }
             };

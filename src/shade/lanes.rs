@@ -358,8 +358,8 @@ pub(crate) fn phong4<const SPECULAR: bool>(
 }
 
 /// `light::reflect` per lane: k_d·max(0, N·L) + k_s·max(0, N·H)^s, times
-/// the incident intensity; 0 where N·L ≤ 0 or `valid` is unset. The
-/// specular half only in the `SPECULAR` instance.
+/// the incident intensity; 0 where N·L ≤ [`crate::light::GRAZING`] or
+/// `valid` is unset. The specular half only in the `SPECULAR` instance.
 #[inline(always)]
 fn reflect4<const SPECULAR: bool>(
     c: &Coefficients,
@@ -371,7 +371,7 @@ fn reflect4<const SPECULAR: bool>(
     valid: Option<M4>,
 ) -> V4 {
     let ndotl = n.dot(l);
-    let mut lit = ndotl.gt(F4::splat(0.0));
+    let mut lit = ndotl.gt(F4::splat(crate::light::GRAZING));
     if let Some(ok) = valid {
         lit = lit.and(ok);
     }

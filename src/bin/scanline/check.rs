@@ -156,8 +156,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
         .into_iter()
         .filter(|p| shard.takes(&stem(p)))
         .collect();
+    check_outputs(&args, &scenes)?;
     if shard != Shard::ALL {
-        println!(
+        out!(
             "shard {}/{}: {} of {} scenes",
             shard.index,
             shard.count,
@@ -173,9 +174,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
     let orphans = upkeep::orphans(&args.golden, &all_names)?;
     for o in &orphans {
         if args.prune {
-            println!("PRUNE {}  removed (no scene produces it)", o.display());
+            out!("PRUNE {}  removed (no scene produces it)", o.display());
         } else {
-            println!(
+            out!(
                 "ORPHAN {}  no scene produces it (remove it with --prune{})",
                 o.display(),
                 if args.allow_orphans {
@@ -190,7 +191,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
         upkeep::prune(&orphans)?;
     }
     if args.bless {
-        println!("{}", bless_summary(&results));
+        out!("{}", bless_summary(&results));
     }
 
     let count = |f: &dyn Fn(Status) -> bool| results.iter().filter(|r| f(r.status)).count();
@@ -229,7 +230,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, Error> {
             orphans_removed: args.prune,
         },
     )?;
-    println!("check: {total}; report: {}", page.display());
+    out!("check: {total}; report: {}", page.display());
     let orphans_fail = !orphans.is_empty() && !args.prune && !args.allow_orphans;
     Ok(if errors > 0 {
         ExitCode::from(2)
@@ -285,6 +286,33 @@ fn run_scenes(scenes: &[PathBuf], args: &CheckArgs, base: &Tolerance) -> Vec<Sce
     });
     progress.finish();
     results.into_iter().flatten().collect()
+}
+
+/// Every output the command will write, checked before rendering: the
+/// report, the goldens `--bless` may write (the shard's scenes') and the
+/// JUnit file.
+fn check_outputs(args: &CheckArgs, scenes: &[PathBuf]) -> Result<(), Error> {
+    let mut outputs = vec![scanline::Output::folder(
+        &args.report,
+        "--report",
+        vec!["index.html".into()],
+    )];
+    if args.bless {
+        let goldens = scenes.iter().map(|p| format!("{}.png", stem(p))).collect();
+        outputs.push(scanline::Output::folder(&args.golden, "--golden", goldens));
+    }
+    if let Some(junit) = &args.junit {
+        // Its folder is created if needed (CI writes junit/shard-K.xml).
+        let name = junit.file_name().map(|n| n.to_string_lossy().into_owned());
+        let dir = junit.parent().filter(|d| !d.as_os_str().is_empty());
+        match (dir, name) {
+            (Some(dir), Some(name)) => {
+                outputs.push(scanline::Output::folder(dir, "--junit", vec![name]));
+            }
+            _ => outputs.push(scanline::Output::file(junit, "--junit")),
+        }
+    }
+    scanline::check_outputs(&outputs)
 }
 
 /// The shard's results as JUnit XML at `path` (module
@@ -417,7 +445,10 @@ fn check_scene(
     let parts = scene_parts(&tolerance, &scene.check);
     let checked = match compare_parts_with_golden(&golden_path, &actual, &tolerance, &parts) {
         Ok(c) => c,
-        Err(e) if golden_path.exists() && matches!(e, Error::Input { .. }) => {
+        // A bad input of the scene's own (a region's mask) is an error; a
+        // golden that cannot be read (corrupt, or declaring a size beyond
+        // the bound) fails that scene, and the suite goes on.
+        Err(e) if golden_path.exists() && is_scene_input(&e, &golden_path) => {
             return error(format!("{}: {e}", path.display()))
         }
         Err(e) => {
@@ -471,6 +502,14 @@ fn check_scene(
         message,
         result,
     )
+}
+
+/// Whether `e` is a bad input of the scene (not of its golden image).
+fn is_scene_input(e: &Error, golden: &Path) -> bool {
+    match e {
+        Error::Input { location, .. } => location.path.as_deref() != Some(golden),
+        _ => false,
+    }
 }
 
 /// A scene that did not pass: blessed (its golden written) with
@@ -544,7 +583,7 @@ impl Progress {
     fn line(&self, text: &str) {
         match &self.bar {
             Some(bar) => bar.println(text),
-            None => println!("{text}"),
+            None => out!("{text}"),
         }
     }
 

@@ -60,10 +60,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
     }
     let (text, base, label) = match &args.scene {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                path: path.clone(),
-                source,
-            })?;
+            let text = scanline::Scene::read_text(path)?;
             let base = path
                 .parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -81,6 +78,7 @@ pub fn run(args: CompareArgs) -> Result<ExitCode, Error> {
         "--vary"
     };
     let rows = variants(&text, &base, label.as_deref(), &vary, flag)?;
+    scanline::check_outputs(&[scanline::Output::file(&args.output, "--output")])?;
     let exact = args.reference.iter().any(|r| r == "exact");
     if exact && args.reference.len() > 1 {
         return Err(Error::input(
@@ -233,17 +231,21 @@ fn print_table(
         .chain([reference.chars().count(), 4])
         .max()
         .unwrap_or(4);
-    println!(
+    out!(
         "{:<width$}  {:>9}  {:>7}  {:>5}  {:>9}",
-        "cell", "ms", "RMSE", "max", "changed"
+        "cell",
+        "ms",
+        "RMSE",
+        "max",
+        "changed"
     );
     for (label, ms, m) in rows {
         let changed = 100.0 * m.changed_pixels as f64 / m.pixels.max(1) as f64;
-        println!(
+        out!(
             "{label:<width$}  {ms:>9.1}  {:>7.3}  {:>5}  {changed:>8.2}%",
             m.rmse,
             m.max_channel_delta()
         );
     }
-    println!("reference: {reference} ({reference_ms:.1} ms); RMSE and max in 8-bit levels");
+    out!("reference: {reference} ({reference_ms:.1} ms); RMSE and max in 8-bit levels");
 }

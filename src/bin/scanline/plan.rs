@@ -19,15 +19,16 @@ pub struct PlanArgs {
 /// Runs the command.
 pub fn run(args: PlanArgs) -> Result<ExitCode, Error> {
     let scene = match &args.scene {
-        Some(path) => Scene::from_file(path)?,
+        Some(path) => crate::render::load_scene(path)?,
         None => Scene::default_scene(),
     };
     let plan = scanline::plan(&scene)?;
-    if args.json {
-        print!("{}", plan.to_json());
+    let text = if args.json {
+        plan.to_json()
     } else {
-        print!("{}", plan.to_table());
-    }
+        plan.to_table()
+    };
+    out!("{}", text.trim_end_matches('\n'));
     Ok(ExitCode::SUCCESS)
 }
 

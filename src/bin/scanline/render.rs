@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use scanline::{Error, Interpolation, Scene, Shading};
+use scanline::{Error, Interpolation, Output, Scene, Shading};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -54,8 +54,10 @@ pub struct RenderArgs {
     overlay: crate::overlay::OverlayFlags,
     /// Write the frame's layers into this folder: color.png, depth.png,
     /// light-K-mask.png (shadow-casting lights), and the shading split:
-    /// ambient.png, light-K-diffuse.png, light-K-specular.png, normal.png
-    /// and composite.png (the shading layers added up by tiny-skia).
+    /// background.png, ambient.png, light-K-diffuse.png,
+    /// light-K-specular.png, transparent.png (the light glass reflects),
+    /// normal.png and composite.png (the layers added up by tiny-skia: the
+    /// colour, where nothing clips).
     #[arg(long, value_name = "DIR")]
     layers: Option<PathBuf>,
     /// Render the exact reference instead (scanline::reference: an f64 ray
@@ -114,6 +116,45 @@ fn write_masks(frame: &scanline::Frame, dir: &std::path::Path) -> Result<(), Err
     Ok(())
 }
 
+/// Reads a scene file, printing what was repaired on the way (one
+/// `warning:` line each on stderr).
+pub fn load_scene(path: &std::path::Path) -> Result<Scene, Error> {
+    let (scene, warnings) = Scene::from_file_with_warnings(path)?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
+}
+
+/// Every output the command will write, checked before rendering: `-o`,
+/// and the files of `--masks` and `--layers`.
+fn outputs(args: &RenderArgs, scene: &Scene, output: &std::path::Path) -> Vec<Output> {
+    let shadowed: Vec<usize> = (0..scene.lights.len())
+        .filter(|&k| scene.lights[k].shadow.enabled)
+        .collect();
+    let flag = if args.out_dir.is_some() {
+        "--out-dir"
+    } else {
+        "--output"
+    };
+    let mut out = vec![Output::file(output, flag)];
+    if let Some(dir) = &args.masks {
+        let files = shadowed
+            .iter()
+            .flat_map(|k| [format!("light-{k}.png"), format!("light-{k}-depth.png")])
+            .collect();
+        out.push(Output::folder(dir, "--masks", files));
+    }
+    if let Some(dir) = &args.layers {
+        out.push(Output::folder(
+            dir,
+            "--layers",
+            crate::overlay::layer_files(scene.lights.len(), &shadowed),
+        ));
+    }
+    out
+}
+
 /// Runs the command.
 pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
     if let Some(out) = &args.out_dir {
@@ -126,7 +167,7 @@ pub fn run(args: RenderArgs) -> Result<ExitCode, Error> {
                 "is a folder: render its scenes with --out-dir OUT",
             ))
         }
-        Some(path) => Scene::from_file(path)?,
+        Some(path) => load_scene(path)?,
         None => Scene::default_scene(),
     };
     let output = args.output.clone().unwrap_or_default();
@@ -150,22 +191,25 @@ fn run_folder(args: &RenderArgs, out: &std::path::Path) -> Result<ExitCode, Erro
         ));
     }
     let files = crate::check::scene_files(dir)?;
+    let stem = |file: &std::path::Path| {
+        file.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let pngs = files.iter().map(|f| format!("{}.png", stem(f))).collect();
+    scanline::check_outputs(&[Output::folder(out, "--out-dir", pngs)])?;
     std::fs::create_dir_all(out).map_err(|source| Error::Io {
         path: out.to_path_buf(),
         source,
     })?;
     for file in &files {
-        let stem = file
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let target = out.join(format!("{stem}.png"));
-        let scene = Scene::from_file(file)?;
+        let target = out.join(format!("{}.png", stem(file)));
+        let scene = load_scene(file)?;
         if args.stats {
             eprintln!("== {}", file.display());
         }
         render_scene(args, scene, &target)?;
-        println!("{}", target.display());
+        out!("{}", target.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -196,6 +240,7 @@ fn render_scene(
     }
     args.display.apply_checked(&mut scene.display)?;
     args.overlay.apply(&mut scene.overlay)?;
+    scanline::check_outputs(&outputs(args, &scene, output))?;
     let (frame, plan) = if args.exact {
         let frame = scanline::reference::render_exact(&scene, scene.render.supersample)?;
         (frame, None)
