@@ -328,3 +328,100 @@ fn render_out_dir_renders_each_scene_of_the_folder_not_recursively() {
         assert_eq!(got.rgba8(), want.rgba8(), "{stem}");
     }
 }
+
+/// The new outputs follow `src/output.rs`'s rules: `--junit` through a
+/// link writes the link's target and keeps the link, into a FIFO it is
+/// written in place, naming a folder it fails (exit 2, one line) before
+/// anything is rendered or written; `--out-dir` through a link to a folder
+/// writes into that folder, and a folder where one of its PNGs goes fails
+/// before any PNG is written.
+#[cfg(unix)]
+#[test]
+fn junit_and_out_dir_follow_the_output_rules() {
+    use std::os::unix::fs::{symlink, FileTypeExt};
+    let dir = scratch("rules");
+    let (scenes, golden) = tiny_suite(&dir);
+    let check_to = |junit: &Path, report: &str| {
+        check(&[
+            scenes.as_os_str(),
+            "--golden".as_ref(),
+            golden.as_os_str(),
+            "--junit".as_ref(),
+            junit.as_os_str(),
+            "--report".as_ref(),
+            dir.join(report).as_os_str(),
+        ])
+    };
+    // A link to a file.
+    std::fs::write(dir.join("target.xml"), b"old").expect("target");
+    symlink(dir.join("target.xml"), dir.join("link.xml")).expect("link");
+    let out = check_to(&dir.join("link.xml"), "report-link");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta = std::fs::symlink_metadata(dir.join("link.xml")).expect("link");
+    assert!(meta.file_type().is_symlink(), "the link was replaced");
+    let xml = std::fs::read_to_string(dir.join("target.xml")).expect("target");
+    assert_eq!(testcases(&xml), ["a", "b"]);
+    // A FIFO.
+    let fifo = dir.join("pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo");
+    assert!(made.success());
+    let path = fifo.clone();
+    let reader = std::thread::spawn(move || std::fs::read(path).expect("read the FIFO"));
+    let out = check_to(&fifo, "report-fifo");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got = String::from_utf8(reader.join().expect("reader")).expect("UTF-8");
+    assert_eq!(testcases(&got), ["a", "b"]);
+    assert!(std::fs::symlink_metadata(&fifo)
+        .expect("fifo")
+        .file_type()
+        .is_fifo());
+    // A folder: exit 2, one line, before the report is written.
+    std::fs::create_dir_all(dir.join("a-folder")).expect("folder");
+    let out = check_to(&dir.join("a-folder"), "report-folder");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("is a folder") && err.contains("--junit"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("report-folder").exists(),
+        "the report was written"
+    );
+    // --out-dir through a link to a folder.
+    std::fs::create_dir_all(dir.join("real-out")).expect("folder");
+    symlink(dir.join("real-out"), dir.join("out-link")).expect("link");
+    let render = |out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_scanline"))
+            .arg("render")
+            .arg(&scenes)
+            .arg("--out-dir")
+            .arg(out)
+            .output()
+            .expect("run scanline render")
+    };
+    let out = render(&dir.join("out-link"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("real-out/a.png").is_file() && dir.join("real-out/b.png").is_file());
+    // A folder where b.png goes: nothing written, not even a.png.
+    std::fs::create_dir_all(dir.join("blocked/b.png")).expect("folder");
+    let out = render(&dir.join("blocked"));
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("is a folder, not a file"), "{err}");
+    assert!(!dir.join("blocked/a.png").exists(), "a.png was written");
+}
