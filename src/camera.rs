@@ -131,9 +131,9 @@ impl Rays {
         Some(((nx + 1.0) * self.half_w, (1.0 - ny) * self.half_h))
     }
 
-    /// The world size of a pixel at view depth `w` (the adaptive
-    /// tessellation's, feature `triangulate`).
-    #[cfg(feature = "triangulate")]
+    /// The world size of a pixel at view depth `w` (for the adaptive
+    /// tessellation and `explain`).
+    #[cfg(any(feature = "triangulate", feature = "overlay"))]
     #[inline]
     pub(crate) fn pixel_size(&self, w: f64) -> f64 {
         2.0 * w * self.up.length() / f64::from(self.height)
