@@ -125,6 +125,13 @@ fn shadows_false_leaves_the_shadow_pass_out() {
         let s = scene("phong", &spot(key), &ball([0.0, 1.0, 0.0], 0.0));
         assert_skipped(&plan(&s), PlanPass::ShadowPass, Some(0), "shadows = false");
     }
+    // `shadows = false` and the key absent are the same scene once read,
+    // so the same plan and the same work (what the leave-out benchmark's
+    // default/shadows-false and default/shadows-key-absent compare).
+    let off = scene("phong", &spot("shadows = false"), "");
+    let absent = scene("phong", &spot(""), "");
+    assert_eq!(off, absent);
+    assert_eq!(plan(&off), plan(&absent));
     // The twin: the same scene with shadows on runs it (the ball is
     // between the spot and the floor).
     let s = scene(
