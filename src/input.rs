@@ -70,6 +70,7 @@ pub(crate) enum Content {
     Text,
     /// Bytes starting with a signature (a PNG's), else the message (an
     /// empty signature takes anything).
+    #[cfg_attr(not(feature = "png"), allow(dead_code))]
     Signed(&'static [u8], &'static str),
 }
 
@@ -178,6 +179,7 @@ pub(crate) fn check_bytes(
 /// Reserves room for `n` more items in `v`, or fails with `message`
 /// naming `path`: for buffers sized from input (a decoded image), so that
 /// an allocation the machine cannot make is an error.
+#[cfg_attr(not(feature = "png"), allow(dead_code))]
 pub(crate) fn try_reserve<T>(v: &mut Vec<T>, n: usize, path: &Path, what: &str) -> Result<()> {
     v.try_reserve_exact(n).map_err(|_| {
         Error::input(

@@ -49,29 +49,45 @@
 //!
 //! Every scene field is a [`glam`] type (`DVec3`), re-exported here.
 //!
-//! Cargo features: `obj` (OBJ/MTL loading through tobj), `cli` (the
-//! `scanline` command) and `triangulate` (spade: adaptive tessellation,
-//! terrains, polygons with holes; module [`tessellate`]), all on by
-//! default.
+//! Before it renders, a [`Renderer`] plans the passes the scene needs and
+//! runs exactly that [`Plan`] ([`Renderer::plan`], [`plan`]): what runs,
+//! what is left out, and why (`scanline plan SCENE` prints it).
+//!
+//! Cargo features, all on by default: `obj` (OBJ/MTL loading through
+//! tobj), `png` (PNG files through `image`: [`Frame::save_png`], PNG
+//! comparison and golden suites), `overlay` (tiny-skia drawing: overlays,
+//! `compare`, `explain`, `plot`, `study`, diff images; needs `png`),
+//! `triangulate` (spade: adaptive tessellation, terrains, polygons with
+//! holes; module [`tessellate`]) and `cli` (the `scanline` command; needs
+//! `png` and `overlay`). Without any, the library reads scenes, renders
+//! and maps the frame through its display stage into stored values
+//! ([`Frame::stored_values`]).
 
 pub use glam;
 
 mod camera;
 mod clip;
 mod clock;
+#[cfg(feature = "overlay")]
 pub mod compare;
 pub mod diff;
 pub mod display;
 mod error;
+#[cfg(feature = "overlay")]
 pub mod explain;
+#[cfg(feature = "overlay")]
 mod font;
+#[cfg(feature = "png")]
 pub mod golden;
 pub mod input;
 mod light;
 mod output;
+#[cfg(feature = "overlay")]
 pub mod overlay;
 mod parallel;
+#[cfg(feature = "overlay")]
 pub mod plot;
+#[cfg(feature = "overlay")]
 mod ramp;
 mod raster;
 pub mod reference;
@@ -79,18 +95,24 @@ mod render;
 pub mod scene;
 mod shade;
 mod shadow_map;
+#[cfg(feature = "overlay")]
 pub mod study;
 pub mod tessellate;
 mod transparency;
 
-pub use display::{Display, DisplayImage, DisplaySettings};
+#[cfg(feature = "png")]
+pub use display::DisplayImage;
+pub use display::{Display, DisplaySettings};
 pub use error::{Error, Location, Result};
 pub use output::{
-    check_outputs, png_compression, save_gray_png, save_rgb8_png, set_png_compression, to_byte,
-    write_atomic, Output, PngCompression,
+    check_outputs, png_compression, set_png_compression, to_byte, write_atomic, Output,
+    PngCompression,
 };
+#[cfg(feature = "png")]
+pub use output::{save_gray_png, save_rgb8_png};
 pub use render::{
-    render, DepthMap, Frame, LightLayer, LightMask, Renderer, ShadingLayers, Stats, BAND_ROWS,
+    plan, render, DepthMap, Frame, LightLayer, LightMask, Plan, PlanEntry, PlanPass, Renderer,
+    ShadingLayers, Stats, BAND_ROWS,
 };
 pub use scene::{
     Camera, CheckRegion, CheckSettings, ImageSettings, Interpolation, Light, LightKind, Material,
@@ -104,7 +126,8 @@ pub use shadow_map::LightView;
 pub mod internals {
     pub use crate::clip::{outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
     pub use crate::light::{
-        attenuate, contribution, illuminate, spec_pow, Coefficients, Emitter, ShadingLight,
+        attenuate, contribution, illuminate, spec_pow, unattenuated, Coefficients, Emitter,
+        ShadingLight,
     };
     pub use crate::raster::{
         fill_polygon, first_row, signed_area2, snap, trace_polygon, Exact, FillPath, Point, Skip,

@@ -30,6 +30,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicU8, Ordering};
 
+#[cfg(feature = "png")]
 use image::{ImageEncoder, RgbImage};
 
 use crate::error::{Error, Location, Result};
@@ -86,6 +87,7 @@ pub fn png_compression() -> PngCompression {
 /// Raw samples (row-major, `color`'s layout, 16-bit samples in native byte
 /// order) encoded as PNG at [`png_compression`]: the one place the crate
 /// calls the encoder.
+#[cfg(feature = "png")]
 pub(crate) fn png_bytes(
     raw: &[u8],
     width: u32,
@@ -106,6 +108,7 @@ pub(crate) fn png_bytes(
 
 /// [`png_bytes`] written to `path` atomically; an encoding error names
 /// the file.
+#[cfg(feature = "png")]
 pub(crate) fn save_png(
     raw: &[u8],
     width: u32,
@@ -121,6 +124,7 @@ pub(crate) fn save_png(
 }
 
 /// Writes an RGB image as PNG atomically (temporary file, then rename).
+#[cfg(feature = "png")]
 pub fn save_rgb8_png(img: &RgbImage, path: &Path) -> Result<()> {
     save_png(
         img.as_raw(),
@@ -433,6 +437,7 @@ fn writable(dir: &Path) -> std::io::Result<()> {
 }
 
 /// Writes a grey image as PNG atomically.
+#[cfg(feature = "png")]
 pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
     save_png(
         img.as_raw(),

@@ -95,6 +95,12 @@ impl Mode {
         matches!(self, Mode::Fragments | Mode::DepthFragments)
     }
 
+    /// Whether the pass is a light's (its hidden-surface or transparency
+    /// pass), not the camera's.
+    pub(super) fn is_light_pass(self) -> bool {
+        matches!(self, Mode::Depth | Mode::DepthFragments)
+    }
+
     /// Whether both faces are drawn whatever the object says.
     pub(super) fn all_faces(self) -> bool {
         matches!(self, Mode::Depth | Mode::DepthFragments)
@@ -236,7 +242,7 @@ pub(super) fn raster_stage(
         mode,
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
-    let chunks = chunks_of(objects, which);
+    let chunks = chunks_of(objects, which, mode);
     bins.resize_with(chunks.len(), Bins::default);
     bins.truncate(chunks.len());
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
@@ -617,13 +623,17 @@ impl Stage<'_> {
         for &(row, x0, x1) in &spans[..n] {
             fragments += match (self.mode, self.ctx.shading) {
                 (Mode::Color, Shading::Flat) => {
-                    self.span::<FLAT>(&mut target, o, setup, row, x0, x1)
+                    self.span::<FLAT, false>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Color, Shading::Gouraud) => {
-                    self.span::<GOURAUD>(&mut target, o, setup, row, x0, x1)
+                    self.span::<GOURAUD, false>(&mut target, o, setup, row, x0, x1)
+                }
+                // The plan's specular decision picks the span's instance.
+                (Mode::Color, Shading::Phong) if o.coeffs.has_specular => {
+                    self.span::<PHONG, true>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Color, Shading::Phong) => {
-                    self.span::<PHONG>(&mut target, o, setup, row, x0, x1)
+                    self.span::<PHONG, false>(&mut target, o, setup, row, x0, x1)
                 }
                 (Mode::Split, _) => self.span_split(&mut target, o, setup, row, x0, x1),
                 (Mode::Depth, _) => span_depth(&mut target, setup, self.width, row, x0, x1),

@@ -7,7 +7,7 @@
 use crate::raster::Point;
 
 use super::bin::chunks_of;
-use super::fill::Which;
+use super::fill::{Mode, Which};
 use super::{Frame, Renderer};
 
 /// A polygon that clipping made from one triangle, as the raster stage
@@ -34,7 +34,8 @@ impl Renderer {
     /// The polygons that clipping made in the last frame's last camera
     /// pass (every object's, or in a scene with transparency the
     /// transparent objects', which are drawn last), in scene order: only
-    /// those the binning kept (not culled, covering a band). Coordinates
+    /// those the binning kept (not culled, covering a band; objects wholly
+    /// outside the view are not binned at all). Coordinates
     /// are on the sample image's grid.
     #[doc(hidden)]
     #[must_use]
@@ -48,7 +49,10 @@ impl Renderer {
             Which::All
         };
         let mut out = Vec::new();
-        for (chunk, bins) in chunks_of(&self.objects, which).iter().zip(&scratch.bins) {
+        for (chunk, bins) in chunks_of(&self.objects, which, Mode::Color)
+            .iter()
+            .zip(&scratch.bins)
+        {
             let o = &self.objects[chunk.object];
             for (poly, tri) in &bins.clipped {
                 let Some(triangle) =
