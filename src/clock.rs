@@ -22,6 +22,11 @@ impl Instant {
     pub(crate) fn now() -> Instant {
         Instant
     }
+
+    /// Always zero.
+    pub(crate) fn elapsed(&self) -> std::time::Duration {
+        std::time::Duration::ZERO
+    }
 }
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
