@@ -47,7 +47,13 @@ function failure(e) {
     e.free();
     return f;
   }
-  return { message: String(e), line: 0, column: 0 };
+  let why = "";
+  try {
+    why = pg.last_panic();
+  } catch (_) {
+    // The module is unusable after a trap.
+  }
+  return { message: String(e) + (why ? " (" + why + ")" : ""), line: 0, column: 0 };
 }
 
 // ---- editor: line numbers and the error line's highlight -------------

@@ -24,6 +24,11 @@ pub mod sha256;
 
 use session::{Failure, Session};
 
+std::thread_local! {
+    /// The message of the last panic (a bug: the module traps after it).
+    static LAST_PANIC: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+}
+
 /// An error for the page: the message `FILE:LINE:COLUMN: FIELD: message`
 /// and, when it is in the edited scene, its line and column (0: none).
 #[wasm_bindgen]
@@ -76,7 +81,15 @@ impl Playground {
     /// An empty playground.
     #[wasm_bindgen(constructor)]
     pub fn new() -> Playground {
+        std::panic::set_hook(Box::new(|info| {
+            LAST_PANIC.with(|p| *p.borrow_mut() = info.to_string());
+        }));
         Playground::default()
+    }
+
+    /// The message of the last panic (empty if none): a trap's cause.
+    pub fn last_panic(&self) -> String {
+        LAST_PANIC.with(|p| p.borrow().clone())
     }
 
     /// Adds a virtual file at its repository path
