@@ -381,3 +381,23 @@ fn no_function_is_longer_than_150_lines() {
     let g = read_graph();
     assert!(g.long_fns.is_empty(), "{}", g.long_fns.join("\n"));
 }
+
+/// The library's clock is `clock::Instant` (zero on wasm32-unknown-unknown,
+/// where `std::time::Instant::now` traps): no library file outside
+/// `src/clock.rs` takes `std::time::Instant` (the command line may).
+#[test]
+fn the_library_reads_time_only_through_its_clock() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    let bad: Vec<String> = files
+        .iter()
+        .filter(|f| !f.starts_with(root.join("bin")) && !f.ends_with("clock.rs"))
+        .filter(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            text.contains("std::time::Instant") || text.contains("use std::time::{")
+        })
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(bad.is_empty(), "std::time::Instant in {bad:?}");
+}

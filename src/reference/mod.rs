@@ -84,7 +84,7 @@ mod torus;
 mod trace;
 mod world;
 
-use std::time::Instant;
+use crate::clock::Instant;
 
 use glam::DVec3;
 

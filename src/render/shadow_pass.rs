@@ -80,7 +80,7 @@ impl Renderer {
         };
         let mut fragment_masks = Vec::new();
         for (plan, casting) in self.shadows.iter().zip(&self.casting) {
-            let t0 = std::time::Instant::now();
+            let t0 = crate::clock::Instant::now();
             let casts = *casting == super::Casting::Casters;
             let mut mask = spare_masks.pop().unwrap_or_default();
             mask.clear();

@@ -34,8 +34,8 @@ mod references;
 mod settings;
 mod table;
 
+use crate::clock::Instant;
 use std::path::Path;
-use std::time::Instant;
 
 pub use error::{lit_differs, measure, percentile, ErrorMetrics};
 pub use figure::{figure, FIGURE_HEIGHT, FIGURE_WIDTH};
