@@ -429,18 +429,8 @@ pub fn heatmap_image(a: &Image, b: &Image, ignore: &Ignore) -> Result<RgbImage> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diff::image::grey;
     use crate::diff::{Region, Tolerance};
-
-    fn grey(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Image {
-        let px = (0..h)
-            .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .map(|(x, y)| {
-                let v = f(x, y);
-                [v, v, v, 255]
-            })
-            .collect();
-        Image::from_pixels8(w, h, px)
-    }
 
     #[test]
     fn grey_is_pixelmatch_grey() {

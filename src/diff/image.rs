@@ -485,6 +485,20 @@ impl From<&Image> for Image {
     }
 }
 
+/// A grey test image whose value at (x, y) is `f(x, y)` (opaque); for the
+/// diff modules' unit tests.
+#[cfg(test)]
+pub(crate) fn grey(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Image {
+    let px = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let v = f(x, y);
+            [v, v, v, 255]
+        })
+        .collect();
+    Image::from_pixels8(w, h, px)
+}
+
 #[cfg(all(test, feature = "png"))]
 mod tests {
     use super::*;

@@ -243,17 +243,7 @@ impl Job<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn img(w: u32, h: u32, f: impl Fn(u32, u32) -> u8) -> Image {
-        let px = (0..h)
-            .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .map(|(x, y)| {
-                let v = f(x, y);
-                [v, v, v, 255]
-            })
-            .collect();
-        Image::from_pixels8(w, h, px)
-    }
+    use crate::diff::image::grey as img;
 
     #[test]
     fn weights() {
