@@ -705,7 +705,7 @@ mod tests {
             r.scene
                 .objects
                 .iter()
-                .filter(|o| crate::scene::rules::shape_key(&o.shape) == "sphere")
+                .filter(|o| o.shape.key() == "sphere")
                 .map(|o| o.shape.clone())
                 .collect()
         };

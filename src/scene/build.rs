@@ -133,6 +133,23 @@ impl Light {
 }
 
 impl Shape {
+    /// The file format's key of the shape (`"sphere"`, `"mesh"`, …); an
+    /// adaptive primitive is its surface's.
+    #[must_use]
+    pub fn key(&self) -> &'static str {
+        match self {
+            Shape::Mesh(_) => "mesh",
+            Shape::Sphere { .. } => "sphere",
+            Shape::Plane { .. } => "plane",
+            Shape::Cube { .. } => "cube",
+            Shape::Cylinder { .. } => "cylinder",
+            Shape::Torus { .. } => "torus",
+            Shape::Adaptive(a) => a.surface.key(),
+            Shape::Terrain { .. } => "terrain",
+            Shape::Polygon { .. } => "polygon",
+        }
+    }
+
     /// A UV sphere of `radius` with the file format's default tessellation
     /// (64 segments, 32 rings).
     #[must_use]

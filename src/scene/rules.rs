@@ -396,24 +396,9 @@ fn check_object(i: usize, o: &Object, materials: usize) -> Result<()> {
     check(&format!("objects[{i}]"), primitive_size(&o.shape))
 }
 
-/// The file format's key of a shape.
-pub(crate) fn shape_key(shape: &Shape) -> &'static str {
-    match shape {
-        Shape::Mesh(_) => "mesh",
-        Shape::Sphere { .. } => "sphere",
-        Shape::Plane { .. } => "plane",
-        Shape::Cube { .. } => "cube",
-        Shape::Cylinder { .. } => "cylinder",
-        Shape::Torus { .. } => "torus",
-        Shape::Adaptive(a) => shape_key(&a.surface),
-        Shape::Terrain { .. } => "terrain",
-        Shape::Polygon { .. } => "polygon",
-    }
-}
-
 /// An object's shape; `object` is its field path (`objects[2]`).
 fn check_shape(object: &str, shape: &Shape) -> Result<()> {
-    let key = |k: &str| format!("{object}.{}{k}", shape_key(shape));
+    let key = |k: &str| format!("{object}.{}{k}", shape.key());
     match shape {
         Shape::Mesh(m) => check(&key(""), m.validate_in_scene().err()),
         Shape::Adaptive(a) => {

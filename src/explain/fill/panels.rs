@@ -10,21 +10,7 @@ use super::super::draw::{edge_color, fixed, num, Panel, FAIL, PASS, RULE};
 use super::super::story::{plane_names, ClipOutcome, Fragment, Story};
 use super::grid::{crossing_x, px};
 use crate::raster::{first_row, FillPath, Skip, Trace, TraceCrossing, TraceLine};
-use crate::scene::{Scene, Shading, Shape};
-
-fn shape_name(shape: &Shape) -> &'static str {
-    match shape {
-        Shape::Mesh(_) => "mesh",
-        Shape::Sphere { .. } => "sphere",
-        Shape::Plane { .. } => "plane",
-        Shape::Cube { .. } => "cube",
-        Shape::Cylinder { .. } => "cylinder",
-        Shape::Torus { .. } => "torus",
-        Shape::Adaptive(a) => shape_name(&a.surface),
-        Shape::Terrain { .. } => "terrain",
-        Shape::Polygon { .. } => "polygon",
-    }
-}
+use crate::scene::{Scene, Shading};
 
 fn shading_name(s: Shading) -> &'static str {
     match s {
@@ -52,7 +38,7 @@ pub(super) fn intro_panel(p: &mut Panel, scene: &Scene, s: &Story, name: &str) {
     p.text(format!(
         "object {}: {}, material {:?}, {}",
         s.object,
-        shape_name(&o.shape),
+        o.shape.key(),
         scene.materials[o.material].name,
         if o.two_sided {
             "two-sided"
