@@ -33,6 +33,25 @@ pub const MAX_ATTRS: usize = 64;
 /// Screen coordinates stay within ±this many pixels of the image.
 pub const GUARD_BAND_PX: f64 = 2_097_152.0; // 2^21
 
+/// The largest magnitude of a clip-space coordinate or attribute the
+/// clipper takes: 2⁹⁹⁰ (about 1e298). Within it no step of the clip can
+/// overflow (the guard-band factor is at most 2²², so a plane distance is
+/// below 2¹⁰¹³ and a difference of two below 2¹⁰¹⁴, far from f64's
+/// 2¹⁰²⁴), so every new vertex is finite and on its plane. A triangle
+/// with a vertex beyond it (only an object scaled by more than about
+/// 1e260 has one) is not drawn, like one with a non-finite coordinate:
+/// see [`in_range`].
+pub const MAX_CLIP_COORD: f64 = 1.0463951242053392e+298; // 2^990
+
+/// Whether the clipper takes `v`: every coordinate and each of its first
+/// `n_attrs` attributes finite and within ±[`MAX_CLIP_COORD`] (NaN is not).
+#[inline]
+#[must_use]
+pub fn in_range(v: &ClipVertex, n_attrs: usize) -> bool {
+    let ok = |a: f64| a.abs() <= MAX_CLIP_COORD;
+    ok(v.pos.x) && ok(v.pos.y) && ok(v.pos.z) && v.attrs[..n_attrs].iter().all(|&a| ok(a))
+}
+
 /// The most vertices a clipped triangle can have (3 + one per plane).
 pub const MAX_POLY: usize = 3 + 6;
 
@@ -329,6 +348,34 @@ mod tests {
         ClipVertex {
             pos: DVec3::new(x, y, w),
             attrs,
+        }
+    }
+
+    #[test]
+    fn the_range_bound_is_two_to_the_990_and_rejects_nan() {
+        assert_eq!(MAX_CLIP_COORD, 2f64.powi(990));
+        assert!(in_range(&v(MAX_CLIP_COORD, -MAX_CLIP_COORD, 1.0, 0.0), 1));
+        assert!(!in_range(&v(f64::MAX, 0.0, 1.0, 0.0), 1));
+        assert!(!in_range(&v(0.0, f64::NAN, 1.0, 0.0), 1));
+        assert!(!in_range(&v(0.0, 0.0, 1.0, 1e300), 1));
+        // An attribute past the ones in use is not looked at.
+        assert!(in_range(&v(0.0, 0.0, 1.0, 1e300), 0));
+    }
+
+    #[test]
+    fn clipping_at_the_range_bound_gives_finite_vertices_on_the_planes() {
+        // The largest coordinates the bound admits, on both sides of every
+        // plane: each new vertex is finite and inside the volume.
+        let vol = ClipVolume::new(1e-6, 1e6, 1, 1);
+        let m = MAX_CLIP_COORD;
+        let tri = [v(-m, m, -m, m), v(m, -m, m, -m), v(1e-3, 0.0, 1.0, 0.0)];
+        let planes = tri.iter().fold(0, |a, t| a | vol.outcode(t.pos));
+        let mut out = [tri[0]; MAX_POLY];
+        let n = vol.clip(&tri, planes, 1, &mut out);
+        assert!(n >= 3, "{n}");
+        for c in &out[..n] {
+            assert!(c.pos.is_finite() && c.attrs[0].is_finite(), "{c:?}");
+            assert_eq!(vol.outcode(c.pos), 0, "{:?}", c.pos);
         }
     }
 

@@ -124,7 +124,9 @@ pub use shadow_map::LightView;
 /// benchmarks and fuzz targets. Not a stable API: it changes with the code.
 #[doc(hidden)]
 pub mod internals {
-    pub use crate::clip::{outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_POLY};
+    pub use crate::clip::{
+        in_range, outcode, ClipVertex, ClipVolume, MAX_ATTRS, MAX_CLIP_COORD, MAX_POLY,
+    };
     pub use crate::light::{
         attenuate, contribution, illuminate, spec_pow, unattenuated, Coefficients, Emitter,
         ShadingLight,

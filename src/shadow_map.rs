@@ -91,6 +91,37 @@ pub struct LightView {
     /// For a cube face, its axis: a point is looked up in the face whose
     /// axis is nearest its direction from the emitter.
     pub axis: Option<DVec3>,
+    /// What the view was fitted to, so that it can be rebuilt at another
+    /// size ([`LightView::resized`]).
+    fit: Fit,
+}
+
+/// What a view was fitted to, without its size (the margins for the PCF
+/// kernel are whole texels, so they depend on the size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fit {
+    /// A perspective view from `origin` along `axis`, tan of its half
+    /// field of view before the margin, and its depth range.
+    Perspective {
+        origin: DVec3,
+        axis: DVec3,
+        tan: f64,
+        near: f64,
+        far: f64,
+        face: bool,
+    },
+    /// An orthographic view: the light-space basis, the receivers'
+    /// rectangle across it, and the depth range along `fwd` from the
+    /// nearest caster to the farthest receiver.
+    Ortho {
+        right: DVec3,
+        up: DVec3,
+        fwd: DVec3,
+        x: (f64, f64),
+        y: (f64, f64),
+        d_cast: f64,
+        d1: f64,
+    },
 }
 
 /// One emitter of a light: where it is and the views of its pass.
@@ -119,6 +150,10 @@ pub struct LightPlan {
     pub bias: [f64; 2],
     /// The emitters (one for all but area lights).
     pub emitters: Vec<EmitterPlan>,
+    /// Whether the views are sized to their receivers after the camera
+    /// pass ([`LightView::size_for`]): the light has no `shadow_map`. The
+    /// planned views then have the default size until they are.
+    pub sized_to_receivers: bool,
 }
 
 /// An axis-aligned box.
@@ -197,6 +232,7 @@ pub fn plan(
         pcf,
         bias: light.shadow.bias,
         emitters,
+        sized_to_receivers: light.shadow.map_size.is_none(),
     })
 }
 
@@ -254,20 +290,65 @@ fn up_for(axis: DVec3) -> DVec3 {
 fn perspective_view(
     origin: DVec3,
     axis: DVec3,
-    t: f64,
+    tan: f64,
     bounds: Bounds,
-    size: u32,
+    (size, pcf): (u32, u32),
     face: bool,
 ) -> LightView {
     let (near, far) = depth_range(origin, bounds);
-    LightView {
-        matrix: perspective(t, 1.0) * look_at(origin, axis, up_for(axis)),
-        ortho_far: None,
-        near,
-        far,
+    build(
+        Fit::Perspective {
+            origin,
+            axis,
+            tan,
+            near,
+            far,
+            face,
+        },
         size,
-        texel: 2.0 * t / f64::from(size),
-        axis: face.then_some(axis),
+        pcf,
+    )
+}
+
+/// The view of `fit` at `size`² texels, its margins widened for a PCF
+/// kernel of radius `pcf`.
+fn build(fit: Fit, size: u32, pcf: u32) -> LightView {
+    match fit {
+        Fit::Perspective {
+            origin,
+            axis,
+            tan,
+            near,
+            far,
+            face,
+        } => {
+            let t = widened(tan, size, pcf);
+            LightView {
+                matrix: perspective(t, 1.0) * look_at(origin, axis, up_for(axis)),
+                ortho_far: None,
+                near,
+                far,
+                size,
+                texel: 2.0 * t / f64::from(size),
+                axis: face.then_some(axis),
+                fit,
+            }
+        }
+        Fit::Ortho {
+            right,
+            up,
+            fwd,
+            x: (x0, x1),
+            y: (y0, y1),
+            d_cast,
+            d1,
+        } => ortho_view(
+            fit,
+            (right, up, fwd),
+            (x0, x1, y0, y1),
+            (d_cast, d1),
+            (size, pcf),
+        ),
     }
 }
 
@@ -298,7 +379,7 @@ fn cube_views(
                     .any(|(a, b)| (**axis + (r * *a + u * *b) * t).dot(n) > 0.0)
             })
         })
-        .map(|axis| perspective_view(origin, *axis, t, bounds, size, true))
+        .map(|axis| perspective_view(origin, *axis, 1.0, bounds, (size, pcf), true))
         .collect()
 }
 
@@ -310,8 +391,8 @@ fn spot_view(
     size: u32,
     pcf: u32,
 ) -> LightView {
-    let t = widened(libm::tan(cone.to_radians()), size, pcf);
-    perspective_view(origin, axis, t, bounds, size, false)
+    let t = libm::tan(cone.to_radians());
+    perspective_view(origin, axis, t, bounds, (size, pcf), false)
 }
 
 /// A convex polygon clipped to the half-space n·x + d ≥ 0.
@@ -438,6 +519,29 @@ fn fit_directional(
         .iter()
         .map(|c| c.dot(fwd))
         .fold(f64::MAX, f64::min);
+    let fit = Fit::Ortho {
+        right,
+        up,
+        fwd,
+        x: (x0, x1),
+        y: (y0, y1),
+        d_cast,
+        d1,
+    };
+    Some(build(fit, size, pcf))
+}
+
+/// The orthographic view over the receivers' rectangle `x0..x1` ×
+/// `y0..y1` across (`right`, `up`), widened by the PCF kernel plus two
+/// texels, from the nearest caster `d_cast` to the farthest receiver `d1`
+/// along `fwd`.
+fn ortho_view(
+    fit: Fit,
+    (right, up, fwd): (DVec3, DVec3, DVec3),
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    (d_cast, d1): (f64, f64),
+    (size, pcf): (u32, u32),
+) -> LightView {
     let extent = (x1 - x0).max(y1 - y0).max(1e-12);
     let margin = extent * f64::from(pcf + 2) / f64::from(size);
     let (hx, hy) = ((x1 - x0) * 0.5 + margin, (y1 - y0) * 0.5 + margin);
@@ -457,7 +561,7 @@ fn fit_directional(
         DVec4::new(rows[0].0.z, rows[1].0.z, rows[2].0.z, rows[3].0.z),
         DVec4::new(rows[0].1, rows[1].1, rows[2].1, rows[3].1),
     );
-    Some(LightView {
+    LightView {
         matrix: m,
         ortho_far: Some(far),
         near: 0.0,
@@ -465,7 +569,8 @@ fn fit_directional(
         size,
         texel: 2.0 * hx.max(hy) / f64::from(size),
         axis: None,
-    })
+        fit,
+    }
 }
 
 impl EmitterPlan {
@@ -509,7 +614,58 @@ impl EmitterPlan {
     }
 }
 
+/// The smallest and largest side of a map sized to its receivers.
+pub const RECEIVER_SIZES: (u32, u32) = (64, 8192);
+
 impl LightView {
+    /// World size of one texel at `p`: everywhere the same in an
+    /// orthographic view, proportional to the depth along the view in a
+    /// perspective one (`None` behind its origin).
+    #[inline]
+    #[must_use]
+    pub fn texel_at(&self, p: DVec3) -> Option<f64> {
+        match self.ortho_far {
+            Some(_) => Some(self.texel),
+            None => {
+                let w = (self.matrix * p.extend(1.0)).w;
+                (w > 0.0).then_some(self.texel * w)
+            }
+        }
+    }
+
+    /// The side a map of this view needs so that a texel is no larger
+    /// than `footprint` (the camera pixel's world size) at `p`, unclamped
+    /// (0 where `p` is behind the view's origin).
+    #[inline]
+    #[must_use]
+    pub fn size_for(&self, p: DVec3, footprint: f64) -> f64 {
+        self.texel_at(p)
+            .map_or(0.0, |t| f64::from(self.size) * t / footprint)
+    }
+
+    /// The side to render: the largest [`LightView::size_for`] of the
+    /// view's receivers, rounded up to a multiple of 8 and clamped to
+    /// [`RECEIVER_SIZES`].
+    #[must_use]
+    pub fn receiver_size(needed: f64) -> u32 {
+        let (lo, hi) = RECEIVER_SIZES;
+        if !(needed <= f64::from(hi)) {
+            return hi; // NaN or beyond: the largest
+        }
+        let n = (needed.ceil() as u32).div_ceil(8) * 8;
+        n.clamp(lo, hi)
+    }
+
+    /// This view rebuilt at `size`² texels (its margins for a PCF kernel
+    /// of radius `pcf` in whole texels of the new size).
+    #[must_use]
+    pub fn resized(&self, size: u32, pcf: u32) -> LightView {
+        if size == self.size {
+            return self.clone();
+        }
+        build(self.fit, size, pcf)
+    }
+
     /// How much of the light reaches the receiver at `p` with unit normal
     /// `n` through this view's depth `map`, in [0, 1], for N·L = `ndotl` >
     /// 0. A point outside the view is lit (nothing there was rasterized to
@@ -529,12 +685,22 @@ impl LightView {
         let n = i64::from(self.size);
         let r = i64::from(pcf);
         let mut lit = 0u32;
-        for dy in -r..=r {
-            let ty = (at.v + dy).clamp(0, n - 1);
-            for dx in -r..=r {
-                let tx = (at.u + dx).clamp(0, n - 1);
-                let q = map[(ty * n + tx) as usize];
-                lit += u32::from(at.d <= self.distance(q) + at.b);
+        if at.u >= r && at.v >= r && at.u + r < n && at.v + r < n {
+            // The kernel inside the map: whole rows, no clamping.
+            let (x0, x1) = ((at.u - r) as usize, (at.u + r) as usize);
+            for ty in (at.v - r) as usize..=(at.v + r) as usize {
+                let row = ty * self.size as usize;
+                for &q in &map[row + x0..=row + x1] {
+                    lit += u32::from(at.lit(q));
+                }
+            }
+        } else {
+            for dy in -r..=r {
+                let ty = (at.v + dy).clamp(0, n - 1);
+                for dx in -r..=r {
+                    let tx = (at.u + dx).clamp(0, n - 1);
+                    lit += u32::from(at.lit(map[(ty * n + tx) as usize]));
+                }
             }
         }
         let k = (2 * r + 1) * (2 * r + 1);
@@ -569,7 +735,7 @@ impl LightView {
             for dx in -r..=r {
                 let tx = (at.u + dx).clamp(0, n - 1);
                 let texel = (ty * n + tx) as usize;
-                if at.d <= self.distance(map[texel]) + at.b {
+                if at.lit(map[texel]) {
                     let (t, c) = through(texel, at.d, at.b);
                     lit += t;
                     rgb += c;
@@ -611,11 +777,17 @@ impl LightView {
     ) -> Option<Located> {
         // Normal offset: the receiver is looked up NORMAL_OFFSET texels
         // (of its own distance) along its normal.
-        let c = self.matrix * p.extend(1.0);
         let at = match self.ortho_far {
             Some(_) => self.texel,
-            None if c.w > 0.0 => self.texel * c.w,
-            None => return None,
+            None => {
+                // Only the depth along the view (the matrix's last row).
+                let m = &self.matrix;
+                let w = m.x_axis.w * p.x + m.y_axis.w * p.y + m.z_axis.w * p.z + m.w_axis.w;
+                if !(w > 0.0) {
+                    return None;
+                }
+                self.texel * w
+            }
         };
         let c = self.matrix * (p + n * (NORMAL_OFFSET * at)).extend(1.0);
         let d = c.w;
@@ -632,7 +804,17 @@ impl LightView {
         let ndotl = ndotl.clamp(1e-6, 1.0);
         let tan = ((1.0 - ndotl * ndotl).max(0.0).sqrt() / ndotl).min(20.0);
         let b = texel * (bias[0] + bias[1] * f64::from(pcf + 1) * tan);
-        Some(Located { u, v, d, b })
+        // d ≤ distance(q) + b as one comparison of the stored q (see
+        // `Located::lit`): distance is 1/q, or (2 − q)·far orthographic.
+        let e = d - b;
+        let q_max = match self.ortho_far {
+            _ if e <= 0.0 => f64::INFINITY,
+            Some(far) => 2.0 - e / far,
+            None => 1.0 / e,
+        };
+        // Nothing drawn (q ≤ 0) is always lit: the threshold is at least 0.
+        let q_max = f32_at_most(q_max).max(0.0);
+        Some(Located { u, v, d, b, q_max })
     }
 }
 
@@ -660,6 +842,42 @@ pub struct Located {
     pub d: f64,
     /// Its depth bias, world units.
     pub b: f64,
+    /// The largest stored depth q that lets the light through: `d <=
+    /// distance(q) + b` solved for q once (q = 1/distance, or 2 −
+    /// distance/far orthographic, falls as the distance grows), as the
+    /// largest f32 not above it (so comparing an f32 q with it is the same
+    /// as comparing in f64), and at least 0 (nothing drawn, q ≤ 0, is
+    /// always lit). A texel is one f32 comparison.
+    pub q_max: f32,
+}
+
+impl Located {
+    /// Whether a texel storing `q` lets the light reach the receiver.
+    #[inline]
+    #[must_use]
+    pub fn lit(&self, q: f32) -> bool {
+        q <= self.q_max
+    }
+}
+
+/// The largest f32 not above `x` (−∞ for NaN): for every f32 q,
+/// `f64::from(q) <= x` exactly when `q <= f32_at_most(x)`.
+fn f32_at_most(x: f64) -> f32 {
+    if x.is_nan() {
+        return f32::NEG_INFINITY;
+    }
+    let t = x as f32; // nearest, saturating
+    if f64::from(t) <= x {
+        return t;
+    }
+    // One step down.
+    if t == 0.0 {
+        -f32::from_bits(1)
+    } else if t > 0.0 {
+        f32::from_bits(t.to_bits() - 1)
+    } else {
+        f32::from_bits(t.to_bits() + 1)
+    }
 }
 
 #[cfg(test)]
@@ -675,6 +893,58 @@ mod tests {
             near: 0.1,
             far: 100.0,
         }
+    }
+
+    #[test]
+    fn the_f32_threshold_compares_as_the_f64_one_does() {
+        for x in [
+            0.5,
+            1.0 / 3.0,
+            2.0 - 1e-9,
+            1e-40,
+            -1e-40,
+            -0.3,
+            0.0,
+            f64::INFINITY,
+            1e39,
+        ] {
+            let t = f32_at_most(x);
+            assert!(f64::from(t) <= x, "{x}");
+            for q in [t, f32::from_bits(t.to_bits().wrapping_add(1))] {
+                if q.is_finite() {
+                    assert_eq!(f64::from(q) <= x, q <= t, "{x} {q}");
+                }
+            }
+        }
+        assert_eq!(f32_at_most(f64::NAN), f32::NEG_INFINITY);
+    }
+
+    #[test]
+    fn receiver_sizes_round_up_to_eight_within_the_bounds() {
+        assert_eq!(LightView::receiver_size(0.0), RECEIVER_SIZES.0);
+        assert_eq!(LightView::receiver_size(1000.2), 1008);
+        assert_eq!(LightView::receiver_size(1e9), RECEIVER_SIZES.1);
+        assert_eq!(LightView::receiver_size(f64::NAN), RECEIVER_SIZES.1);
+    }
+
+    #[test]
+    fn a_resized_view_keeps_its_fit_and_its_texel_scales() {
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-1.0), DVec3::splat(1.0)),
+            1024,
+            1,
+            None,
+        );
+        let v = &e.views[0];
+        assert_eq!(v.resized(1024, 1), *v);
+        let small = v.resized(256, 1);
+        assert_eq!((small.size, small.axis), (256, v.axis));
+        // About four times the texel (the PCF margin is whole texels).
+        assert!((small.texel / v.texel - 4.0).abs() < 0.1);
+        let p = DVec3::new(0.9, 0.1, 0.2);
+        let need = v.size_for(p, v.texel_at(p).unwrap());
+        assert!((need - 1024.0).abs() < 1e-9, "{need}");
     }
 
     #[test]

@@ -288,6 +288,42 @@ fn a_triangle_far_larger_than_the_guard_band_fills_the_image() {
 }
 
 #[test]
+fn coordinates_up_to_the_clippers_bound_clip_exactly_and_beyond_it_draw_nothing() {
+    // A square 1e280 across in the plane z = 0 facing the eye, built
+    // exactly (a rotated plane would tilt by cos 90° ≈ 6e-17, 3e263 units
+    // at its corners: through the eye). Its clip-space coordinates (about
+    // 1e280) are within the clipper's ±2^990, so it clips onto the band
+    // and fills the image as the 2e9 square does.
+    let square = |h: f64| Mesh {
+        positions: vec![
+            DVec3::new(-h, -h, 0.0),
+            DVec3::new(h, -h, 0.0),
+            DVec3::new(h, h, 0.0),
+            DVec3::new(-h, h, 0.0),
+        ],
+        normals: vec![DVec3::Z; 4],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    };
+    let mut s = scene("guard-band");
+    s.objects[0].shape = Shape::Mesh(Arc::new(square(5e279)));
+    s.objects[0].rotate = DVec3::ZERO;
+    let (f, ss) = render_both("guard-band-1e280", &s);
+    for frame in [&f, &ss] {
+        assert!(pixels(frame).iter().all(|p| *p == [191, 64, 128]));
+    }
+    assert!(harness::coverage(&s, &[0]).iter().all(|&c| c == 1));
+    // 1e300 across, its corners about 1e300 in clip space, beyond 2^990:
+    // the clipper would overflow, so the renderer does not draw it (a
+    // defined result, like a non-finite coordinate): the background
+    // everywhere, no NaN, no panic.
+    s.objects[0].shape = Shape::Mesh(Arc::new(square(5e299)));
+    let (f, ss) = render_both("guard-band-1e300", &s);
+    for frame in [&f, &ss] {
+        assert!(pixels(frame).iter().all(|p| *p == [0, 0, 255]));
+    }
+}
+
+#[test]
 fn a_field_of_view_of_1e_25_degrees_is_one_colour() {
     let s = scene("tiny-fov");
     let (f, ss) = render_both("tiny-fov", &s);

@@ -14,7 +14,8 @@
 
 use scanline::glam::DVec3;
 use scanline::internals::{
-    fill_polygon, first_row, signed_area2, snap, ClipVertex, ClipVolume, Point, MAX_ATTRS, MAX_POLY,
+    fill_polygon, first_row, in_range, signed_area2, snap, ClipVertex, ClipVolume, Point,
+    MAX_ATTRS, MAX_POLY,
 };
 
 /// The image size and the volume.
@@ -36,6 +37,11 @@ fn project(s: &Setup, tri: [DVec3; 3]) -> (Vec<Point>, bool) {
         pos,
         attrs: [0.0; MAX_ATTRS],
     });
+    // The renderer draws no triangle with a vertex the clipper does not
+    // take (`Renderer::bin_clipped`).
+    if !v.iter().all(|c| in_range(c, 0)) {
+        return (Vec::new(), true);
+    }
     let mut out = [v[0]; MAX_POLY];
     let n = if planes == 0 {
         out[..3].copy_from_slice(&v);

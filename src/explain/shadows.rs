@@ -102,8 +102,8 @@ fn look(
         let ty = (at.v + dy).clamp(0, n - 1);
         for dx in -r..=r {
             let tx = (at.u + dx).clamp(0, n - 1);
-            let occ = view.distance(map.q[(ty * n + tx) as usize]);
-            kernel.push((tx, ty, occ, at.d <= occ + at.b));
+            let q = map.q[(ty * n + tx) as usize];
+            kernel.push((tx, ty, view.distance(q), at.lit(q)));
         }
     }
     (Some(at), kernel)
@@ -306,7 +306,7 @@ impl<'a> Shown<'a> {
             emitter,
             lookup,
             view_k,
-            view: &emitter.views[view_k],
+            view: &maps[view_k].view,
             map,
             map_img,
             shot: frame.to_rgb8(),
@@ -329,7 +329,7 @@ impl Lookup {
         let view = emitter.view_for(p);
         let (at, kernel) = if ndotl > 0.0 {
             look(
-                &emitter.views[view],
+                &maps[view].view,
                 maps[view],
                 (p, n),
                 ndotl,
@@ -340,7 +340,9 @@ impl Lookup {
             (None, Vec::new())
         };
         let visibility = if ndotl > 0.0 {
-            emitter.views[view].visibility(&maps[view].q, (p, n), ndotl, plan.pcf, plan.bias)
+            maps[view]
+                .view
+                .visibility(&maps[view].q, (p, n), ndotl, plan.pcf, plan.bias)
         } else {
             0.0
         };

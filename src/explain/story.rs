@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use glam::{DMat3, DVec3};
 
-use crate::clip::{outcode, ClipVertex, MAX_ATTRS, MAX_POLY};
+use crate::clip::{in_range, outcode, ClipVertex, MAX_ATTRS, MAX_POLY};
 use crate::error::{Error, Location, Result};
 use crate::light::{Coefficients, ShadingLight};
 use crate::overlay::Projector;
@@ -346,7 +346,7 @@ impl Vertices {
                 attrs: attrs[k],
             });
             let mut out = [input[0]; MAX_POLY];
-            let n = if input.iter().any(|c| !c.pos.is_finite()) {
+            let n = if !input.iter().all(|c| in_range(c, self.na)) {
                 0
             } else {
                 proj.vol.clip(&input, or, self.na, &mut out)

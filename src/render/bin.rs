@@ -5,7 +5,7 @@
 //!
 //! What it does not do: coverage or shading (module `fill`).
 
-use crate::clip::{ClipVertex, MAX_ATTRS, MAX_POLY};
+use crate::clip::{in_range, ClipVertex, MAX_ATTRS, MAX_POLY};
 use crate::raster::{first_row, is_front, signed_area2, Point};
 
 use super::fill::{Mode, Stage, Which};
@@ -165,7 +165,7 @@ impl Stage<'_> {
                 attrs: v.attrs_of(o, self.ctx, i),
             }
         });
-        if input.iter().any(|c| !c.pos.is_finite()) {
+        if !input.iter().all(|c| in_range(c, na)) {
             return;
         }
         let mut out = [input[0]; MAX_POLY];

@@ -143,6 +143,11 @@ pub struct Stats {
     /// and the milliseconds of its depth passes and look-ups (part of
     /// `shadow_ms`).
     pub shadow_light_ms: Vec<(usize, f64)>,
+    /// Per shadow-casting light, in scene order: its index and the side
+    /// in texels of each depth map its pass rendered (a light without
+    /// `shadow_map` sizes them to its receivers; views no receiver uses
+    /// are not rendered and not listed).
+    pub shadow_map_sides: Vec<(usize, Vec<u32>)>,
     /// Milliseconds box-filtering the samples of a supersampled render
     /// (0 without supersampling).
     pub supersample_ms: f64,
@@ -237,15 +242,18 @@ impl LightMask {
 
     /// The light's depth maps as one 8-bit grey image (views side by side,
     /// at most six to a row): black near the light, white far or empty.
-    /// `None` when the maps were not kept.
+    /// Maps sized to their receivers differ in size: each is put at the
+    /// top left of a cell the largest map's size, the rest of the cell
+    /// white. `None` when the maps were not kept.
     #[cfg(feature = "png")]
     #[must_use]
     pub fn depth_image(&self) -> Option<image::GrayImage> {
-        let size = self.depth_maps.first()?.size;
+        let size = self.depth_maps.iter().map(|m| m.size).max()?;
         let n = self.depth_maps.len() as u32;
         let cols = n.min(6);
         let rows = n.div_ceil(cols);
-        let mut img = image::GrayImage::new(size * cols, size * rows);
+        let mut img =
+            image::GrayImage::from_pixel(size * cols, size * rows, image::Luma([u8::MAX]));
         for (k, map) in self.depth_maps.iter().enumerate() {
             let (ox, oy) = ((k as u32 % cols) * size, (k as u32 / cols) * size);
             for (i, d) in map.depth.iter().enumerate() {

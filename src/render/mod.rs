@@ -253,6 +253,7 @@ impl Renderer {
                             pcf: 0,
                             bias: [0.0; 2],
                             emitters: Vec::new(),
+                            sized_to_receivers: false,
                         },
                     )
                 })
@@ -442,13 +443,14 @@ impl Renderer {
         // The previous frame's mask buffers are reused by the shadow pass.
         scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
         let mut light_ms = Vec::new();
+        let mut light_sides = Vec::new();
         if split {
             let fragment_masks = self.shadow_pass(
                 frame,
                 &scratch.normal,
                 lists.as_ref(),
                 &mut scratch.shadow,
-                &mut light_ms,
+                (&mut light_ms, &mut light_sides),
             );
             self.resolve(frame, &scratch.terms);
             if let Some(lists) = &mut lists {
@@ -494,6 +496,7 @@ impl Renderer {
             raster_ms: ms(t2, t3),
             shadow_ms: if split { ms(t4, t5) } else { 0.0 },
             shadow_light_ms: light_ms,
+            shadow_map_sides: light_sides,
             supersample_ms: 0.0,
             transparent_fragments: lists.as_ref().map_or(0, |l| l.len() as u64),
             transparency_ms: if self.transparent {

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 use crate::display::Display;
 use crate::light::unattenuated;
 use crate::scene::{Dither, Exposure, Gamma, LightKind, Scene, Shading};
-use crate::shadow_map::{default_map_size, LightPlan};
+use crate::shadow_map::{LightPlan, RECEIVER_SIZES};
 
 use super::casters::Casting;
 use super::Renderer;
@@ -448,7 +448,7 @@ fn shadow_pass(scene: &Scene, r: &Renderer, i: usize) -> PlanEntry {
             true,
             format!(
                 "shadows = true: {}, pcf {}, bias [{}, {}]",
-                views(light, plan, r),
+                views(light, plan),
                 plan.pcf,
                 plan.bias[0],
                 plan.bias[1]
@@ -458,7 +458,7 @@ fn shadow_pass(scene: &Scene, r: &Renderer, i: usize) -> PlanEntry {
 }
 
 /// A light plan's views, their size and why that size.
-fn views(light: &crate::scene::Light, plan: &LightPlan, r: &Renderer) -> String {
+fn views(light: &crate::scene::Light, plan: &LightPlan) -> String {
     let size = plan
         .emitters
         .iter()
@@ -481,20 +481,15 @@ fn views(light: &crate::scene::Light, plan: &LightPlan, r: &Renderer) -> String 
             plan.emitters.len()
         ),
     };
-    let why = match light.shadow.map_size {
-        Some(s) => format!("shadow_map = {s}"),
+    match light.shadow.map_size {
+        Some(s) => format!("{what} of {size}² texels (shadow_map = {s})"),
         None => {
-            let (w, h) = (r.width, r.height);
-            let raw = 2 * w.max(h);
-            let clamped = if default_map_size(w, h) == raw {
-                String::new()
-            } else {
-                format!(", clamped to 1024..=8192: {}", default_map_size(w, h))
-            };
-            format!("the default 2·max({w}, {h}) = {raw}{clamped}")
+            let (lo, hi) = RECEIVER_SIZES;
+            format!(
+                "{what} sized to the receivers after the camera pass: each view's texel no larger than the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side"
+            )
         }
-    };
-    format!("{what} of {size}² texels ({why})")
+    }
 }
 
 fn transparency(scene: &Scene, r: &Renderer) -> PlanEntry {

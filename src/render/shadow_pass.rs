@@ -50,14 +50,15 @@ impl Renderer {
     /// `lists` (returned, in the same order as `frame.masks`). A light
     /// nothing can cast a shadow from (module `casters`) has no depth
     /// pass: its look-ups read an empty map, which is lit. Each light's
-    /// time is pushed to `light_ms`.
+    /// time is pushed to `light_ms`, the sides of the maps it rendered to
+    /// `light_sides`.
     pub(super) fn shadow_pass(
         &self,
         frame: &mut Frame,
         normal: &[[f32; 3]],
         lists: Option<&FragmentLists<Fragment>>,
         scratch: &mut ShadowScratch,
-        light_ms: &mut Vec<(usize, f64)>,
+        (light_ms, light_sides): (&mut Vec<(usize, f64)>, &mut Vec<(usize, Vec<u32>)>),
     ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
         let ShadowScratch {
@@ -97,10 +98,18 @@ impl Renderer {
                 depth_maps: Vec::new(),
             };
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            let mut sides = Vec::new();
             for emitter in &plan.emitters {
                 self.incidence(emitter, &mut rx);
                 let used = views_used(&rx);
-                for (vi, view) in emitter.views.iter().enumerate() {
+                let sized;
+                let views = if plan.sized_to_receivers {
+                    sized = self.sized_views(emitter, plan.pcf, &rx);
+                    &sized
+                } else {
+                    &emitter.views
+                };
+                for (vi, view) in views.iter().enumerate() {
                     // A view no receiver is looked up in (a cube face
                     // toward the sky) is left out: its look-ups would add
                     // nothing. Kept when its depth map is asked for.
@@ -108,6 +117,7 @@ impl Renderer {
                         continue;
                     }
                     let deep = if casts {
+                        sides.push(view.size);
                         depth_pass(
                             &self.objects,
                             view,
@@ -142,6 +152,7 @@ impl Renderer {
                 tint: sums.frag_light.tint(),
             });
             light_ms.push((plan.light, t0.elapsed().as_secs_f64() * 1e3));
+            light_sides.push((plan.light, sides));
         }
         fragment_masks
     }
@@ -199,6 +210,65 @@ impl Renderer {
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(&rx.frags) {
             *o = lit_at(p, n);
         }
+    }
+
+    /// The emitter's views, each rebuilt at the size its receivers need:
+    /// a texel no larger than the camera pixel's footprint at any receiver
+    /// looked up in it (the pixel's world size at the receiver's depth,
+    /// 2·tan(fov/2)·depth / height), within [`shadow_map::RECEIVER_SIZES`].
+    /// A view no receiver is looked up in gets the smallest size. The
+    /// maximum is taken per row in parallel, then over the rows: exact,
+    /// so the same on any number of threads.
+    fn sized_views(
+        &self,
+        emitter: &shadow_map::EmitterPlan,
+        pcf: u32,
+        rx: &Receivers<'_>,
+    ) -> Vec<LightView> {
+        const MAX_VIEWS: usize = 6;
+        debug_assert!(emitter.views.len() <= MAX_VIEWS);
+        let w = self.width as usize;
+        let (eye, forward) = (self.rays.eye, self.rays.forward);
+        let pixel_at_1 = 2.0 * self.rays.up.length() / f64::from(self.height);
+        let need = |p: DVec3, face: u8| -> f64 {
+            let footprint = pixel_at_1 * (p - eye).dot(forward);
+            emitter
+                .views
+                .get(usize::from(face))
+                .map_or(0.0, |v| v.size_for(p, footprint))
+        };
+        let mut rows = vec![[0.0f64; MAX_VIEWS]; self.height as usize];
+        let (points, lit) = (rx.points, &**rx.lit);
+        parallel::rows(&mut rows, 1, self.threads, |y0, out| {
+            for (k, row) in out.iter_mut().enumerate() {
+                let y = y0 + k;
+                for i in y * w..(y + 1) * w {
+                    let (ndotl, face) = lit[i];
+                    if let (Some(p), true) = (points[i], ndotl > 0.0) {
+                        let f = usize::from(face) % MAX_VIEWS;
+                        row[f] = row[f].max(need(p, face));
+                    }
+                }
+            }
+        });
+        let mut most = [0.0f64; MAX_VIEWS];
+        for row in &rows {
+            for (m, r) in most.iter_mut().zip(row) {
+                *m = m.max(*r);
+            }
+        }
+        for (&(ndotl, face), &(p, _)) in rx.frag_lit.iter().zip(&rx.frags) {
+            if ndotl > 0.0 {
+                let f = usize::from(face) % MAX_VIEWS;
+                most[f] = most[f].max(need(p, face));
+            }
+        }
+        emitter
+            .views
+            .iter()
+            .zip(most)
+            .map(|(v, m)| v.resized(LightView::receiver_size(m), pcf))
+            .collect()
     }
 
     /// One view's look-ups, added with the emitter's weight to the light's

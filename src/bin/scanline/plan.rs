@@ -66,11 +66,34 @@ pub fn with_costs(
     let mut out = String::from("plan (what ran, what it cost):\n");
     for (e, label) in plan.entries.iter().zip(&labels) {
         let ms = cost(e).map_or_else(String::new, |ms| format!("{ms:.2} ms"));
+        let sides = match (e.pass, e.light, e.runs) {
+            (PlanPass::ShadowPass, Some(l), true) => stats
+                .shadow_map_sides
+                .iter()
+                .find(|(k, _)| *k == l)
+                .map_or_else(String::new, |(_, s)| rendered(s)),
+            _ => String::new(),
+        };
         out.push_str(&format!(
-            "  {}  {label:<width$}  {ms:>10}  {}\n",
+            "  {}  {label:<width$}  {ms:>10}  {}{sides}\n",
             if e.runs { "runs" } else { "skip" },
             e.reason
         ));
     }
     out
+}
+
+/// The maps a light's pass rendered, for `--stats`: `; rendered 1 map of
+/// 4472²` or `; rendered 5 maps of 464² to 1928²`.
+fn rendered(sides: &[u32]) -> String {
+    let (Some(lo), Some(hi)) = (sides.iter().min(), sides.iter().max()) else {
+        return "; rendered no map".to_string();
+    };
+    let n = sides.len();
+    let maps = if n == 1 { "map" } else { "maps" };
+    if lo == hi {
+        format!("; rendered {n} {maps} of {lo}²")
+    } else {
+        format!("; rendered {n} {maps} of {lo}² to {hi}²")
+    }
 }
