@@ -32,6 +32,9 @@ struct Receivers<'a> {
     frags: Vec<(DVec3, DVec3)>,
     lit: &'a mut Vec<(f64, u8)>,
     frag_lit: Vec<(f64, u8)>,
+    /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
+    /// the view named in `lit`), ascending.
+    by_view: &'a mut Vec<Vec<u32>>,
 }
 
 /// One light's mask over the pixels and the fragments as it is summed
@@ -68,6 +71,7 @@ impl Renderer {
             verts,
             bins,
             spare_masks,
+            by_view,
         } = scratch;
         self.visible_points(&frame.depth, points);
         let frags = self.fragment_receivers(lists);
@@ -78,6 +82,7 @@ impl Renderer {
             frag_lit: vec![(0.0, 0); frags.len()],
             frags,
             lit,
+            by_view,
         };
         let mut fragment_masks = Vec::new();
         for (plan, casting) in self.shadows.iter().zip(&self.casting) {
@@ -210,6 +215,17 @@ impl Renderer {
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(&rx.frags) {
             *o = lit_at(p, n);
         }
+        rx.by_view.resize_with(emitter.views.len(), Vec::new);
+        for list in rx.by_view.iter_mut() {
+            list.clear();
+        }
+        for (i, &(ndotl, face)) in rx.lit.iter().enumerate() {
+            if ndotl > 0.0 {
+                if let Some(list) = rx.by_view.get_mut(usize::from(face)) {
+                    list.push(i as u32);
+                }
+            }
+        }
     }
 
     /// The emitter's views, each rebuilt at the size its receivers need:
@@ -227,7 +243,6 @@ impl Renderer {
     ) -> Vec<LightView> {
         const MAX_VIEWS: usize = 6;
         debug_assert!(emitter.views.len() <= MAX_VIEWS);
-        let w = self.width as usize;
         let (eye, forward) = (self.rays.eye, self.rays.forward);
         let pixel_at_1 = 2.0 * self.rays.up.length() / f64::from(self.height);
         let need = |p: DVec3, face: u8| -> f64 {
@@ -237,25 +252,25 @@ impl Renderer {
                 .get(usize::from(face))
                 .map_or(0.0, |v| v.size_for(p, footprint))
         };
-        let mut rows = vec![[0.0f64; MAX_VIEWS]; self.height as usize];
-        let (points, lit) = (rx.points, &**rx.lit);
-        parallel::rows(&mut rows, 1, self.threads, |y0, out| {
-            for (k, row) in out.iter_mut().enumerate() {
-                let y = y0 + k;
-                for i in y * w..(y + 1) * w {
-                    let (ndotl, face) = lit[i];
-                    if let (Some(p), true) = (points[i], ndotl > 0.0) {
-                        let f = usize::from(face) % MAX_VIEWS;
-                        row[f] = row[f].max(need(p, face));
+        let points = rx.points;
+        let mut most = [0.0f64; MAX_VIEWS];
+        for (face, list) in rx.by_view.iter().enumerate().take(MAX_VIEWS) {
+            // The largest per chunk of the list in parallel, then over
+            // the chunks: exact, whatever the split.
+            let mut chunks = vec![0.0f64; self.threads.clamp(1, list.len().max(1))];
+            let per = list.len().div_ceil(chunks.len()).max(1);
+            parallel::rows(&mut chunks, 1, self.threads, |c0, out| {
+                for (k, m) in out.iter_mut().enumerate() {
+                    let start = ((c0 + k) * per).min(list.len());
+                    let end = (start + per).min(list.len());
+                    for &i in &list[start..end] {
+                        if let Some(p) = points[i as usize] {
+                            *m = m.max(need(p, face as u8));
+                        }
                     }
                 }
-            }
-        });
-        let mut most = [0.0f64; MAX_VIEWS];
-        for row in &rows {
-            for (m, r) in most.iter_mut().zip(row) {
-                *m = m.max(*r);
-            }
+            });
+            most[face] = chunks.iter().copied().fold(0.0, f64::max);
         }
         for (&(ndotl, face), &(p, _)) in rx.frag_lit.iter().zip(&rx.frags) {
             if ndotl > 0.0 {
@@ -274,7 +289,6 @@ impl Renderer {
     /// One view's look-ups, added with the emitter's weight to the light's
     /// sums: every pixel and fragment whose point this view covers.
     fn look_up_view(&self, at: &ViewLookup<'_>, rx: &Receivers<'_>, sums: &mut MaskSums) {
-        let w = self.width as usize;
         let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
         // An empty map (no depth pass: nothing casts) is lit everywhere,
         // as `visibility` finds a map nothing was drawn into: k/k = 1.
@@ -301,39 +315,31 @@ impl Renderer {
         };
         let (points, lit) = (rx.points, &**rx.lit);
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
+        // The pixels looked up in this view, ascending; each value is
+        // computed in parallel chunks of the list, then added in order.
+        let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
+        let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
         if at.deep.is_none() && !self.tinted {
             // Nothing transparent in this view: the plain masks.
-            let weight = at.weight;
-            let rows = |y0: usize, out: &mut [f32]| {
-                for (k, m) in out.iter_mut().enumerate() {
-                    let i = y0 * w + k;
-                    let (ndotl, face) = lit[i];
-                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
-                        continue;
-                    };
-                    if usize::from(face) == vi {
-                        let pn = normal(i);
-                        *m += weight * visibility(p, pn, ndotl);
-                    }
+            let mut vals = vec![0.0f32; list.len()];
+            parallel::rows(&mut vals, 1, self.threads, |k0, out| {
+                for (v, &i) in out.iter_mut().zip(&list[k0..]) {
+                    let i = i as usize;
+                    *v = visibility(point(i), normal(i), lit[i].0);
                 }
-            };
-            parallel::rows(&mut sums.mask, w, self.threads, rows);
+            });
+            for (&i, v) in list.iter().zip(&vals) {
+                sums.mask[i as usize] += at.weight * v;
+            }
         } else {
-            let mut got = vec![(0.0f64, DVec3::ZERO); lit.len()];
-            let rows = |y0: usize, out: &mut [(f64, DVec3)]| {
-                for (k, g) in out.iter_mut().enumerate() {
-                    let i = y0 * w + k;
-                    let (ndotl, face) = lit[i];
-                    let (Some(p), true) = (points[i], ndotl > 0.0) else {
-                        continue;
-                    };
-                    if usize::from(face) == vi {
-                        *g = look(p, normal(i), ndotl);
-                    }
+            let mut got = vec![(0.0f64, DVec3::ZERO); list.len()];
+            parallel::rows(&mut got, 1, self.threads, |k0, out| {
+                for (g, &i) in out.iter_mut().zip(&list[k0..]) {
+                    let i = i as usize;
+                    *g = look(point(i), normal(i), lit[i].0);
                 }
-            };
-            parallel::rows(&mut got, w, self.threads, rows);
-            sums.light.add(&mut sums.mask, &got, at.weight);
+            });
+            sums.light.add_at(&mut sums.mask, list, &got, at.weight);
         }
         if !rx.frags.is_empty() {
             let mut got = vec![(0.0f64, DVec3::ZERO); rx.frags.len()];
@@ -403,7 +409,6 @@ pub(super) struct FragmentMask {
     pub(super) tint: Vec<[f32; 3]>,
 }
 
-/// The accumulated light through transparent occluders of a tinted scene:
 /// The emitter's views some receiver (pixel or fragment) is looked up
 /// in, as bits: those where N·L > 0 named the view (see `incidence`).
 fn views_used(rx: &Receivers<'_>) -> u64 {
@@ -436,6 +441,26 @@ impl Light {
         let w64 = f64::from(weight);
         for (i, (m, (t, rgb))) in mask.iter_mut().zip(got).enumerate() {
             *m += weight * (*t as f32);
+            if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
+                *p += w64 * t;
+                *c += *rgb * w64;
+            }
+        }
+    }
+
+    /// [`Light::add`] of the look-ups `got` of the receivers `at` only
+    /// (the others' look-ups would add 0).
+    pub(super) fn add_at(
+        &mut self,
+        mask: &mut [f32],
+        at: &[u32],
+        got: &[(f64, DVec3)],
+        weight: f32,
+    ) {
+        let w64 = f64::from(weight);
+        for (&i, (t, rgb)) in at.iter().zip(got) {
+            let i = i as usize;
+            mask[i] += weight * (*t as f32);
             if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
                 *p += w64 * t;
                 *c += *rgb * w64;
@@ -605,6 +630,7 @@ pub(super) struct ShadowScratch {
     bins: Vec<Bins>,
     /// The previous frame's mask buffers, to be filled again.
     pub(super) spare_masks: Vec<Vec<f32>>,
+    by_view: Vec<Vec<u32>>,
 }
 
 /// The world-space bounds of every object's vertices.
