@@ -39,9 +39,17 @@ use crate::error::{Error, Location, Result};
 #[inline]
 #[must_use]
 pub fn to_byte(v: f32) -> u8 {
-    // v·255 is exact in f64 and so is + 0.5; truncation is the floor, so
-    // this is round-half-up without a libm call. NaN becomes 0.
-    (f64::from(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+    // p = 255·v is exact in f64 (24 + 8 bits) and never a tie: p = k + ½
+    // would need v = (2k + 1)/510, which no float is. So rounding p to
+    // the nearest integer is round-half-up. Adding 1.5·2⁵² rounds it so
+    // (the sum's unit in the last place is 1) and leaves the integer in
+    // the low mantissa bits: no float-to-integer conversion, and the loop
+    // over an image vectorises. `max` before `min` sends NaN to 0. Checked
+    // against floor(p + ½) for all 2³² bit patterns once; the unit test
+    // checks a spread of them and every boundary.
+    const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5·2^52
+    let p = f64::from(v.max(0.0).min(1.0)) * 255.0;
+    (p + ROUND).to_bits() as u8
 }
 
 /// How hard the PNG encoder works: the decoded pixels are the same for
@@ -451,6 +459,35 @@ pub fn save_gray_png(img: &image::GrayImage, path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The definition: floor(255·clamp(v) + ½) in f64.
+    fn by_floor(v: f32) -> u8 {
+        (f64::from(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+    }
+
+    #[test]
+    fn to_byte_is_round_half_up_of_255_v() {
+        // A spread of bit patterns over all of f32 (negative, NaN,
+        // infinite, subnormal included) ...
+        let mut b = 0u32;
+        loop {
+            let v = f32::from_bits(b);
+            assert_eq!(to_byte(v), by_floor(v), "{v:e} ({b:#x})");
+            match b.checked_add(40_961) {
+                Some(n) => b = n,
+                None => break,
+            }
+        }
+        // ... and the floats on either side of every boundary (k + ½)/255.
+        for k in 0..255u32 {
+            let t = (f64::from(k) + 0.5) / 255.0;
+            let c = (t as f32).to_bits();
+            for bits in c - 4..=c + 4 {
+                let v = f32::from_bits(bits);
+                assert_eq!(to_byte(v), by_floor(v), "{v:e} near {t}");
+            }
+        }
+    }
 
     #[test]
     fn bytes_round_to_nearest() {

@@ -232,8 +232,22 @@ impl Display {
     #[cfg(feature = "png")]
     #[must_use]
     pub fn apply(&self, width: u32, height: u32, color: &[[f32; 3]]) -> DisplayImage {
+        self.apply_threads(width, height, color, 1)
+    }
+
+    /// [`Display::apply`] on `threads` threads where the stage is the
+    /// default one (byte = round(255·I)); the same bytes for any number.
+    #[cfg(feature = "png")]
+    #[must_use]
+    pub fn apply_threads(
+        &self,
+        width: u32,
+        height: u32,
+        color: &[[f32; 3]],
+        threads: usize,
+    ) -> DisplayImage {
         if self.inner.plain {
-            return DisplayImage::Rgb8(plain_rgb8(width, height, color));
+            return DisplayImage::Rgb8(plain_rgb8(width, height, color, threads));
         }
         let values = self.stored_values(width, height, color);
         if self.bit_depth() == 16 {
@@ -255,14 +269,18 @@ impl Display {
 /// ([`to_byte`](crate::to_byte)), straight into the image's buffer: no level
 /// search, no table, no intermediate values.
 #[cfg(feature = "png")]
-fn plain_rgb8(width: u32, height: u32, color: &[[f32; 3]]) -> RgbImage {
+fn plain_rgb8(width: u32, height: u32, color: &[[f32; 3]], threads: usize) -> RgbImage {
     let npix = width as usize * height as usize;
     let mut bytes = vec![0u8; npix * 3];
-    for (o, px) in bytes.chunks_exact_mut(3).zip(color) {
-        o[0] = crate::output::to_byte(px[0]);
-        o[1] = crate::output::to_byte(px[1]);
-        o[2] = crate::output::to_byte(px[2]);
-    }
+    // One flat run of channels: the loop vectorises. Rows split over the
+    // threads (each byte depends on its own channel only).
+    let flat = color.as_flattened();
+    let row = width as usize * 3;
+    crate::parallel::rows(&mut bytes, row, threads, |y0, out| {
+        for (o, v) in out.iter_mut().zip(&flat[(y0 * row).min(flat.len())..]) {
+            *o = crate::output::to_byte(*v);
+        }
+    });
     RgbImage::from_raw(width, height, bytes).unwrap_or_else(|| RgbImage::new(width, height))
 }
 

@@ -209,7 +209,8 @@ impl Frame {
     #[cfg(feature = "png")]
     #[must_use]
     pub fn to_display_image(&self) -> DisplayImage {
-        self.display.apply(self.width, self.height, &self.color)
+        self.display
+            .apply_threads(self.width, self.height, &self.color, self.stats.threads)
     }
 
     /// The colour through the display stage as 8-bit RGB (a 16-bit display
