@@ -48,6 +48,7 @@ pub fn to_byte(v: f32) -> u8 {
     // against floor(p + ½) for all 2³² bit patterns once; the unit test
     // checks a spread of them and every boundary.
     const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5·2^52
+    #[allow(clippy::manual_clamp)] // clamp would keep NaN
     let p = f64::from(v.max(0.0).min(1.0)) * 255.0;
     (p + ROUND).to_bits() as u8
 }

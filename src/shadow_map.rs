@@ -649,7 +649,7 @@ impl LightView {
     #[must_use]
     pub fn receiver_size(needed: f64) -> u32 {
         let (lo, hi) = RECEIVER_SIZES;
-        if !(needed <= f64::from(hi)) {
+        if needed.is_nan() || needed > f64::from(hi) {
             return hi; // NaN or beyond: the largest
         }
         let n = (needed.ceil() as u32).div_ceil(8) * 8;
@@ -783,7 +783,7 @@ impl LightView {
                 // Only the depth along the view (the matrix's last row).
                 let m = &self.matrix;
                 let w = m.x_axis.w * p.x + m.y_axis.w * p.y + m.z_axis.w * p.z + m.w_axis.w;
-                if !(w > 0.0) {
+                if w.is_nan() || w <= 0.0 {
                     return None;
                 }
                 self.texel * w

@@ -22,6 +22,9 @@ use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
 use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
 
+/// A light's index and the sides of the maps its pass rendered.
+type LightSides = (usize, Vec<u32>);
+
 /// Who receives light: the visible opaque point and normal of every
 /// pixel, and the transparent fragments with their own points and
 /// normals; and, per emitter, N·L at each and which view it is looked up
@@ -61,7 +64,7 @@ impl Renderer {
         normal: &[[f32; 3]],
         lists: Option<&FragmentLists<Fragment>>,
         scratch: &mut ShadowScratch,
-        (light_ms, light_sides): (&mut Vec<(usize, f64)>, &mut Vec<(usize, Vec<u32>)>),
+        (light_ms, light_sides): (&mut Vec<(usize, f64)>, &mut Vec<LightSides>),
     ) -> Vec<FragmentMask> {
         let (w, h) = (self.width as usize, self.height as usize);
         let ShadowScratch {

@@ -8,6 +8,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod huge_pages;
+
+/// Large buffers on huge pages (module `huge_pages`).
+#[global_allocator]
+static ALLOCATOR: huge_pages::HugePages = huge_pages::HugePages;
+
 /// `println!` for the commands' standard output, without its panic: a
 /// closed pipe (`| head`) ends the output quietly, any other write error
 /// (a full disk) is reported once, in one line, with exit 2.
