@@ -401,3 +401,28 @@ fn the_library_reads_time_only_through_its_clock() {
         .collect();
     assert!(bad.is_empty(), "std::time::Instant in {bad:?}");
 }
+
+/// `unsafe` is fenced into one module, the command's allocator
+/// (`src/bin/scanline/huge_pages.rs`, README "Benchmarks"): no other file
+/// under `src/` or `web/src/` has an `unsafe` block, function, impl or
+/// attribute allowing it (comments and strings aside, by `code_of`).
+#[test]
+fn unsafe_is_only_in_the_commands_allocator() {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&here.join("src"), &mut files);
+    rust_files(&here.join("web").join("src"), &mut files);
+    let fence = here.join("src/bin/scanline/huge_pages.rs");
+    assert!(files.contains(&fence), "{} is gone", fence.display());
+    let bad: Vec<String> = files
+        .iter()
+        .filter(|f| **f != fence)
+        .filter(|f| {
+            let code = code_of(&std::fs::read_to_string(f).unwrap());
+            code.split(|c: char| !is_ident(c))
+                .any(|w| w == "unsafe" || w == "unsafe_code")
+        })
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(bad.is_empty(), "unsafe outside the allocator: {bad:?}");
+}
