@@ -62,14 +62,14 @@ material = "m"
 /// The README's formula, in bytes: 16 per sample (colour and depth), 16
 /// more per pixel when supersampled (the resolved frame), 59 per triangle
 /// of a closed mesh (its vertices, about half as many, included), and with
-/// shadow-casting lights 60 per sample for the receivers (visible point,
-/// N·L, normal), 16 per sample and light (mask and shading term), 40 per
+/// shadow-casting lights 64 per sample for the receivers (visible point,
+/// N·L, normal, and the per-view lists of them: at most one u32 each), 16 per sample and light (mask and shading term), 40 per
 /// triangle (the light view's vertex stage, reused view after view) and 4
 /// per texel of the largest light view (one map, reused too).
 fn formula(pixels: f64, samples: f64, triangles: f64, shadow_lights: f64, map: f64) -> f64 {
     let frame = 16.0 * pixels * samples + if samples > 1.0 { 16.0 * pixels } else { 0.0 };
     let shadows = if shadow_lights > 0.0 {
-        (60.0 + 16.0 * shadow_lights) * pixels * samples + 40.0 * triangles + 4.0 * map * map
+        (64.0 + 16.0 * shadow_lights) * pixels * samples + 40.0 * triangles + 4.0 * map * map
     } else {
         0.0
     };
@@ -81,8 +81,7 @@ fn peak_heap_follows_the_formula() {
     let _g = SERIAL.lock().unwrap();
     let px = 1920.0 * 1080.0;
     // (segments, rings, shadows, supersample): 1000 × 501 is 1,000,000
-    // triangles; the default light view is 2·max(width, height) samples
-    // square: 3840 at 1080p, 7680 supersampled 2 × 2.
+    // triangles; the light view is sized to its receivers.
     for (seg, rings, shadows, ss) in [
         (1000, 501, false, 1),
         (1000, 501, true, 1),
@@ -93,13 +92,22 @@ fn peak_heap_follows_the_formula() {
         let triangles = f64::from(2 * seg * (rings - 1));
         let (frame, peak) = peak_of(|| scanline::Renderer::new(&scene).unwrap().render());
         assert_eq!(frame.color.len(), 1920 * 1080);
-        let map = 3840.0 * f64::from(ss);
+        // The largest light view the pass rendered (sized to the
+        // receivers: no `shadow_map` is given).
+        let map = frame
+            .stats
+            .shadow_map_sides
+            .iter()
+            .flat_map(|(_, s)| s.iter().copied())
+            .max()
+            .map_or(0.0, f64::from);
+        assert_eq!(map > 0.0, shadows);
         let lights = if shadows { 1.0 } else { 0.0 };
         let expected = formula(px, f64::from(ss * ss), triangles, lights, map);
         let off = (peak as f64 - expected).abs();
         assert!(
             off <= 16.0 * 1024.0 * 1024.0,
-            "{seg} x {rings}, shadows {shadows}, supersample {ss}: peak {peak} B, formula {expected:.0} B"
+            "{seg} x {rings}, shadows {shadows}, supersample {ss}: peak {peak} B, formula {expected:.0} B (map {map}²)"
         );
     }
 }
