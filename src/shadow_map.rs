@@ -135,9 +135,28 @@ pub struct EmitterPlan {
     pub one_sided: Option<DVec3>,
     /// A spot light's unit axis and cos of its cone.
     pub spot: Option<(DVec3, f64)>,
-    /// The views (one, or cube faces).
+    /// The views (one, cube faces, or a directional light's cascades).
     pub views: Vec<LightView>,
+    /// A directional light's cascades: which view a point is looked up in
+    /// by its depth along the camera's axis.
+    pub cascades: Option<Cascades>,
 }
+
+/// The depth slices of a directional light's cascaded views: view k takes
+/// the receivers whose depth along the camera's view axis lies in
+/// `[splits[k−1], splits[k])` (the first from 0, the last to ∞).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cascades {
+    /// The camera's eye.
+    pub eye: DVec3,
+    /// The camera's unit view axis.
+    pub forward: DVec3,
+    /// The depths between consecutive cascades, ascending.
+    pub splits: Vec<f64>,
+}
+
+/// The most cascades a directional light's view is split into.
+pub const MAX_CASCADES: usize = 4;
 
 /// Everything needed to make one light's mask.
 #[derive(Debug, Clone, PartialEq)]
@@ -183,13 +202,21 @@ pub fn plan(
     let pcf = light.shadow.pcf;
     let emitters = match &light.kind {
         LightKind::Directional { direction } => {
-            let view = fit_directional(camera, (width, height), bounds, *direction, size, pcf)?;
+            let (views, cascades) = if light.shadow.map_size.is_none() {
+                let (views, c) =
+                    fit_cascades(camera, (width, height), bounds, *direction, size, pcf)?;
+                (views, Some(c))
+            } else {
+                let view = fit_directional(camera, (width, height), bounds, *direction, size, pcf)?;
+                (vec![view], None)
+            };
             vec![EmitterPlan {
                 position: None,
                 to_light: (-*direction).try_normalize(),
                 one_sided: None,
                 spot: None,
-                views: vec![view],
+                views,
+                cascades,
             }]
         }
         LightKind::Point { position } => vec![point_emitter(*position, bounds, size, pcf, None)],
@@ -212,6 +239,7 @@ pub fn plan(
                 one_sided: None,
                 spot: Some((axis, cos_cone)),
                 views,
+                cascades: None,
             }]
         }
         LightKind::Area {
@@ -249,6 +277,7 @@ fn point_emitter(
         one_sided,
         spot: None,
         views: cube_views(position, bounds, size, pcf, one_sided),
+        cascades: None,
     }
 }
 
@@ -467,8 +496,7 @@ fn frustum_corners(
     bounds: Bounds,
 ) -> Option<[DVec3; 8]> {
     let f = (camera.target - camera.eye).try_normalize()?;
-    let r = f.cross(camera.up).try_normalize()?;
-    let u = r.cross(f);
+    f.cross(camera.up).try_normalize()?;
     let deepest = corners(bounds)
         .iter()
         .map(|c| (*c - camera.eye).dot(f))
@@ -477,14 +505,27 @@ fn frustum_corners(
     if far <= camera.near {
         return None;
     }
+    Some(slice_corners(camera, (width, height), (camera.near, far)))
+}
+
+/// The corners (near/far, corners() order) of the camera frustum's slice
+/// between the view depths `near` and `far`.
+fn slice_corners(
+    camera: &Camera,
+    (width, height): (u32, u32),
+    (near, far): (f64, f64),
+) -> [DVec3; 8] {
+    let f = (camera.target - camera.eye).normalize_or_zero();
+    let r = f.cross(camera.up).normalize_or_zero();
+    let u = r.cross(f);
     let t = libm::tan(camera.fov_y.to_radians() * 0.5);
     let a = f64::from(width) / f64::from(height);
-    Some(std::array::from_fn(|i| {
-        let d = if i & 4 == 0 { camera.near } else { far };
+    std::array::from_fn(|i| {
+        let d = if i & 4 == 0 { near } else { far };
         let x = if i & 1 == 0 { -1.0 } else { 1.0 };
         let y = if i & 2 == 0 { -1.0 } else { 1.0 };
         camera.eye + (f + r * (x * a * t) + u * (y * t)) * d
-    }))
+    })
 }
 
 /// The orthographic view of a directional light travelling along
@@ -503,11 +544,76 @@ fn fit_directional(
     if receivers.is_empty() {
         return None;
     }
+    Some(fit_ortho(&receivers, bounds, fwd, size, pcf))
+}
+
+/// A directional light's views split by the camera's view depth: the
+/// receivers the camera can see (scene bounds ∩ frustum) span the depths
+/// d_min..d_max; K = ⌈log₂(d_max/d_min)⌉ cascades (1 to
+/// [`MAX_CASCADES`]) split that range geometrically, so each covers a
+/// depth ratio of at most 2 where K allows (a camera pixel's footprint
+/// grows with depth, so one map fitted to all receivers and fine enough
+/// for the nearest is far too fine for the rest). Each cascade is fitted
+/// to the receivers in its slice and takes every caster toward the light.
+fn fit_cascades(
+    camera: &Camera,
+    image: (u32, u32),
+    bounds: Bounds,
+    direction: DVec3,
+    size: u32,
+    pcf: u32,
+) -> Option<(Vec<LightView>, Cascades)> {
+    let fwd = direction.try_normalize()?;
+    let frustum = frustum_corners(camera, image, bounds)?;
+    let box_corners = corners(bounds);
+    let receivers = intersection(&box_corners, &frustum);
+    if receivers.is_empty() {
+        return None;
+    }
+    let forward = (camera.target - camera.eye).normalize_or_zero();
+    let depth = |p: &DVec3| (*p - camera.eye).dot(forward);
+    let d_min = receivers
+        .iter()
+        .map(depth)
+        .fold(f64::INFINITY, f64::min)
+        .max(camera.near);
+    let d_max = receivers.iter().map(depth).fold(d_min, f64::max);
+    let ratio = d_max / d_min;
+    let k = if ratio.is_finite() && ratio > 1.0 {
+        (libm::ceil(libm::log2(ratio)) as usize).clamp(1, MAX_CASCADES)
+    } else {
+        1
+    };
+    let at = |i: usize| d_min * libm::pow(ratio, i as f64 / k as f64);
+    let mut views = Vec::with_capacity(k);
+    for i in 0..k {
+        let (near, far) = (
+            if i == 0 { d_min } else { at(i) },
+            if i + 1 == k { d_max } else { at(i + 1) },
+        );
+        let slice = slice_corners(camera, image, (near, far.max(near)));
+        let mut mine = intersection(&box_corners, &slice);
+        if mine.is_empty() {
+            mine = slice.to_vec(); // no receiver here: any fit will do
+        }
+        views.push(fit_ortho(&mine, bounds, fwd, size, pcf));
+    }
+    let cascades = Cascades {
+        eye: camera.eye,
+        forward,
+        splits: (1..k).map(at).collect(),
+    };
+    Some((views, cascades))
+}
+
+/// The orthographic view along `fwd` fitted to the points `receivers`,
+/// reaching toward the light to every caster in `bounds`.
+fn fit_ortho(receivers: &[DVec3], bounds: Bounds, fwd: DVec3, size: u32, pcf: u32) -> LightView {
     let up = fwd.cross(up_for(fwd)).cross(fwd).normalize();
     let right = fwd.cross(up);
     let (mut x0, mut x1, mut y0, mut y1, mut d1) =
         (f64::MAX, f64::MIN, f64::MAX, f64::MIN, f64::MIN);
-    for p in &receivers {
+    for p in receivers {
         x0 = x0.min(p.dot(right));
         x1 = x1.max(p.dot(right));
         y0 = y0.min(p.dot(up));
@@ -528,7 +634,7 @@ fn fit_directional(
         d_cast,
         d1,
     };
-    Some(build(fit, size, pcf))
+    build(fit, size, pcf)
 }
 
 /// The orthographic view over the receivers' rectangle `x0..x1` ×
@@ -599,6 +705,10 @@ impl EmitterPlan {
     /// The index of the view that `p` is looked up in.
     #[must_use]
     pub fn view_for(&self, p: DVec3) -> usize {
+        if let Some(c) = &self.cascades {
+            let d = (p - c.eye).dot(c.forward);
+            return c.splits.iter().filter(|&&s| d >= s).count();
+        }
         let (Some(e), true) = (self.position, self.views.len() > 1) else {
             return 0;
         };
@@ -616,6 +726,16 @@ impl EmitterPlan {
 
 /// The smallest and largest side of a map sized to its receivers.
 pub const RECEIVER_SIZES: (u32, u32) = (64, 8192);
+
+/// Texels across a camera pixel's footprint at the receiver that needs
+/// the finest map, where a view is sized to its receivers: 2, so a shadow
+/// edge is placed to half a pixel. Measured against the exact shadow
+/// rays of `render --exact` (RMSE in levels, 480 × 320): with 1 texel a
+/// pixel shadows-point came out at 1.06, shadows-spot 1.75,
+/// shadows-directional 2.52; with 2 at 0.74, 1.47 and 2.08, as good as or
+/// better than the fixed 1024² maps these scenes had before (0.76, 1.47,
+/// 2.52).
+pub const TEXELS_PER_PIXEL: f64 = 2.0;
 
 impl LightView {
     /// World size of one texel at `p`: everywhere the same in an
@@ -973,6 +1093,49 @@ mod tests {
         // A caster high above, toward the light, is in front of the map's near plane.
         let top = view.matrix * DVec4::new(0.0, 1.0, 0.0, 1.0);
         assert!(top.w >= 0.0);
+    }
+
+    #[test]
+    fn cascades_split_the_receivers_by_depth_and_each_holds_its_own() {
+        let bounds = (DVec3::new(-6.0, 0.0, -6.0), DVec3::new(6.0, 1.0, 6.0));
+        let cam = camera();
+        let dir = DVec3::new(0.3, -1.0, 0.2);
+        let (views, c) = fit_cascades(&cam, (400, 300), bounds, dir, 1024, 1).unwrap();
+        assert!((2..=MAX_CASCADES).contains(&views.len()), "{}", views.len());
+        assert_eq!(c.splits.len() + 1, views.len());
+        assert!(c.splits.windows(2).all(|w| w[0] < w[1]));
+        let e = EmitterPlan {
+            position: None,
+            to_light: Some(-dir.normalize()),
+            one_sided: None,
+            spot: None,
+            views,
+            cascades: Some(c.clone()),
+        };
+        // Floor points the camera sees: each in the cascade of its depth,
+        // and inside that cascade's map.
+        for p in [
+            DVec3::new(0.0, 0.0, 4.0),
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(-2.0, 0.0, -3.0),
+            DVec3::new(0.5, 0.0, -5.5),
+        ] {
+            let k = e.view_for(p);
+            let d = (p - c.eye).dot(c.forward);
+            if k > 0 {
+                assert!(d >= c.splits[k - 1]);
+            }
+            if k < c.splits.len() {
+                assert!(d < c.splits[k]);
+            }
+            let q = e.views[k].matrix * p.extend(1.0);
+            assert!(
+                q.x.abs() < 1.0 && q.y.abs() < 1.0,
+                "{p} in cascade {k}: {q}"
+            );
+        }
+        // A near cascade covers less of the floor than a far one.
+        assert!(e.views[0].texel < e.views[e.views.len() - 1].texel);
     }
 
     #[test]

@@ -468,9 +468,18 @@ fn views(light: &crate::scene::Light, plan: &LightPlan) -> String {
         .unwrap_or(0);
     let total: usize = plan.emitters.iter().map(|e| e.views.len()).sum();
     let what = match &light.kind {
-        LightKind::Directional { .. } => {
-            "one orthographic view fitted to the receivers in view".to_string()
-        }
+        LightKind::Directional { .. } => match plan.emitters.first().and_then(|e| e.cascades.as_ref()) {
+            Some(c) if !c.splits.is_empty() => format!(
+                "{} orthographic cascades fitted to the receivers in view, split at camera depths {}",
+                c.splits.len() + 1,
+                c.splits
+                    .iter()
+                    .map(|d| format!("{d:.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            _ => "one orthographic view fitted to the receivers in view".to_string(),
+        },
         LightKind::Spot { cone, .. } if *cone <= 80.0 => {
             format!("one perspective view along the axis (cone {cone}° ≤ 80°)")
         }
@@ -486,7 +495,7 @@ fn views(light: &crate::scene::Light, plan: &LightPlan) -> String {
         None => {
             let (lo, hi) = RECEIVER_SIZES;
             format!(
-                "{what} sized to the receivers after the camera pass: each view's texel no larger than the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side"
+                "{what}, sized to the receivers after the camera pass: each view's texel at most half the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side"
             )
         }
     }

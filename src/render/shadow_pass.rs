@@ -232,9 +232,10 @@ impl Renderer {
     }
 
     /// The emitter's views, each rebuilt at the size its receivers need:
-    /// a texel no larger than the camera pixel's footprint at any receiver
-    /// looked up in it (the pixel's world size at the receiver's depth,
-    /// 2·tan(fov/2)·depth / height), within [`shadow_map::RECEIVER_SIZES`].
+    /// [`shadow_map::TEXELS_PER_PIXEL`] texels across the camera pixel's
+    /// footprint at every receiver looked up in it (the pixel's world size
+    /// at the receiver's depth, 2·tan(fov/2)·depth / height), within
+    /// [`shadow_map::RECEIVER_SIZES`].
     /// A view no receiver is looked up in gets the smallest size. The
     /// maximum is taken per row in parallel, then over the rows: exact,
     /// so the same on any number of threads.
@@ -249,7 +250,7 @@ impl Renderer {
         let (eye, forward) = (self.rays.eye, self.rays.forward);
         let pixel_at_1 = 2.0 * self.rays.up.length() / f64::from(self.height);
         let need = |p: DVec3, face: u8| -> f64 {
-            let footprint = pixel_at_1 * (p - eye).dot(forward);
+            let footprint = pixel_at_1 * (p - eye).dot(forward) / shadow_map::TEXELS_PER_PIXEL;
             emitter
                 .views
                 .get(usize::from(face))
