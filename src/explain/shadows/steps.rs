@@ -100,9 +100,13 @@ impl Shown<'_> {
             num(plan.bias[1])
         ));
         let views = match (&light.kind, emitter.views.len()) {
-            (LightKind::Directional { .. }, _) => {
+            (LightKind::Directional { .. }, 1) => {
                 "one orthographic view fitted to what the camera sees".to_string()
             }
+            (LightKind::Directional { .. }, n) => format!(
+                "{n} orthographic cascades by camera depth, each fitted to what the camera sees in its slice; shown: cascade {}",
+                self.lookup.as_ref().map_or(0, |l| l.view)
+            ),
             (_, 1) => "one perspective view along the spot's axis".to_string(),
             (_, n) => format!("{n} cube faces around the light"),
         };
