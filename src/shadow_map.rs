@@ -724,8 +724,11 @@ impl EmitterPlan {
     }
 }
 
-/// The smallest and largest side of a map sized to its receivers.
-pub const RECEIVER_SIZES: (u32, u32) = (64, 8192);
+/// The smallest and largest side of a map sized to its receivers. The
+/// floor is the old default's, 1024: below it a map costs next to nothing
+/// (4 MiB, a few milliseconds to fill), and a small image then gets its
+/// shadow edges placed far finer than half a pixel, as it did before.
+pub const RECEIVER_SIZES: (u32, u32) = (1024, 8192);
 
 /// Texels across a camera pixel's footprint at the receiver that needs
 /// the finest map, where a view is sized to its receivers: 2, so a shadow
@@ -1042,7 +1045,8 @@ mod tests {
     #[test]
     fn receiver_sizes_round_up_to_eight_within_the_bounds() {
         assert_eq!(LightView::receiver_size(0.0), RECEIVER_SIZES.0);
-        assert_eq!(LightView::receiver_size(1000.2), 1008);
+        assert_eq!(LightView::receiver_size(1000.2), RECEIVER_SIZES.0);
+        assert_eq!(LightView::receiver_size(2000.2), 2008);
         assert_eq!(LightView::receiver_size(1e9), RECEIVER_SIZES.1);
         assert_eq!(LightView::receiver_size(f64::NAN), RECEIVER_SIZES.1);
     }

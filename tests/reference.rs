@@ -596,12 +596,7 @@ fn every_example_scene_renders_exactly_without_nan_and_close_where_expected() {
             3.6,
             "Gouraud highlight, shadow edges",
         ),
-        (
-            "shadows-point",
-            4,
-            1.6,
-            "shadow edges softened by pcf = 1: with maps sized to 2 texels a pixel the kernel spans about a pixel at any image size (1.47 at 120 × 80; 0.74 at the scene's own 480 × 320)",
-        ),
+        ("shadows-point", 4, 1.0, "shadow edges"),
         ("shadows-spot", 4, 2.6, "silhouettes, shadow edges"),
         ("spectral-lamps", 4, 0.5, "Phong on spheres under two lamps"),
         (
