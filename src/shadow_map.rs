@@ -750,10 +750,18 @@ impl LightView {
         match self.ortho_far {
             Some(_) => Some(self.texel),
             None => {
-                let w = (self.matrix * p.extend(1.0)).w;
+                let w = self.depth_of(p);
                 (w > 0.0).then_some(self.texel * w)
             }
         }
+    }
+
+    /// The depth of `p` along a perspective view: its clip w, the
+    /// matrix's last row only.
+    #[inline]
+    fn depth_of(&self, p: DVec3) -> f64 {
+        let m = &self.matrix;
+        m.x_axis.w * p.x + m.y_axis.w * p.y + m.z_axis.w * p.z + m.w_axis.w
     }
 
     /// The side a map of this view needs so that a texel is no larger
@@ -903,9 +911,7 @@ impl LightView {
         let at = match self.ortho_far {
             Some(_) => self.texel,
             None => {
-                // Only the depth along the view (the matrix's last row).
-                let m = &self.matrix;
-                let w = m.x_axis.w * p.x + m.y_axis.w * p.y + m.z_axis.w * p.z + m.w_axis.w;
+                let w = self.depth_of(p);
                 if w.is_nan() || w <= 0.0 {
                     return None;
                 }
@@ -1007,6 +1013,17 @@ fn f32_at_most(x: f64) -> f32 {
 mod tests {
     use super::*;
 
+    /// A point emitter at the origin in the box [−1, 1]³.
+    fn unit_emitter(size: u32, pcf: u32, one_sided: Option<DVec3>) -> EmitterPlan {
+        point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-1.0), DVec3::splat(1.0)),
+            size,
+            pcf,
+            one_sided,
+        )
+    }
+
     fn camera() -> Camera {
         Camera {
             eye: DVec3::new(0.0, 3.0, 6.0),
@@ -1053,13 +1070,7 @@ mod tests {
 
     #[test]
     fn a_resized_view_keeps_its_fit_and_its_texel_scales() {
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-1.0), DVec3::splat(1.0)),
-            1024,
-            1,
-            None,
-        );
+        let e = unit_emitter(1024, 1, None);
         let v = &e.views[0];
         assert_eq!(v.resized(1024, 1), *v);
         let small = v.resized(256, 1);
@@ -1144,13 +1155,7 @@ mod tests {
 
     #[test]
     fn cube_faces_cover_every_direction_once() {
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-1.0), DVec3::splat(1.0)),
-            256,
-            0,
-            None,
-        );
+        let e = unit_emitter(256, 0, None);
         assert_eq!(e.views.len(), 6);
         for d in [
             DVec3::X,
@@ -1168,13 +1173,7 @@ mod tests {
 
     #[test]
     fn one_sided_rectangle_skips_the_face_behind() {
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-1.0), DVec3::splat(1.0)),
-            256,
-            0,
-            Some(-DVec3::Y),
-        );
+        let e = unit_emitter(256, 0, Some(-DVec3::Y));
         assert_eq!(e.views.len(), 5);
         assert!(e.toward(DVec3::new(0.0, 1.0, 0.0)).is_none());
         assert!(e.toward(DVec3::new(0.0, -1.0, 0.0)).is_some());
@@ -1182,13 +1181,7 @@ mod tests {
 
     #[test]
     fn empty_map_is_lit_and_a_near_occluder_shadows() {
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-1.0), DVec3::splat(1.0)),
-            64,
-            0,
-            None,
-        );
+        let e = unit_emitter(64, 0, None);
         let view = &e.views[e.view_for(-DVec3::Y)];
         let mut map = vec![0.0f32; 64 * 64];
         let p = DVec3::new(0.0, -1.0, 0.0);
