@@ -416,8 +416,14 @@ pub(super) struct FragmentMask {
 /// The emitter's views some receiver (pixel or fragment) is looked up
 /// in, as bits: those where N·L > 0 named the view (see `incidence`).
 fn views_used(rx: &Receivers<'_>) -> u64 {
+    // The pixels' from their per-view lists (no second scan of `lit`).
     let mut used = 0u64;
-    for &(ndotl, face) in rx.lit.iter().chain(&rx.frag_lit) {
+    for (face, list) in rx.by_view.iter().enumerate().take(64) {
+        if !list.is_empty() {
+            used |= 1u64 << face;
+        }
+    }
+    for &(ndotl, face) in &rx.frag_lit {
         if ndotl > 0.0 {
             used |= 1u64 << (face & 63);
         }
