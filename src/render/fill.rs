@@ -252,7 +252,7 @@ pub(super) fn raster_stage(
     let t = threads.clamp(1, nbands.max(1));
     let band_px = BAND_ROWS as usize * w as usize;
     let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
-    let owner = band_owners(bins, nbands, w as usize, t);
+    let owner = band_owners(bins, nbands, w as usize, t, pixel_cost(mode, ctx.shading));
     let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
         vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
     let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
@@ -322,33 +322,60 @@ pub(super) fn raster_stage(
 }
 
 /// Which thread fills each band: `threads` contiguous runs of bands of
-/// about equal estimated work, the polygons binned into a band plus its
-/// pixels (to clear) at 1/64 of a polygon each. The estimate comes from
-/// the bins alone, so the partition is fixed by the scene, never by
-/// timing; and a band's pixels do not depend on which thread fills it.
-/// Contiguous runs keep each thread's vertices and rows apart (bands
-/// dealt out in turn made both threads work on neighbouring vertex data
-/// and cost about a fifth more time on two threads).
-fn band_owners(bins: &[Bins], nbands: usize, width: usize, threads: usize) -> Vec<usize> {
-    let px = (BAND_ROWS as usize * width).div_ceil(64);
-    let cost: Vec<usize> = (0..nbands)
+/// about equal estimated work. A band's work is counted in units of one
+/// pixel cleared: each polygon binned into it costs 64, each pixel its
+/// polygons cover (the bins' area estimate) `per_pixel`, which is
+/// larger where every pixel evaluates the lighting (see
+/// [`pixel_cost`]). The estimate comes from the bins alone, so the
+/// partition is fixed by the scene, never by timing; and a band's pixels
+/// do not depend on which thread fills it. Contiguous runs keep each
+/// thread's vertices and rows apart (bands dealt out in turn made both
+/// threads work on neighbouring vertex data and cost about a fifth more
+/// time on two threads).
+fn band_owners(
+    bins: &[Bins],
+    nbands: usize,
+    width: usize,
+    threads: usize,
+    per_pixel: u64,
+) -> Vec<usize> {
+    let px = (BAND_ROWS as usize * width) as u64;
+    let cost: Vec<u64> = (0..nbands)
         .map(|b| {
-            px + bins
+            let polys: usize = bins
                 .iter()
                 .map(|c| c.per_band.get(b).map_or(0, Vec::len))
-                .sum::<usize>()
+                .sum();
+            let covered: u64 = bins
+                .iter()
+                .map(|c| c.area.get(b).copied().unwrap_or(0))
+                .sum();
+            px + 64 * polys as u64 + per_pixel.saturating_mul(covered)
         })
         .collect();
-    let total: usize = cost.iter().sum();
-    let mut done = 0;
+    let total: u64 = cost.iter().sum();
+    let mut done = 0u64;
+    let t = threads as u128;
     cost.iter()
         .map(|&c| {
             // The run holding this band's midpoint of work.
             let mid = done + c / 2;
             done += c;
-            (mid * threads / total.max(1)).min(threads - 1)
+            (u128::from(mid) * t / u128::from(total.max(1))).min(t - 1) as usize
         })
         .collect()
+}
+
+/// The estimated cost of one covered pixel, in pixels cleared, for
+/// [`band_owners`]: the lighting model evaluated per pixel (Phong in a
+/// camera pass) costs about 30 clears; interpolating a colour about 4; a
+/// light's depth pass about 2.
+fn pixel_cost(mode: Mode, shading: Shading) -> u64 {
+    match (mode.is_light_pass(), shading) {
+        (true, _) => 2,
+        (false, Shading::Phong) => 32,
+        (false, _) => 4,
+    }
 }
 
 /// Sets every pixel of a band of rows `width` wide to `value`: the first
@@ -708,6 +735,7 @@ mod tests {
         vec![Bins {
             per_band: per_band.iter().map(|&n| vec![0; n]).collect(),
             clipped: Vec::new(),
+            area: vec![0; per_band.len()],
         }]
     }
 
@@ -715,27 +743,45 @@ mod tests {
     fn band_owners_are_contiguous_runs_of_equal_work() {
         // Uniform work: halves, thirds.
         let uniform = bins(&[100; 12]);
-        assert_eq!(band_owners(&uniform, 12, 64, 1), vec![0; 12]);
+        assert_eq!(band_owners(&uniform, 12, 64, 1, 4), vec![0; 12]);
         assert_eq!(
-            band_owners(&uniform, 12, 64, 2),
+            band_owners(&uniform, 12, 64, 2, 4),
             [vec![0; 6], vec![1; 6]].concat()
         );
         assert_eq!(
-            band_owners(&uniform, 12, 64, 3),
+            band_owners(&uniform, 12, 64, 3, 4),
             [vec![0; 4], vec![1; 4], vec![2; 4]].concat()
         );
         // All the work in the last quarter: the second thread takes only
         // the busiest bands, the first the empty ones and the rest.
         let mut skewed = vec![0; 12];
         skewed[9..].fill(1000);
-        let own = band_owners(&bins(&skewed), 12, 64, 2);
+        let own = band_owners(&bins(&skewed), 12, 64, 2, 4);
         assert!(own.windows(2).all(|w| w[0] <= w[1]), "contiguous: {own:?}");
         assert_eq!(own[..10], [0; 10], "{own:?}");
         assert_eq!(own[10..], [1; 2], "{own:?}");
         // More threads than bands: every owner in range.
-        let own = band_owners(&bins(&[5, 5]), 2, 64, 8);
+        let own = band_owners(&bins(&[5, 5]), 2, 64, 8, 4);
         assert!(own.iter().all(|&t| t < 8), "{own:?}");
         // No bands at all.
-        assert!(band_owners(&[], 0, 64, 2).is_empty());
+        assert!(band_owners(&[], 0, 64, 2, 4).is_empty());
+    }
+
+    #[test]
+    fn covered_pixels_weigh_in_the_split() {
+        // The polygons in the first half, the pixels they cover in the
+        // second (a few large polygons, a floor, under many small ones):
+        // with the pixels at no cost the split follows the polygons; at
+        // a Phong pixel's cost it follows the pixels.
+        let mut b = bins(&[100, 100, 100, 100, 2, 2, 2, 2]);
+        b[0].area = vec![100, 100, 100, 100, 2048, 2048, 2048, 2048];
+        // Costs 2048 + 6400 a band, then 2048 + 128: the second thread
+        // takes from the fourth band on.
+        let own = band_owners(&b, 8, 64, 2, 0);
+        assert_eq!(own, [0, 0, 0, 1, 1, 1, 1, 1]);
+        // Costs 2048 + 6400 + 32·100, then 2048 + 128 + 32·2048: the
+        // first thread takes the polygons' bands and two of the floor's.
+        let own = band_owners(&b, 8, 64, 2, pixel_cost(Mode::Color, Shading::Phong));
+        assert_eq!(own, [0, 0, 0, 0, 0, 0, 1, 1]);
     }
 }
