@@ -798,13 +798,50 @@ impl LightView {
     }
 
     /// How much of the light reaches the receiver at `p` with unit normal
-    /// `n` through this view's depth `map`, in [0, 1], for N·L = `ndotl` >
-    /// 0. A point outside the view is lit (nothing there was rasterized to
-    /// shadow it).
+    /// `n` through this view's depth `map` (row by row), in [0, 1], for
+    /// N·L = `ndotl` > 0. A point outside the view is lit (nothing there
+    /// was rasterized to shadow it).
     #[must_use]
     pub fn visibility(
         &self,
         map: &[f32],
+        (p, n): (DVec3, DVec3),
+        ndotl: f64,
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> f32 {
+        let size = self.size as usize;
+        self.visibility_by(map, |x, y| y * size + x, (p, n), ndotl, pcf, bias)
+    }
+
+    /// [`LightView::visibility`] in a map stored in tiles (see
+    /// [`tiled_index`]), as the shadow pass keeps it: the same values.
+    #[must_use]
+    pub(crate) fn visibility_tiled(
+        &self,
+        map: &[f32],
+        (p, n): (DVec3, DVec3),
+        ndotl: f64,
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> f32 {
+        let size = self.size as usize;
+        self.visibility_by(
+            map,
+            |x, y| tiled_index(size, x, y),
+            (p, n),
+            ndotl,
+            pcf,
+            bias,
+        )
+    }
+
+    /// [`LightView::visibility`] with texel (x, y) at `map[index(x, y)]`.
+    #[inline]
+    fn visibility_by(
+        &self,
+        map: &[f32],
+        index: impl Fn(usize, usize) -> usize,
         (p, n): (DVec3, DVec3),
         ndotl: f64,
         pcf: u32,
@@ -817,20 +854,19 @@ impl LightView {
         let r = i64::from(pcf);
         let mut lit = 0u32;
         if at.u >= r && at.v >= r && at.u + r < n && at.v + r < n {
-            // The kernel inside the map: whole rows, no clamping.
+            // The kernel inside the map: no clamping.
             let (x0, x1) = ((at.u - r) as usize, (at.u + r) as usize);
             for ty in (at.v - r) as usize..=(at.v + r) as usize {
-                let row = ty * self.size as usize;
-                for &q in &map[row + x0..=row + x1] {
-                    lit += u32::from(at.lit(q));
+                for tx in x0..=x1 {
+                    lit += u32::from(at.lit(map[index(tx, ty)]));
                 }
             }
         } else {
             for dy in -r..=r {
-                let ty = (at.v + dy).clamp(0, n - 1);
+                let ty = (at.v + dy).clamp(0, n - 1) as usize;
                 for dx in -r..=r {
-                    let tx = (at.u + dx).clamp(0, n - 1);
-                    lit += u32::from(at.lit(map[(ty * n + tx) as usize]));
+                    let tx = (at.u + dx).clamp(0, n - 1) as usize;
+                    lit += u32::from(at.lit(map[index(tx, ty)]));
                 }
             }
         }
@@ -841,10 +877,11 @@ impl LightView {
     /// [`LightView::visibility`] through transparent occluders: where the
     /// opaque map lets the light reach `p`, `through(texel, d, b)` says
     /// what fraction passes the transparent surfaces stored for that
-    /// texel nearer than d − b (d the receiver's distance along the view,
-    /// b its bias): a scalar and per channel. Returns the PCF averages of
-    /// both; the scalar rounded to f32 is the mask value. Where `through`
-    /// always gives (1, 1), that is the same bits as `visibility`'s.
+    /// texel (its row-by-row index) nearer than d − b (d the receiver's
+    /// distance along the view, b its bias): a scalar and per channel.
+    /// Returns the PCF averages of both; the scalar rounded to f32 is the
+    /// mask value. Where `through` always gives (1, 1), that is the same
+    /// bits as `visibility`'s.
     #[must_use]
     pub fn transmission(
         &self,
@@ -853,6 +890,50 @@ impl LightView {
         ndotl: f64,
         pcf: u32,
         bias: [f64; 2],
+        through: impl Fn(usize, f64, f64) -> (f64, DVec3),
+    ) -> (f64, DVec3) {
+        let size = self.size as usize;
+        self.transmission_by(
+            map,
+            |x, y| y * size + x,
+            (p, n),
+            ndotl,
+            (pcf, bias),
+            through,
+        )
+    }
+
+    /// [`LightView::transmission`] in a map stored in tiles (see
+    /// [`tiled_index`]); `through` still takes the row-by-row index.
+    #[must_use]
+    pub(crate) fn transmission_tiled(
+        &self,
+        map: &[f32],
+        (p, n): (DVec3, DVec3),
+        ndotl: f64,
+        (pcf, bias): (u32, [f64; 2]),
+        through: impl Fn(usize, f64, f64) -> (f64, DVec3),
+    ) -> (f64, DVec3) {
+        let size = self.size as usize;
+        self.transmission_by(
+            map,
+            |x, y| tiled_index(size, x, y),
+            (p, n),
+            ndotl,
+            (pcf, bias),
+            through,
+        )
+    }
+
+    /// [`LightView::transmission`] with texel (x, y) at `map[index(x, y)]`.
+    #[inline]
+    fn transmission_by(
+        &self,
+        map: &[f32],
+        index: impl Fn(usize, usize) -> usize,
+        (p, n): (DVec3, DVec3),
+        ndotl: f64,
+        (pcf, bias): (u32, [f64; 2]),
         through: impl Fn(usize, f64, f64) -> (f64, DVec3),
     ) -> (f64, DVec3) {
         let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
@@ -865,9 +946,8 @@ impl LightView {
             let ty = (at.v + dy).clamp(0, n - 1);
             for dx in -r..=r {
                 let tx = (at.u + dx).clamp(0, n - 1);
-                let texel = (ty * n + tx) as usize;
-                if at.lit(map[texel]) {
-                    let (t, c) = through(texel, at.d, at.b);
+                if at.lit(map[index(tx as usize, ty as usize)]) {
+                    let (t, c) = through((ty * n + tx) as usize, at.d, at.b);
                     lit += t;
                     rgb += c;
                 }
@@ -947,6 +1027,60 @@ impl LightView {
     }
 }
 
+/// Rows of a tile of a depth map as the shadow pass stores it: one band
+/// of the raster stage's rows.
+pub(crate) const TILE_ROWS: usize = 32;
+
+/// Columns of a tile: 32 × 32 f32 texels are one 4 KiB page, so that the
+/// look-ups of neighbouring receivers, which fall on neighbouring texels
+/// in any direction, stay within a few pages of a map of hundreds of
+/// megabytes (row by row, a step down the map is a new page each time).
+pub(crate) const TILE_COLS: usize = 32;
+
+/// The index of texel (x, y) of a map `size` texels a side stored in
+/// tiles: bands of [`TILE_ROWS`] rows one after another; in a band (of
+/// `rows` rows, fewer in the last), tiles of [`TILE_COLS`] columns left to
+/// right (of `cols`, fewer in the last), each row by row.
+#[inline]
+#[must_use]
+pub(crate) fn tiled_index(size: usize, x: usize, y: usize) -> usize {
+    let band = y / TILE_ROWS;
+    let rows = TILE_ROWS.min(size - band * TILE_ROWS);
+    let x0 = x - x % TILE_COLS;
+    let cols = TILE_COLS.min(size - x0);
+    band * TILE_ROWS * size + x0 * rows + (y % TILE_ROWS) * cols + (x - x0)
+}
+
+/// Rearranges one band of a map (`size` texels a row, row by row) into
+/// tiles in place, as [`tiled_index`] reads them; `scratch` is reused.
+pub(crate) fn tile_band(band: &mut [f32], size: usize, scratch: &mut Vec<f32>) {
+    if size == 0 || band.is_empty() {
+        return;
+    }
+    let rows = band.len() / size;
+    scratch.clear();
+    scratch.extend_from_slice(band);
+    for x0 in (0..size).step_by(TILE_COLS) {
+        let cols = TILE_COLS.min(size - x0);
+        let tile = &mut band[x0 * rows..(x0 + cols) * rows];
+        for (r, out) in tile.chunks_exact_mut(cols).enumerate() {
+            out.copy_from_slice(&scratch[r * size + x0..r * size + x0 + cols]);
+        }
+    }
+}
+
+/// A map stored in tiles back row by row.
+#[must_use]
+pub(crate) fn untiled(map: &[f32], size: usize) -> Vec<f32> {
+    let mut out = vec![0.0; map.len()];
+    for y in 0..map.len() / size.max(1) {
+        for x in 0..size {
+            out[y * size + x] = map[tiled_index(size, x, y)];
+        }
+    }
+    out
+}
+
 /// How far along its normal a receiver is looked up, in texels of the
 /// map at the receiver's distance: half a texel. The depth map holds the
 /// flat faces of a mesh while a receiver's normal is interpolated; on a
@@ -1012,6 +1146,30 @@ fn f32_at_most(x: f64) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tiles_hold_every_texel_once_and_untile_back() {
+        // Sides below, at and across tile and band multiples, with a short
+        // last band and a narrow last tile.
+        for size in [1usize, 7, 31, 32, 33, 64, 70, 100] {
+            let rows: Vec<f32> = (0..size * size).map(|i| i as f32).collect();
+            let mut tiled = rows.clone();
+            let mut scratch = Vec::new();
+            for band in tiled.chunks_mut(TILE_ROWS * size) {
+                tile_band(band, size, &mut scratch);
+            }
+            let mut seen = vec![false; size * size];
+            for y in 0..size {
+                for x in 0..size {
+                    let i = tiled_index(size, x, y);
+                    assert!(!seen[i], "size {size}: ({x}, {y}) shares {i}");
+                    seen[i] = true;
+                    assert_eq!(tiled[i], rows[y * size + x], "size {size}: ({x}, {y})");
+                }
+            }
+            assert_eq!(untiled(&tiled, size), rows, "size {size}");
+        }
+    }
 
     /// A point emitter at the origin in the box [−1, 1]³.
     fn unit_emitter(size: u32, pcf: u32, one_sided: Option<DVec3>) -> EmitterPlan {

@@ -207,6 +207,9 @@ pub(super) struct Pass<'a> {
     pub which: Which,
     /// The colour of pixels nothing covers.
     pub background: [f32; 3],
+    /// Whether each band's depth is stored in tiles once filled (a
+    /// light's map, see `shadow_map::tiled_index`); the pass's last.
+    pub tile_depth: bool,
 }
 
 /// Rasterizes the objects `which` selects into `targets` (or, in the
@@ -229,6 +232,7 @@ pub(super) fn raster_stage(
         mode,
         which,
         background,
+        tile_depth,
     } = pass;
     let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
     let stage = Stage {
@@ -293,6 +297,7 @@ pub(super) fn raster_stage(
     let stage = &stage;
     let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
         let mut fragments = 0;
+        let mut scratch = Vec::new();
         for (b, band) in &mut bands {
             // The fragment modes read the depth of an earlier pass.
             if !stage.mode.appends() {
@@ -309,6 +314,9 @@ pub(super) fn raster_stage(
                 } else {
                     stage.fill_band_from::<false>(*chunk, cb, *b, band)
                 };
+            }
+            if tile_depth {
+                crate::shadow_map::tile_band(band.depth, w as usize, &mut scratch);
             }
         }
         fragments

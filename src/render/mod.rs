@@ -82,6 +82,9 @@ use vertex::{vertex_stage, Geometry, Verts};
 /// Rows per band of the raster stage's fixed partition.
 pub const BAND_ROWS: i32 = 32;
 
+// A light's map is tiled band by band by the raster stage's workers.
+const _: () = assert!(BAND_ROWS as usize == crate::shadow_map::TILE_ROWS);
+
 /// Renders a scene.
 ///
 /// ```
@@ -430,6 +433,7 @@ impl Renderer {
                 mode,
                 which,
                 background: self.background,
+                tile_depth: false,
             },
             targets,
             Sinks::None,
@@ -533,6 +537,7 @@ impl Renderer {
                 mode: Mode::Fragments,
                 which: Which::Transparent,
                 background: self.background,
+                tile_depth: false,
             },
             Targets {
                 color: &mut [],

@@ -102,6 +102,7 @@ impl Renderer {
                     mode: Mode::Split,
                     which,
                     background: [0.0; 3],
+                    tile_depth: false,
                 },
                 Targets {
                     color: &mut base,

@@ -300,14 +300,15 @@ impl Renderer {
             if map.is_empty() {
                 1.0
             } else {
-                view.visibility(map, (p, n), ndotl, plan.pcf, plan.bias)
+                view.visibility_tiled(map, (p, n), ndotl, plan.pcf, plan.bias)
             }
         };
         // Light through at p: the scalar and the RGB fraction.
         let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
             match at.deep {
                 Some(deep) => {
-                    view.transmission(map, (p, n), ndotl, plan.pcf, plan.bias, |texel, d, b| {
+                    let kernel = (plan.pcf, plan.bias);
+                    view.transmission_tiled(map, (p, n), ndotl, kernel, |texel, d, b| {
                         transparency::transmittance(deep, &self.optics, view, texel, d, b)
                     })
                 }
@@ -514,8 +515,10 @@ pub(super) fn resolve_fragments(lists: &mut FragmentLists<Fragment>, masks: &[Fr
     }
 }
 
-/// A light view's depth map with depths as 0 (near) .. 1 (far or empty).
+/// A light view's depth map (stored in tiles, as the pass leaves it)
+/// row by row, with depths as 0 (near) .. 1 (far or empty).
 pub(super) fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
+    let map = &shadow_map::untiled(map, view.size as usize)[..];
     let depth = map
         .iter()
         .map(|&q| {
@@ -538,7 +541,8 @@ pub(super) fn display_depth(view: &LightView, map: &[f32]) -> DepthMap {
 }
 
 /// A light's hidden-surface pass: the scene rasterized from `view` into a
-/// depth map with the camera pass's rasterizer (depth only, both faces).
+/// depth map with the camera pass's rasterizer (depth only, both faces),
+/// left stored in tiles (`shadow_map::tiled_index`).
 /// With `transparent` objects in the scene, only the opaque ones are
 /// written to the map; the transparent ones' fragments in front of it are
 /// returned as per-texel lists.
@@ -581,6 +585,9 @@ pub(super) fn depth_pass(
                 Which::All
             },
             background: [0.0; 3],
+            // Tiled by the last pass: the transparent fragments' pass
+            // reads the map row by row.
+            tile_depth: !transparent,
         },
         Targets {
             color: &mut [],
@@ -610,6 +617,7 @@ pub(super) fn depth_pass(
             mode: Mode::DepthFragments,
             which: Which::Transparent,
             background: [0.0; 3],
+            tile_depth: true,
         },
         Targets {
             color: &mut [],
