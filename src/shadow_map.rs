@@ -727,8 +727,22 @@ impl EmitterPlan {
 /// The smallest and largest side of a map sized to its receivers. The
 /// floor is the old default's, 1024: below it a map costs next to nothing
 /// (4 MiB, a few milliseconds to fill), and a small image then gets its
-/// shadow edges placed far finer than half a pixel, as it did before.
+/// shadow edges placed far finer than half a pixel, as it did before. The
+/// ceiling is the most any image may have; an image's own is
+/// [`receiver_ceiling`].
 pub const RECEIVER_SIZES: (u32, u32) = (1024, 8192);
+
+/// The largest side of a map sized to its receivers for an image of
+/// `width`×`height`: the fixed default's, [`default_map_size`]. Where the
+/// receivers need more (a floor seen at a grazing angle from the camera
+/// asks for texels far smaller along one axis than across), a map of up
+/// to 8192² texels cost up to four times the fixed map's time for shadow
+/// edges the fixed map already placed as the exact reference wants them
+/// (measured on glass-sphere at 1080p: maps of 7776² against 3840²).
+#[must_use]
+pub fn receiver_ceiling(width: u32, height: u32) -> u32 {
+    default_map_size(width, height)
+}
 
 /// Texels across a camera pixel's footprint at the receiver that needs
 /// the finest map, where a view is sized to its receivers: 2, so a shadow
@@ -775,11 +789,13 @@ impl LightView {
     }
 
     /// The side to render: the largest [`LightView::size_for`] of the
-    /// view's receivers, rounded up to a multiple of 8 and clamped to
-    /// [`RECEIVER_SIZES`].
+    /// view's receivers, rounded up to a multiple of 8, at least
+    /// [`RECEIVER_SIZES`]' floor and at most `ceiling` (the image's
+    /// [`receiver_ceiling`]).
     #[must_use]
-    pub fn receiver_size(needed: f64) -> u32 {
-        let (lo, hi) = RECEIVER_SIZES;
+    pub fn receiver_size(needed: f64, ceiling: u32) -> u32 {
+        let lo = RECEIVER_SIZES.0;
+        let hi = ceiling.clamp(lo, RECEIVER_SIZES.1);
         if needed.is_nan() || needed > f64::from(hi) {
             return hi; // NaN or beyond: the largest
         }
@@ -1219,11 +1235,24 @@ mod tests {
 
     #[test]
     fn receiver_sizes_round_up_to_eight_within_the_bounds() {
-        assert_eq!(LightView::receiver_size(0.0), RECEIVER_SIZES.0);
-        assert_eq!(LightView::receiver_size(1000.2), RECEIVER_SIZES.0);
-        assert_eq!(LightView::receiver_size(2000.2), 2008);
-        assert_eq!(LightView::receiver_size(1e9), RECEIVER_SIZES.1);
-        assert_eq!(LightView::receiver_size(f64::NAN), RECEIVER_SIZES.1);
+        let most = RECEIVER_SIZES.1;
+        assert_eq!(LightView::receiver_size(0.0, most), RECEIVER_SIZES.0);
+        assert_eq!(LightView::receiver_size(1000.2, most), RECEIVER_SIZES.0);
+        assert_eq!(LightView::receiver_size(2000.2, most), 2008);
+        assert_eq!(LightView::receiver_size(1e9, most), RECEIVER_SIZES.1);
+        assert_eq!(LightView::receiver_size(f64::NAN, most), RECEIVER_SIZES.1);
+        // An image's ceiling: the fixed default's side, never below the
+        // floor.
+        let hd = receiver_ceiling(1920, 1080);
+        assert_eq!(hd, 3840);
+        assert_eq!(LightView::receiver_size(2000.2, hd), 2008);
+        assert_eq!(LightView::receiver_size(7776.0, hd), 3840);
+        assert_eq!(LightView::receiver_size(f64::NAN, hd), 3840);
+        assert_eq!(receiver_ceiling(120, 80), 1024);
+        assert_eq!(
+            LightView::receiver_size(5000.0, receiver_ceiling(120, 80)),
+            1024
+        );
     }
 
     #[test]

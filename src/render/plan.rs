@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 use crate::display::Display;
 use crate::light::unattenuated;
 use crate::scene::{Dither, Exposure, Gamma, LightKind, Scene, Shading};
-use crate::shadow_map::{LightPlan, RECEIVER_SIZES};
+use crate::shadow_map::{receiver_ceiling, LightPlan, RECEIVER_SIZES};
 
 use super::casters::Casting;
 use super::Renderer;
@@ -448,7 +448,7 @@ fn shadow_pass(scene: &Scene, r: &Renderer, i: usize) -> PlanEntry {
             true,
             format!(
                 "shadows = true: {}, pcf {}, bias [{}, {}]",
-                views(light, plan),
+                views(light, plan, receiver_ceiling(r.width, r.height)),
                 plan.pcf,
                 plan.bias[0],
                 plan.bias[1]
@@ -458,7 +458,7 @@ fn shadow_pass(scene: &Scene, r: &Renderer, i: usize) -> PlanEntry {
 }
 
 /// A light plan's views, their size and why that size.
-fn views(light: &crate::scene::Light, plan: &LightPlan) -> String {
+fn views(light: &crate::scene::Light, plan: &LightPlan, ceiling: u32) -> String {
     let size = plan
         .emitters
         .iter()
@@ -493,9 +493,10 @@ fn views(light: &crate::scene::Light, plan: &LightPlan) -> String {
     match light.shadow.map_size {
         Some(s) => format!("{what} of {size}² texels (shadow_map = {s})"),
         None => {
-            let (lo, hi) = RECEIVER_SIZES;
+            let lo = RECEIVER_SIZES.0;
+            let hi = ceiling;
             format!(
-                "{what}, sized to the receivers after the camera pass: each view's texel at most half the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side"
+                "{what}, sized to the receivers after the camera pass: each view's texel at most half the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side (at least 1024, at most the fixed 2·max(width, height))"
             )
         }
     }

@@ -234,8 +234,9 @@ impl Renderer {
     /// The emitter's views, each rebuilt at the size its receivers need:
     /// [`shadow_map::TEXELS_PER_PIXEL`] texels across the camera pixel's
     /// footprint at every receiver looked up in it (the pixel's world size
-    /// at the receiver's depth, 2·tan(fov/2)·depth / height), within
-    /// [`shadow_map::RECEIVER_SIZES`].
+    /// at the receiver's depth, 2·tan(fov/2)·depth / height), from
+    /// [`shadow_map::RECEIVER_SIZES`]' floor up to the image's
+    /// [`shadow_map::receiver_ceiling`].
     /// A view no receiver is looked up in gets the smallest size. The
     /// maximum is taken per row in parallel, then over the rows: exact,
     /// so the same on any number of threads.
@@ -257,6 +258,7 @@ impl Renderer {
                 .map_or(0.0, |v| v.size_for(p, footprint))
         };
         let points = rx.points;
+        let ceiling = shadow_map::receiver_ceiling(self.width, self.height);
         let mut most = [0.0f64; MAX_VIEWS];
         for (face, list) in rx.by_view.iter().enumerate().take(MAX_VIEWS) {
             // The largest per chunk of the list in parallel, then over
@@ -286,7 +288,7 @@ impl Renderer {
             .views
             .iter()
             .zip(most)
-            .map(|(v, m)| v.resized(LightView::receiver_size(m), pcf))
+            .map(|(v, m)| v.resized(LightView::receiver_size(m, ceiling), pcf))
             .collect()
     }
 
