@@ -470,6 +470,7 @@ impl Renderer {
             medium_ior: self.medium_ior,
             width: w as usize,
             height: h as usize,
+            keys: Composite::keys_of(lists),
         });
         // The composite's sources are kept for the shading layers, which
         // go through the same composite.

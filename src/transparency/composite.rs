@@ -60,9 +60,20 @@ pub(crate) struct Composite<'a> {
     pub width: usize,
     /// Image height.
     pub height: usize,
+    /// Every fragment's (q, surface), in the lists' order
+    /// ([`Composite::keys_of`]): what the marches test, eight bytes a
+    /// fragment rather than forty, so that a march's probes across the
+    /// image read far fewer cache lines.
+    pub keys: Vec<(f32, u32)>,
 }
 
 impl Composite<'_> {
+    /// The (q, surface) of every fragment of `lists`, for
+    /// [`Composite::keys`].
+    pub fn keys_of(lists: &FragmentLists<Fragment>) -> Vec<(f32, u32)> {
+        lists.fragments().iter().map(|f| (f.q, f.surface)).collect()
+    }
+
     /// What every fragment's transmitted ray sees (see the module docs),
     /// `depth` being the opaque z-buffer: computed once, applied by
     /// [`Composite::apply`] to the colour (replacing the opaque colour of
@@ -151,16 +162,37 @@ impl Composite<'_> {
     /// The nearest fragment of `pixel` that sorts after `f` and is not of
     /// `f`'s surface, or the pixel's opaque surface.
     fn behind(&self, f: &Fragment, pixel: usize) -> Seen {
-        let (first, run) = self.lists.at(pixel);
-        run.iter()
-            .position(|g| g.surface != f.surface && g.order(f) == Ordering::Greater)
-            .map_or(Seen::Opaque(pixel), |j| Seen::Fragment(first + j))
+        self.behind_xy(f, (pixel % self.width, pixel / self.width))
+    }
+
+    /// [`Composite::behind`] at column and row `(x, y)`.
+    #[inline]
+    fn behind_xy(&self, f: &Fragment, (x, y): (usize, usize)) -> Seen {
+        let (first, run) = self.lists.at_xy(x, y);
+        let frags = self.lists.fragments();
+        // g.order(f) from the keys: farther (smaller q in the total
+        // order) sorts after; only at an equal q does the rest decide.
+        let after = |j: usize, &(q, surface): &(f32, u32)| {
+            surface != f.surface
+                && match f.q.total_cmp(&q) {
+                    Ordering::Greater => true,
+                    Ordering::Less => false,
+                    Ordering::Equal => frags[first + j].order(f) == Ordering::Greater,
+                }
+        };
+        self.keys[first..first + run.len()]
+            .iter()
+            .enumerate()
+            .position(|(j, k)| after(j, k))
+            .map_or(Seen::Opaque(y * self.width + x), |j| {
+                Seen::Fragment(first + j)
+            })
     }
 
     /// The view depth of what `seen` is (the far plane for the background).
     fn depth_of(&self, seen: Seen, depth: &[f32]) -> f64 {
         let q = match seen {
-            Seen::Fragment(g) => self.lists.fragments()[g].q,
+            Seen::Fragment(g) => self.keys[g].0,
             Seen::Opaque(p) => depth[p],
             Seen::Reflect => 0.0,
         };
@@ -204,9 +236,9 @@ impl Composite<'_> {
         // surface and refracted there again, as through a lens.
         let solid = matches!(straight, Seen::Fragment(g) if frags[g].object() == f.object() && frags[g].back());
         if solid && !f.back() && optics.thickness.is_none() {
-            let back = |px: usize| {
-                self.back_of(f, px)
-                    .map(|g| (g, 1.0 / f64::from(frags[g].q)))
+            let back = |xy: (usize, usize)| {
+                self.back_of(f, xy)
+                    .map(|g| (g, 1.0 / f64::from(self.keys[g].0)))
             };
             if let Ok((g, at)) = self.march(p, dir, back) {
                 return Source::Exit(g, self.exit(g, at, dir, depth));
@@ -235,9 +267,9 @@ impl Composite<'_> {
     /// `None` (look straight behind) where it leaves the image over
     /// something else, or passes under an opaque surface in front of `f`.
     fn seen_along(&self, f: &Fragment, from: DVec3, dir: DVec3, depth: &[f32]) -> Option<Seen> {
-        let surface = |px: usize| {
-            (depth[px] < f.q).then(|| {
-                let seen = self.behind(f, px);
+        let surface = |(x, y): (usize, usize)| {
+            (depth[y * self.width + x] < f.q).then(|| {
+                let seen = self.behind_xy(f, (x, y));
                 (seen, self.depth_of(seen, depth))
             })
         };
@@ -260,11 +292,17 @@ impl Composite<'_> {
         depth[px] < f.q && self.rays.depth_of(at) >= self.depth_of(self.behind(f, px), depth)
     }
 
-    /// The first back face of `f`'s object at `pixel` behind `f`.
-    fn back_of(&self, f: &Fragment, pixel: usize) -> Option<usize> {
-        let (first, run) = self.lists.at(pixel);
-        run.iter()
-            .position(|g| g.object() == f.object() && g.back() && g.q < f.q)
+    /// The first back face of `f`'s object at column and row `(x, y)`
+    /// behind `f`.
+    #[inline]
+    fn back_of(&self, f: &Fragment, (x, y): (usize, usize)) -> Option<usize> {
+        let (first, run) = self.lists.at_xy(x, y);
+        // g.object() == f.object() && g.back(): g's surface is f's object
+        // with the back-face bit.
+        let back = f.surface | super::BACK_FACE;
+        self.keys[first..first + run.len()]
+            .iter()
+            .position(|&(q, surface)| surface == back && q < f.q)
             .map(|j| first + j)
     }
 
@@ -276,12 +314,13 @@ impl Composite<'_> {
     /// [`MAX_STEP_PIXELS`]), until it is at or beyond it; then the last
     /// step is bisected to a quarter pixel. The surface's `what` there and
     /// the point; `Err` with the last `what` seen if the ray leaves the
-    /// image or `surface` gives `None` first.
+    /// image or `surface` gives `None` first. `surface` takes a pixel's
+    /// column and row.
     fn march<T: Copy>(
         &self,
         from: DVec3,
         dir: DVec3,
-        surface: impl Fn(usize) -> Option<(T, f64)>,
+        surface: impl Fn((usize, usize)) -> Option<(T, f64)>,
     ) -> Result<(T, DVec3), Option<T>> {
         let Some(line) = ScreenRay::new(self.rays, from, dir) else {
             return Err(None);
@@ -294,7 +333,7 @@ impl Composite<'_> {
             if !inside {
                 return None;
             }
-            let (what, w) = surface(y as usize * self.width + x as usize)?;
+            let (what, w) = surface((x as usize, y as usize))?;
             Some((what, 1.0 / w, line.q(u)))
         };
         let (one, most) = (1.0 / line.pixels, MAX_STEP_PIXELS / line.pixels);

@@ -314,7 +314,13 @@ impl<F: Listed> FragmentLists<F> {
     /// The fragments of `pixel`, nearest first, and the index of the first.
     #[inline]
     pub fn at(&self, pixel: usize) -> (usize, &[F]) {
-        let (y, x) = (pixel / self.width, pixel % self.width);
+        self.at_xy(pixel % self.width, pixel / self.width)
+    }
+
+    /// [`FragmentLists::at`] of the pixel in column `x` (less than the
+    /// width) and row `y`, without dividing.
+    #[inline]
+    pub fn at_xy(&self, x: usize, y: usize) -> (usize, &[F]) {
         let (Some(&(x0, at)), Some(&(_, next))) = (self.rows.get(y), self.rows.get(y + 1)) else {
             return (self.frags.len(), &[]);
         };
