@@ -327,17 +327,16 @@ impl Renderer {
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
         let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
         if at.deep.is_none() && !self.tinted {
-            // Nothing transparent in this view: the plain masks.
-            let mut vals = vec![0.0f32; list.len()];
-            parallel::rows(&mut vals, 1, self.threads, |k0, out| {
-                for (v, &i) in out.iter_mut().zip(&list[k0..]) {
+            // Nothing transparent in this view: the plain masks, each run
+            // of the (ascending) list adding into its own part of the mask.
+            let weight = at.weight;
+            let mut parts = mask_parts(&mut sums.mask, list, self.threads);
+            parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
+                for &i in *run {
                     let i = i as usize;
-                    *v = visibility(point(i), normal(i), lit[i].0);
+                    mask[i - *first] += weight * visibility(point(i), normal(i), lit[i].0);
                 }
             });
-            for (&i, v) in list.iter().zip(&vals) {
-                sums.mask[i as usize] += at.weight * v;
-            }
         } else {
             let mut got = vec![(0.0f64, DVec3::ZERO); list.len()];
             parallel::rows(&mut got, 1, self.threads, |k0, out| {
@@ -414,6 +413,26 @@ pub(super) struct FragmentMask {
     pub(super) mask: Vec<f32>,
     /// Empty when the scene has no tinted transparency.
     pub(super) tint: Vec<[f32; 3]>,
+}
+
+/// `list` (ascending pixel indices) split into up to `threads` runs, each
+/// with the part of `mask` its pixels fall in and that part's first index.
+fn mask_parts<'a>(
+    mask: &'a mut [f32],
+    list: &'a [u32],
+    threads: usize,
+) -> Vec<(&'a [u32], &'a mut [f32], usize)> {
+    let per = list.len().div_ceil(threads.max(1)).max(1);
+    let mut parts = Vec::new();
+    let (mut rest, mut first) = (mask, 0usize);
+    for run in list.chunks(per) {
+        // This run's pixels lie in [first, end); the next run's after.
+        let end = run.last().map_or(first, |&i| i as usize + 1);
+        let (mine, tail) = std::mem::take(&mut rest).split_at_mut(end - first);
+        parts.push((run, mine, first));
+        (rest, first) = (tail, end);
+    }
+    parts
 }
 
 /// The emitter's views some receiver (pixel or fragment) is looked up
