@@ -831,7 +831,9 @@ impl LightView {
     }
 
     /// [`LightView::visibility`] in a map stored in tiles (see
-    /// [`tiled_index`]), as the shadow pass keeps it: the same values.
+    /// [`tiled_index`]), as the shadow pass keeps it: the same values. A
+    /// kernel within one tile (most of them) is read as rows from one
+    /// index.
     #[must_use]
     pub(crate) fn visibility_tiled(
         &self,
@@ -841,15 +843,30 @@ impl LightView {
         pcf: u32,
         bias: [f64; 2],
     ) -> f32 {
+        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
+            return 1.0;
+        };
         let size = self.size as usize;
-        self.visibility_by(
-            map,
-            |x, y| tiled_index(size, x, y),
-            (p, n),
-            ndotl,
-            pcf,
-            bias,
-        )
+        let (side, r) = (i64::from(self.size), i64::from(pcf));
+        if at.u >= r && at.v >= r && at.u + r < side && at.v + r < side {
+            let (x0, x1) = ((at.u - r) as usize, (at.u + r) as usize);
+            let (y0, y1) = ((at.v - r) as usize, (at.v + r) as usize);
+            if x0 / TILE_COLS == x1 / TILE_COLS && y0 / TILE_ROWS == y1 / TILE_ROWS {
+                // One tile: its rows are `cols` apart.
+                let cols = TILE_COLS.min(size - (x0 - x0 % TILE_COLS));
+                let first = tiled_index(size, x0, y0);
+                let mut lit = 0u32;
+                for row in 0..=y1 - y0 {
+                    let start = first + row * cols;
+                    for &q in &map[start..=start + (x1 - x0)] {
+                        lit += u32::from(at.lit(q));
+                    }
+                }
+                let k = (2 * r + 1) * (2 * r + 1);
+                return lit as f32 / k as f32;
+            }
+        }
+        self.visibility_at(map, |x, y| tiled_index(size, x, y), &at, pcf)
     }
 
     /// [`LightView::visibility`] with texel (x, y) at `map[index(x, y)]`.
@@ -863,9 +880,22 @@ impl LightView {
         pcf: u32,
         bias: [f64; 2],
     ) -> f32 {
-        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
-            return 1.0;
-        };
+        match self.locate(p, n, ndotl, pcf, bias) {
+            Some(at) => self.visibility_at(map, index, &at, pcf),
+            None => 1.0,
+        }
+    }
+
+    /// The PCF average of the kernel of radius `pcf` around `at`, texel
+    /// (x, y) at `map[index(x, y)]`, clamped to the map's edges.
+    #[inline]
+    fn visibility_at(
+        &self,
+        map: &[f32],
+        index: impl Fn(usize, usize) -> usize,
+        at: &Located,
+        pcf: u32,
+    ) -> f32 {
         let n = i64::from(self.size);
         let r = i64::from(pcf);
         let mut lit = 0u32;
@@ -1338,6 +1368,48 @@ mod tests {
         }
         // A near cascade covers less of the floor than a far one.
         assert!(e.views[0].texel < e.views[e.views.len() - 1].texel);
+    }
+
+    #[test]
+    fn tiled_look_ups_are_the_row_by_row_ones() {
+        // A side that is no multiple of a tile, random depths, receivers
+        // all over a face (kernels inside tiles, across them, at edges).
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (size, pcf) in [(100u32, 0u32), (100, 1), (70, 2), (1024, 1)] {
+            let e = unit_emitter(size, pcf, None);
+            let rows: Vec<f32> = (0..size * size).map(|_| (0.5 + rnd()) as f32).collect();
+            let mut tiled = rows.clone();
+            let mut scratch = Vec::new();
+            for band in tiled.chunks_mut(TILE_ROWS * size as usize) {
+                tile_band(band, size as usize, &mut scratch);
+            }
+            let (mut sum, mut count) = (0.0f64, 0u32);
+            for _ in 0..4000 {
+                let p = DVec3::new(rnd() * 2.0 - 1.0, rnd() * 2.0 - 1.0, -(1.0 + rnd() * 0.6));
+                let n = DVec3::Z;
+                let view = &e.views[e.view_for(p)];
+                for bias in [[0.0, 0.0], [1.0, 1.0]] {
+                    let want = view.visibility(&rows, (p, n), 0.8, pcf, bias);
+                    assert_eq!(
+                        want.to_bits(),
+                        view.visibility_tiled(&tiled, (p, n), 0.8, pcf, bias)
+                            .to_bits(),
+                        "size {size} pcf {pcf} at {p}"
+                    );
+                    sum += f64::from(want);
+                    count += 1;
+                }
+            }
+            // Both lit and shadowed texels were met.
+            let mean = sum / f64::from(count);
+            assert!(mean > 0.1 && mean < 0.9, "size {size}: mean {mean}");
+        }
     }
 
     #[test]
