@@ -733,15 +733,20 @@ impl EmitterPlan {
 pub const RECEIVER_SIZES: (u32, u32) = (1024, 8192);
 
 /// The largest side of a map sized to its receivers for an image of
-/// `width`×`height`: the fixed default's, [`default_map_size`]. Where the
-/// receivers need more (a floor seen at a grazing angle from the camera
-/// asks for texels far smaller along one axis than across), a map of up
-/// to 8192² texels cost up to four times the fixed map's time for shadow
-/// edges the fixed map already placed as the exact reference wants them
-/// (measured on glass-sphere at 1080p: maps of 7776² against 3840²).
+/// `width`×`height`: the fixed default's, [`default_map_size`], but at
+/// least 2048. Where the receivers need more (a floor seen at a grazing
+/// angle from the camera asks for texels far smaller along one axis than
+/// across), a map of up to 8192² texels cost up to four times the fixed
+/// map's time (measured on glass-sphere at 1080p: maps of 7776² against
+/// 3840², 2.3 times the shadow pass). The 2048 keeps small images as
+/// close to `render --exact` as the receivers' sizes make them (at 480 ×
+/// 320, RMSE in levels: shadows-point 0.74, shadows-spot 1.47,
+/// shadows-directional 2.41; capped at the fixed 1024 the last was 2.74).
 #[must_use]
 pub fn receiver_ceiling(width: u32, height: u32) -> u32 {
     default_map_size(width, height)
+        .max(2048)
+        .min(RECEIVER_SIZES.1)
 }
 
 /// Texels across a camera pixel's footprint at the receiver that needs
@@ -1271,18 +1276,18 @@ mod tests {
         assert_eq!(LightView::receiver_size(2000.2, most), 2008);
         assert_eq!(LightView::receiver_size(1e9, most), RECEIVER_SIZES.1);
         assert_eq!(LightView::receiver_size(f64::NAN, most), RECEIVER_SIZES.1);
-        // An image's ceiling: the fixed default's side, never below the
-        // floor.
+        // An image's ceiling: the fixed default's side, at least 2048.
         let hd = receiver_ceiling(1920, 1080);
         assert_eq!(hd, 3840);
         assert_eq!(LightView::receiver_size(2000.2, hd), 2008);
         assert_eq!(LightView::receiver_size(7776.0, hd), 3840);
         assert_eq!(LightView::receiver_size(f64::NAN, hd), 3840);
-        assert_eq!(receiver_ceiling(120, 80), 1024);
+        assert_eq!(receiver_ceiling(120, 80), 2048);
         assert_eq!(
             LightView::receiver_size(5000.0, receiver_ceiling(120, 80)),
-            1024
+            2048
         );
+        assert_eq!(receiver_ceiling(8000, 10), 8192);
     }
 
     #[test]
