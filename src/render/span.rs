@@ -44,6 +44,7 @@ impl Stage<'_> {
         let mut fragments = 0;
         // Phong: the visible pixels are shaded four at a time.
         let mut batch = Batch::new();
+        let side = if s.back { -1.0 } else { 1.0 };
         let mut waiting = [0usize; LANES];
         let mut count = 0;
         for i in 0..depth.len() {
@@ -59,8 +60,8 @@ impl Stage<'_> {
                     Shading::Flat => color[i] = s.flat,
                     Shading::Gouraud => color[i] = clamp_rgb(v3(Attrs::RGB)),
                     Shading::Phong => {
-                        let nrm = v3(Attrs::NORMAL);
-                        let nrm = if s.back { -nrm } else { nrm };
+                        // −n exactly, as a product with −1 (no branch).
+                        let nrm = v3(Attrs::NORMAL) * side;
                         batch.set(count, v3(Attrs::POSITION), nrm);
                         waiting[count] = i;
                         count += 1;

@@ -275,11 +275,12 @@ impl Power {
 
 /// Four pixels to shade: interpolated world positions and normals (the
 /// normals already turned to the viewer's side, not unit), gathered one
-/// pixel at a time.
+/// pixel at a time, stored component by component (x of every lane, then
+/// y, then z) as the lanes load them.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Batch {
-    p: [DVec3; LANES],
-    n: [DVec3; LANES],
+    p: [[f64; LANES]; 3],
+    n: [[f64; LANES]; 3],
 }
 
 /// Colours of four pixels: `ShadeContext::phong_color` per lane, the same
@@ -298,9 +299,14 @@ pub(crate) fn phong4<const SPECULAR: bool>(
     face_normal: DVec3,
     batch: &Batch,
 ) -> [[f32; 3]; LANES] {
+    let lanes = |c: &[[f64; LANES]; 3]| V4 {
+        x: F4(f64x4::new(c[0])),
+        y: F4(f64x4::new(c[1])),
+        z: F4(f64x4::new(c[2])),
+    };
     let b = Lanes {
-        p: V4::from_lanes(batch.p),
-        n: V4::from_lanes(batch.n),
+        p: lanes(&batch.p),
+        n: lanes(&batch.n),
     };
     let (nu, ok) = b.n.unit();
     let n = ok.select3(nu, V4::splat(face_normal));
@@ -403,25 +409,41 @@ impl Batch {
     /// An empty batch.
     pub(crate) fn new() -> Batch {
         Batch {
-            p: [DVec3::ZERO; LANES],
-            n: [DVec3::ZERO; LANES],
+            p: [[0.0; LANES]; 3],
+            n: [[0.0; LANES]; 3],
         }
     }
 
     /// Puts pixel `k`'s position and normal.
     #[inline(always)]
     pub(crate) fn set(&mut self, k: usize, p: DVec3, n: DVec3) {
-        self.p[k] = p;
-        self.n[k] = n;
+        for (c, (pc, nc)) in p.to_array().into_iter().zip(n.to_array()).enumerate() {
+            self.p[c][k] = pc;
+            self.n[c][k] = nc;
+        }
     }
 
     /// Fills lanes `from..` with lane 0 (a partial batch's unused lanes).
     #[inline(always)]
     pub(crate) fn pad(&mut self, from: usize) {
         for k in from..LANES {
-            self.p[k] = self.p[0];
-            self.n[k] = self.n[0];
+            for c in 0..3 {
+                self.p[c][k] = self.p[c][0];
+                self.n[c][k] = self.n[c][0];
+            }
         }
+    }
+
+    /// Pixel `k`'s position.
+    #[cfg(test)]
+    fn p(&self, k: usize) -> DVec3 {
+        DVec3::new(self.p[0][k], self.p[1][k], self.p[2][k])
+    }
+
+    /// Pixel `k`'s normal.
+    #[cfg(test)]
+    fn n(&self, k: usize) -> DVec3 {
+        DVec3::new(self.n[0][k], self.n[1][k], self.n[2][k])
     }
 }
 
@@ -511,7 +533,7 @@ mod tests {
                     phong4::<false>(&ctx.lamps, &ctx.lights, &c, eye, face, &b)
                 };
                 for (lane, got) in got.iter().enumerate() {
-                    let want = ctx.phong_color(&c, b.p[lane], b.n[lane], face);
+                    let want = ctx.phong_color(&c, b.p(lane), b.n(lane), face);
                     assert_eq!(
                         got.map(f32::to_bits),
                         want.map(f32::to_bits),
