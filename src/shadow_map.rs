@@ -832,7 +832,10 @@ impl LightView {
         bias: [f64; 2],
     ) -> f32 {
         let size = self.size as usize;
-        self.visibility_by(map, |x, y| y * size + x, (p, n), ndotl, pcf, bias)
+        match self.locate(p, n, ndotl, pcf, bias) {
+            Some(at) => self.visibility_at(map, |x, y| y * size + x, &at, pcf),
+            None => 1.0,
+        }
     }
 
     /// [`LightView::visibility`] in a map stored in tiles (see
@@ -872,23 +875,6 @@ impl LightView {
             }
         }
         self.visibility_at(map, |x, y| tiled_index(size, x, y), &at, pcf)
-    }
-
-    /// [`LightView::visibility`] with texel (x, y) at `map[index(x, y)]`.
-    #[inline]
-    fn visibility_by(
-        &self,
-        map: &[f32],
-        index: impl Fn(usize, usize) -> usize,
-        (p, n): (DVec3, DVec3),
-        ndotl: f64,
-        pcf: u32,
-        bias: [f64; 2],
-    ) -> f32 {
-        match self.locate(p, n, ndotl, pcf, bias) {
-            Some(at) => self.visibility_at(map, index, &at, pcf),
-            None => 1.0,
-        }
     }
 
     /// The PCF average of the kernel of radius `pcf` around `at`, texel
