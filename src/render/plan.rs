@@ -496,7 +496,7 @@ fn views(light: &crate::scene::Light, plan: &LightPlan, ceiling: u32) -> String 
             let lo = RECEIVER_SIZES.0;
             let hi = ceiling;
             format!(
-                "{what}, sized to the receivers after the camera pass: each view's texel at most half the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side (at most the fixed 2·max(width, height), or 2048)"
+                "{what}, sized to the receivers after the camera pass: each view's texel at most half the camera pixel's footprint at any receiver it shadows, {lo}..={hi} texels a side (the most being max(2048, 2·max(width, height)))"
             )
         }
     }
