@@ -1090,18 +1090,39 @@ pub(crate) fn tiled_index(size: usize, x: usize, y: usize) -> usize {
 
 /// Rearranges one band of a map (`size` texels a row, row by row) into
 /// tiles in place, as [`tiled_index`] reads them; `scratch` is reused.
+#[cfg(test)]
 pub(crate) fn tile_band(band: &mut [f32], size: usize, scratch: &mut Vec<f32>) {
+    scratch.clear();
+    scratch.extend_from_slice(band);
+    tile_rows(scratch, band, size);
+}
+
+/// Writes one band of a map held row by row (`rows`, `size` texels a row)
+/// into `band` (as long) in tiles, as [`tiled_index`] reads them.
+pub(crate) fn tile_rows(rows: &[f32], band: &mut [f32], size: usize) {
     if size == 0 || band.is_empty() {
         return;
     }
-    let rows = band.len() / size;
-    scratch.clear();
-    scratch.extend_from_slice(band);
+    let n = band.len() / size;
     for x0 in (0..size).step_by(TILE_COLS) {
         let cols = TILE_COLS.min(size - x0);
-        let tile = &mut band[x0 * rows..(x0 + cols) * rows];
+        let tile = &mut band[x0 * n..(x0 + cols) * n];
+        if cols == TILE_COLS {
+            // Whole tile rows as arrays: a copy of known length is a few
+            // vector moves, where a slice's is a call to `memcpy`.
+            for (r, out) in tile.chunks_exact_mut(TILE_COLS).enumerate() {
+                let from = &rows[r * size + x0..][..TILE_COLS];
+                if let (Ok(out), Ok(from)) = (
+                    <&mut [f32; TILE_COLS]>::try_from(out),
+                    <&[f32; TILE_COLS]>::try_from(from),
+                ) {
+                    *out = *from;
+                }
+            }
+            continue;
+        }
         for (r, out) in tile.chunks_exact_mut(cols).enumerate() {
-            out.copy_from_slice(&scratch[r * size + x0..r * size + x0 + cols]);
+            out.copy_from_slice(&rows[r * size + x0..r * size + x0 + cols]);
         }
     }
 }

@@ -175,6 +175,27 @@ pub(super) struct Band<'a> {
     pub(super) setup: &'a mut Setup,
 }
 
+impl Band<'_> {
+    /// The same band writing its depth to `depth` (as long) instead.
+    fn with_depth<'b>(&'b mut self, depth: &'b mut [f32]) -> Band<'b> {
+        Band {
+            y0: self.y0,
+            y1: self.y1,
+            color: &mut *self.color,
+            depth,
+            normal: &mut *self.normal,
+            terms: self.terms.iter_mut().map(|t| &mut **t).collect(),
+            sink: match &mut self.sink {
+                Sink::None => Sink::None,
+                Sink::Camera(l) => Sink::Camera(&mut **l),
+                Sink::Light(l) => Sink::Light(&mut **l),
+            },
+            spans: &mut *self.spans,
+            setup: &mut *self.setup,
+        }
+    }
+}
+
 /// What the raster stage reads, shared by all threads.
 pub(super) struct Stage<'g> {
     pub(super) objects: &'g [Prepared],
@@ -297,27 +318,34 @@ pub(super) fn raster_stage(
     let stage = &stage;
     let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
         let mut fragments = 0;
-        let mut scratch = Vec::new();
+        let mut rows = Vec::new();
         for (b, band) in &mut bands {
             // The fragment modes read the depth of an earlier pass.
-            if !stage.mode.appends() {
+            let appends = stage.mode.appends();
+            if !appends {
                 clear_rows(band.color, w as usize, background);
-                band.depth.fill(0.0);
+                if !tile_depth {
+                    band.depth.fill(0.0);
+                }
                 clear_rows(band.normal, w as usize, [0.0; 3]);
                 for t in &mut band.terms {
                     clear_rows(t, w as usize, [0.0; 3]);
                 }
             }
-            for (chunk, cb) in chunks.iter().zip(bins) {
-                fragments += if stage.mode.appends() {
-                    stage.fill_band_from::<true>(*chunk, cb, *b, band)
-                } else {
-                    stage.fill_band_from::<false>(*chunk, cb, *b, band)
-                };
+            if !tile_depth {
+                fragments += stage.fill_band(chunks, bins, *b, band);
+                continue;
             }
-            if tile_depth {
-                crate::shadow_map::tile_band(band.depth, w as usize, &mut scratch);
+            // A light's map: the band is filled row by row in a buffer of
+            // its own (in cache), then written to the map in tiles once.
+            rows.clear();
+            if appends {
+                rows.extend_from_slice(band.depth);
+            } else {
+                rows.resize(band.depth.len(), 0.0);
             }
+            fragments += stage.fill_band(chunks, bins, *b, &mut band.with_depth(&mut rows));
+            crate::shadow_map::tile_rows(&rows, band.depth, w as usize);
         }
         fragments
     };
@@ -540,6 +568,20 @@ pub(super) fn make_setup(
 }
 
 impl Stage<'_> {
+    /// Fills band `b` with every chunk's polygons binned into it, in
+    /// scene order; the number of fragments appended.
+    fn fill_band(&self, chunks: &[Chunk], bins: &[Bins], b: usize, band: &mut Band<'_>) -> u64 {
+        let mut fragments = 0;
+        for (chunk, cb) in chunks.iter().zip(bins) {
+            fragments += if self.mode.appends() {
+                self.fill_band_from::<true>(*chunk, cb, b, band)
+            } else {
+                self.fill_band_from::<false>(*chunk, cb, b, band)
+            };
+        }
+        fragments
+    }
+
     /// Pass 2: fills one chunk's polygons binned into band `b` (`FRAGMENTS`:
     /// in a fragment mode, appending to the band's list).
     pub(super) fn fill_band_from<const FRAGMENTS: bool>(

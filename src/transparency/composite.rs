@@ -16,9 +16,16 @@ use super::lists::{Fragment, FragmentLists, Listed};
 use super::optics::{blend, refract, Optics, Refraction};
 use crate::camera::Rays;
 
+use crate::parallel;
+
 /// The most pixels a marched ray moves on the screen in one step.
 const MAX_STEP_PIXELS: f64 = 16.0;
-use crate::parallel;
+
+/// Fragments per run of [`Composite::sources`]'s partition between
+/// threads: a few rows of a sphere's fragments at 1080p, long enough
+/// that a run's lists stay in cache, short enough that the runs dealt
+/// to each thread sample the whole image.
+const SOURCE_RUN: usize = 1024;
 
 /// What a transmitted ray sees: a fragment, an opaque pixel, or nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,20 +88,34 @@ impl Composite<'_> {
     /// layers, to each layer.
     pub fn sources(&self, depth: &[f32], threads: usize) -> Vec<Source> {
         let n = self.lists.len();
-        // Sources: pure per fragment, so in parallel over fixed runs.
         let mut sources = vec![Source::Seen(Seen::Reflect); n];
-        let per = n.div_ceil(threads.max(1)).max(1);
-        let mut runs: Vec<(usize, &mut [Source])> = sources
-            .chunks_mut(per)
-            .enumerate()
-            .map(|(k, s)| (k * per, s))
-            .collect();
-        parallel::for_each(&mut runs, threads, |(start, out)| {
-            for (k, s) in out.iter_mut().enumerate() {
-                *s = self.source(*start + k, depth);
+        let threads = threads.max(1);
+        if threads == 1 {
+            for (i, s) in sources.iter_mut().enumerate() {
+                *s = self.source(i, depth);
+            }
+            return sources;
+        }
+        // Sources are pure per fragment, so any partition gives the same
+        // result. Fragments are sorted by pixel and their marches differ in
+        // length from one part of an object to another (one half of a
+        // sphere may see far across the floor, the other the sky), so
+        // equal contiguous halves left one thread with nearly twice the
+        // other's work. Runs of SOURCE_RUN fragments are dealt out in
+        // turn instead: a fixed partition, balanced wherever the cost
+        // varies slowly across the image.
+        let mut per_thread: Vec<Vec<(usize, &mut [Source])>> =
+            (0..threads).map(|_| Vec::new()).collect();
+        for (k, run) in sources.chunks_mut(SOURCE_RUN).enumerate() {
+            per_thread[k % threads].push((k * SOURCE_RUN, run));
+        }
+        parallel::map_threads(per_thread, |runs| {
+            for (start, out) in runs {
+                for (k, s) in out.iter_mut().enumerate() {
+                    *s = self.source(start + k, depth);
+                }
             }
         });
-        drop(runs);
         sources
     }
 

@@ -135,6 +135,51 @@ fn full_order<F: Listed>(a: &F, b: &F) -> Ordering {
     a.pixel().cmp(&b.pixel()).then_with(|| a.order(b))
 }
 
+/// The indices of `frags` in [`full_order`], fragments that compare equal
+/// (identical ones) in their given order: a counting sort by pixel, the
+/// band's pixels being few and dense, then each pixel's short run sorted
+/// by [`Listed::order`]. The order is total, so the fragments come out
+/// exactly as a comparison sort of the whole band puts them, in far less
+/// time (a band holds tens of thousands of fragments, a pixel a few).
+pub(super) fn sorted_order<F: Listed>(frags: &[F]) -> Vec<u32> {
+    let n = frags.len();
+    let (lo, hi) = frags.iter().fold((u32::MAX, 0), |(lo, hi), f| {
+        (lo.min(f.pixel()), hi.max(f.pixel()))
+    });
+    let range = if n == 0 { 0 } else { (hi - lo) as usize + 1 };
+    let by_index =
+        |a: &u32, b: &u32| full_order(&frags[*a as usize], &frags[*b as usize]).then(a.cmp(b));
+    let mut idx: Vec<u32> = (0..n as u32).collect();
+    if range > 4 * n + 4096 {
+        // Sparse fragments over many pixels: a comparison sort is cheaper
+        // than the counts.
+        idx.sort_unstable_by(by_index);
+        return idx;
+    }
+    // starts[p − lo] = the first place of pixel p's run.
+    let mut starts = vec![0u32; range + 1];
+    for f in frags {
+        starts[(f.pixel() - lo) as usize + 1] += 1;
+    }
+    for p in 1..=range {
+        starts[p] += starts[p - 1];
+    }
+    let mut next = starts.clone();
+    for (i, f) in frags.iter().enumerate() {
+        let at = &mut next[(f.pixel() - lo) as usize];
+        idx[*at as usize] = i as u32;
+        *at += 1;
+    }
+    for p in 0..range {
+        let run = &mut idx[starts[p] as usize..starts[p + 1] as usize];
+        if run.len() > 1 {
+            // Stable, so equal fragments keep their index order.
+            run.sort_by(|a, b| frags[*a as usize].order(&frags[*b as usize]));
+        }
+    }
+    idx
+}
+
 /// One band's fragments while the band is rasterized: appended in raster
 /// order, each with `stride` RGB values of payload (the shadow mode's
 /// per-light terms).
@@ -187,35 +232,19 @@ impl<F: Listed> BandLists<F> {
     /// Sorts by (pixel, order) and keeps the [`MAX_FRAGMENTS`] nearest
     /// fragments of each pixel.
     fn compact(&mut self) {
-        let keep = |frags: &[F], i: usize, run: &mut (u32, usize)| {
-            let p = frags[i].pixel();
-            if p != run.0 {
-                *run = (p, 0);
+        let idx = sorted_order(&self.frags);
+        let mut frags = Vec::with_capacity(idx.len());
+        let mut extra = Vec::with_capacity(idx.len() * self.stride);
+        // The pixel of the current run and how many of it are kept.
+        let mut run = (u32::MAX, 0);
+        for &i in &idx {
+            let f = self.frags[i as usize];
+            if f.pixel() != run.0 {
+                run = (f.pixel(), 0);
             }
             run.1 += 1;
-            run.1 <= MAX_FRAGMENTS
-        };
-        let mut run = (u32::MAX, 0);
-        if self.stride == 0 {
-            self.frags.sort_unstable_by(full_order);
-            let sorted = std::mem::take(&mut self.frags);
-            let mut out = Vec::with_capacity(sorted.len());
-            for i in 0..sorted.len() {
-                if keep(&sorted, i, &mut run) {
-                    out.push(sorted[i]);
-                }
-            }
-            self.frags = out;
-            return;
-        }
-        let mut idx: Vec<u32> = (0..self.frags.len() as u32).collect();
-        idx.sort_unstable_by(|&a, &b| full_order(&self.frags[a as usize], &self.frags[b as usize]));
-        let sorted: Vec<F> = idx.iter().map(|&i| self.frags[i as usize]).collect();
-        let mut frags = Vec::with_capacity(sorted.len());
-        let mut extra = Vec::with_capacity(sorted.len() * self.stride);
-        for (k, &i) in idx.iter().enumerate() {
-            if keep(&sorted, k, &mut run) {
-                frags.push(sorted[k]);
+            if run.1 <= MAX_FRAGMENTS {
+                frags.push(f);
                 let at = i as usize * self.stride;
                 extra.extend_from_slice(&self.extra[at..at + self.stride]);
             }

@@ -264,3 +264,36 @@ fn every_pixels_list_is_found_in_constant_time() {
     assert_eq!(lists.at(w * h).1.len(), 0);
     assert_eq!(lists.at(usize::MAX / 2).1.len(), 0);
 }
+
+#[test]
+fn the_counting_sort_orders_as_a_comparison_sort() {
+    // Dense (the counting path) and sparse (the comparison path) bands,
+    // with ties in q and duplicate fragments.
+    let mut seed = 0x2545_f491_u64;
+    let mut next = move |m: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % m
+    };
+    for (n, pixels) in [(0, 1), (1, 1), (500, 64), (3000, 700), (200, 1_000_000)] {
+        let frags: Vec<ShadowFragment> = (0..n)
+            .map(|_| ShadowFragment {
+                texel: 5000 + next(pixels) as u32,
+                q: next(4) as f32 * 0.25,
+                rank: next(2) as u32,
+                object: next(3) as u32,
+            })
+            .collect();
+        let idx = sorted_order(&frags);
+        let mut want: Vec<u32> = (0..n as u32).collect();
+        want.sort_by(|&a, &b| {
+            let (fa, fb) = (&frags[a as usize], &frags[b as usize]);
+            fa.pixel()
+                .cmp(&fb.pixel())
+                .then_with(|| fa.order(fb))
+                .then(a.cmp(&b))
+        });
+        assert_eq!(idx, want, "{n} fragments over {pixels} texels");
+    }
+}
