@@ -187,8 +187,8 @@ impl Band<'_> {
             terms: self.terms.iter_mut().map(|t| &mut **t).collect(),
             sink: match &mut self.sink {
                 Sink::None => Sink::None,
-                Sink::Camera(l) => Sink::Camera(&mut **l),
-                Sink::Light(l) => Sink::Light(&mut **l),
+                Sink::Camera(l) => Sink::Camera(l),
+                Sink::Light(l) => Sink::Light(l),
             },
             spans: &mut *self.spans,
             setup: &mut *self.setup,
