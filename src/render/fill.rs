@@ -404,13 +404,16 @@ fn band_owners(
 
 /// The estimated cost of one covered pixel, in pixels cleared, for
 /// [`band_owners`]: the lighting model evaluated per pixel (Phong in a
-/// camera pass) costs about 30 clears; interpolating a colour about 4; a
-/// light's depth pass about 2.
+/// camera pass) costs about 30 clears; interpolating a colour about 2; a
+/// light's depth pass about 2. Fitted by least squares to one thread's
+/// time per band (default.toml: 31.6 for Phong; the two spheres over a
+/// floor: 2.2 for Gouraud, where 4 had left one thread with 5.3 ms of
+/// bands against the other's 3.3).
 fn pixel_cost(mode: Mode, shading: Shading) -> u64 {
     match (mode.is_light_pass(), shading) {
         (true, _) => 2,
         (false, Shading::Phong) => 32,
-        (false, _) => 4,
+        (false, _) => 2,
     }
 }
 
