@@ -359,10 +359,13 @@ pub(super) fn raster_stage(
 
 /// Which thread fills each band: `threads` contiguous runs of bands of
 /// about equal estimated work. A band's work is counted in units of one
-/// pixel cleared: each polygon binned into it costs 64, each pixel its
-/// polygons cover (the bins' area estimate) `per_pixel`, which is
-/// larger where every pixel evaluates the lighting (see
-/// [`pixel_cost`]). The estimate comes from the bins alone, so the
+/// pixel cleared: each pixel its polygons cover (the bins' area
+/// estimate) costs `per_pixel`, which is larger where every pixel
+/// evaluates the lighting (see [`pixel_cost`]); each polygon binned into
+/// it 64 for its set-up plus 32 pixels' worth for its spans' ends (a
+/// Phong span's last batch of four is mostly padding). With 64 alone the
+/// default scene's band of objects went to the thread with the floor:
+/// 29.4 against 26.0 ms of one thread's band times. The estimate comes from the bins alone, so the
 /// partition is fixed by the scene, never by timing; and a band's pixels
 /// do not depend on which thread fills it. Contiguous runs keep each
 /// thread's vertices and rows apart (bands dealt out in turn made both
@@ -386,7 +389,8 @@ fn band_owners(
                 .iter()
                 .map(|c| c.area.get(b).copied().unwrap_or(0))
                 .sum();
-            px + 64 * polys as u64 + per_pixel.saturating_mul(covered)
+            let per_polygon = 64 + 32 * per_pixel;
+            px + per_polygon * polys as u64 + per_pixel.saturating_mul(covered)
         })
         .collect();
     let total: u64 = cost.iter().sum();
@@ -826,15 +830,16 @@ mod tests {
         // second (a few large polygons, a floor, under many small ones):
         // with the pixels at no cost the split follows the polygons; at
         // a Phong pixel's cost it follows the pixels.
-        let mut b = bins(&[100, 100, 100, 100, 2, 2, 2, 2]);
+        let mut b = bins(&[20, 20, 20, 20, 2, 2, 2, 2]);
         b[0].area = vec![100, 100, 100, 100, 2048, 2048, 2048, 2048];
-        // Costs 2048 + 6400 a band, then 2048 + 128: the second thread
+        // Costs 2048 + 20·64 a band, then 2048 + 2·64: the second thread
         // takes from the fourth band on.
         let own = band_owners(&b, 8, 64, 2, 0);
         assert_eq!(own, [0, 0, 0, 1, 1, 1, 1, 1]);
-        // Costs 2048 + 6400 + 32·100, then 2048 + 128 + 32·2048: the
-        // first thread takes the polygons' bands and two of the floor's.
+        // Costs 2048 + 20·(64 + 32·32) + 32·100, then 2048 + 2·(64 +
+        // 32·32) + 32·2048: the first thread takes the polygons' bands
+        // and one of the floor's.
         let own = band_owners(&b, 8, 64, 2, pixel_cost(Mode::Color, Shading::Phong));
-        assert_eq!(own, [0, 0, 0, 0, 0, 0, 1, 1]);
+        assert_eq!(own, [0, 0, 0, 0, 0, 1, 1, 1]);
     }
 }
