@@ -365,12 +365,12 @@ pub(super) fn raster_stage(
 /// it 64 for its set-up plus 32 pixels' worth for its spans' ends (a
 /// Phong span's last batch of four is mostly padding). With 64 alone the
 /// default scene's band of objects went to the thread with the floor:
-/// 29.4 against 26.0 ms of one thread's band times. The estimate comes from the bins alone, so the
-/// partition is fixed by the scene, never by timing; and a band's pixels
-/// do not depend on which thread fills it. Contiguous runs keep each
-/// thread's vertices and rows apart (bands dealt out in turn made both
-/// threads work on neighbouring vertex data and cost about a fifth more
-/// time on two threads).
+/// 29.4 against 26.0 ms of one thread's band times. The estimate comes
+/// from the bins alone, so the partition is fixed by the scene, never by
+/// timing; and a band's pixels do not depend on which thread fills it.
+/// Contiguous runs keep each thread's vertices and rows apart (bands
+/// dealt out in turn made both threads work on neighbouring vertex data
+/// and cost about a fifth more time on two threads).
 fn band_owners(
     bins: &[Bins],
     nbands: usize,

@@ -89,7 +89,7 @@ impl Composite<'_> {
     pub fn sources(&self, depth: &[f32], threads: usize) -> Vec<Source> {
         let n = self.lists.len();
         let mut sources = vec![Source::Seen(Seen::Reflect); n];
-        let threads = threads.max(1);
+        let threads = threads.clamp(1, n.div_ceil(SOURCE_RUN).max(1));
         if threads == 1 {
             for (i, s) in sources.iter_mut().enumerate() {
                 *s = self.source(i, depth);
