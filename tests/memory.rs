@@ -1,6 +1,7 @@
 //! Peak heap of a render against the README's formula (section "Memory"),
 //! measured by a counting global allocator: a 1M-triangle sphere at
-//! 1080p, with and without a shadow-casting light, and supersampled.
+//! 1080p, with and without a shadow-casting light, and supersampled; and
+//! that a renderer's later frames reuse the first one's buffers.
 
 use std::sync::Mutex;
 
@@ -110,4 +111,57 @@ fn peak_heap_follows_the_formula() {
             "{seg} x {rings}, shadows {shadows}, supersample {ss}: peak {peak} B, formula {expected:.0} B (map {map}²)"
         );
     }
+}
+
+/// Every bit a frame carries: colour, depth and each light's mask and
+/// tint.
+fn frame_bits(f: &scanline::Frame) -> Vec<u32> {
+    let mut bits: Vec<u32> = f.color.iter().flatten().map(|v| v.to_bits()).collect();
+    bits.extend(f.depth.iter().map(|v| v.to_bits()));
+    for m in &f.masks {
+        bits.extend(m.mask.iter().map(|v| v.to_bits()));
+        bits.extend(m.tint.iter().flatten().map(|v| v.to_bits()));
+    }
+    bits
+}
+
+/// The README's "buffers sized once": once a renderer has made a frame,
+/// the next `render_into` of that frame allocates no buffer of its own
+/// (every pass, the shadow passes, the glass's fragment lists and its
+/// composite reuse the first frame's), so it faults in no fresh pages;
+/// and it gives the same bits. On every example scene. The heap may rise
+/// by a few small vectors (each pass's lists of bands and work): at most
+/// 32 KiB above what was live (18 KiB at most measured; before the
+/// buffers were kept, the glass scenes allocated 228 and 350 MiB a frame
+/// at 1080p).
+#[test]
+fn later_frames_reuse_the_first_frames_buffers() {
+    let _g = SERIAL.lock().unwrap();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 20, "the example scenes are found");
+    let mut glass = 0;
+    for path in &paths {
+        let scene = scanline::Scene::from_file(path).unwrap();
+        let r = scanline::Renderer::new(&scene).unwrap();
+        let mut frame = r.render();
+        let first = frame_bits(&frame);
+        glass += usize::from(frame.stats.transparent_fragments > 0);
+        let ((), rise) = peak_of(|| r.render_into(&mut frame));
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert!(
+            rise <= 32 * 1024,
+            "{name}: the second frame raised the heap by {rise} B"
+        );
+        assert!(
+            frame_bits(&frame) == first,
+            "{name}: the second frame changed a bit"
+        );
+    }
+    assert!(glass >= 2, "scenes with glass are among them");
 }

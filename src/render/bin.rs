@@ -220,7 +220,10 @@ impl Stage<'_> {
     /// Pass 1 for one chunk: trivial rejection, clipping, back-face culling
     /// and binning.
     pub(super) fn bin(&self, chunk: Chunk, bins: &mut Bins) {
-        bins.per_band.resize_with(self.nbands, Vec::new);
+        // Lists of bands beyond this pass's are kept with their buffers.
+        if bins.per_band.len() < self.nbands {
+            bins.per_band.resize_with(self.nbands, Vec::new);
+        }
         for b in &mut bins.per_band {
             b.clear();
         }

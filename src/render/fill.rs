@@ -233,6 +233,22 @@ pub(super) struct Pass<'a> {
     pub tile_depth: bool,
 }
 
+/// The raster stage's buffers, kept between passes and frames so that a
+/// pass fills memory an earlier one faulted in: each chunk's bins, each
+/// band's span buffer and set-up, and each thread's rows of a light's
+/// band.
+#[derive(Default)]
+pub(super) struct RasterBuffers {
+    pub(super) bins: Vec<Bins>,
+    spans: Vec<[(i32, i32, i32); SPAN_BUFFER]>,
+    setups: Vec<Setup>,
+    rows: Vec<Vec<f32>>,
+}
+
+/// One thread's bands (with their indices) and its buffer of a light
+/// band's rows.
+type ThreadBands<'b, 'r> = (Vec<(usize, Band<'b>)>, &'r mut Vec<f32>);
+
 /// Rasterizes the objects `which` selects into `targets` (or, in the
 /// fragment modes, into `sinks`, reading the targets' depth): bins in
 /// parallel, then fills the bands. Returns the number of fragments that
@@ -241,8 +257,14 @@ pub(super) fn raster_stage(
     pass: &Pass<'_>,
     targets: Targets<'_>,
     sinks: Sinks<'_>,
-    bins: &mut Vec<Bins>,
+    buffers: &mut RasterBuffers,
 ) -> u64 {
+    let RasterBuffers {
+        bins,
+        spans: span_buffers,
+        setups,
+        rows: thread_rows,
+    } = buffers;
     let &Pass {
         objects,
         verts,
@@ -268,19 +290,32 @@ pub(super) fn raster_stage(
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
     let chunks = chunks_of(objects, which, mode);
-    bins.resize_with(chunks.len(), Bins::default);
-    bins.truncate(chunks.len());
+    // Bins of chunks beyond this pass's (an earlier pass had more) are
+    // kept with their buffers, unused.
+    if bins.len() < chunks.len() {
+        bins.resize_with(chunks.len(), Bins::default);
+    }
+    let bins = &mut bins[..chunks.len()];
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
     parallel::for_each(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
     drop(work);
     // Pass 2: every thread fills its bands, chunk by chunk in scene order.
     let t = threads.clamp(1, nbands.max(1));
     let band_px = BAND_ROWS as usize * w as usize;
-    let mut per_thread: Vec<Vec<(usize, Band<'_>)>> = (0..t).map(|_| Vec::new()).collect();
+    if thread_rows.len() < t {
+        thread_rows.resize_with(t, Vec::new);
+    }
+    let mut per_thread: Vec<ThreadBands<'_, '_>> = thread_rows
+        .iter_mut()
+        .take(t)
+        .map(|rows| (Vec::new(), rows))
+        .collect();
     let owner = band_owners(bins, nbands, w as usize, t, pixel_cost(mode, ctx.shading));
-    let mut span_buffers: Vec<[(i32, i32, i32); SPAN_BUFFER]> =
-        vec![[(0, 0, 0); SPAN_BUFFER]; nbands];
-    let mut setups: Vec<Setup> = (0..nbands).map(|_| Setup::default()).collect();
+    // Every pass starts from the same state as with fresh buffers.
+    span_buffers.clear();
+    span_buffers.resize(nbands, [(0, 0, 0); SPAN_BUFFER]);
+    setups.clear();
+    setups.resize_with(nbands, Setup::default);
     let Targets {
         color,
         depth,
@@ -311,14 +346,13 @@ pub(super) fn raster_stage(
             spans,
             setup,
         };
-        per_thread[owner[b]].push((b, band));
+        per_thread[owner[b]].0.push((b, band));
     }
     let bins = &*bins;
     let chunks = &chunks;
     let stage = &stage;
-    let work = |mut bands: Vec<(usize, Band<'_>)>| -> u64 {
+    let work = |(mut bands, rows): ThreadBands<'_, '_>| -> u64 {
         let mut fragments = 0;
-        let mut rows = Vec::new();
         for (b, band) in &mut bands {
             // The fragment modes read the depth of an earlier pass.
             let appends = stage.mode.appends();
@@ -344,8 +378,8 @@ pub(super) fn raster_stage(
             } else {
                 rows.resize(band.depth.len(), 0.0);
             }
-            fragments += stage.fill_band(chunks, bins, *b, &mut band.with_depth(&mut rows));
-            crate::shadow_map::tile_rows(&rows, band.depth, w as usize);
+            fragments += stage.fill_band(chunks, bins, *b, &mut band.with_depth(rows));
+            crate::shadow_map::tile_rows(rows, band.depth, w as usize);
         }
         fragments
     };

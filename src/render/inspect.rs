@@ -51,7 +51,7 @@ impl Renderer {
         let mut out = Vec::new();
         for (chunk, bins) in chunks_of(&self.objects, which, Mode::Color)
             .iter()
-            .zip(&scratch.bins)
+            .zip(&scratch.raster.bins)
         {
             let o = &self.objects[chunk.object];
             for (poly, tri) in &bins.clipped {

@@ -53,7 +53,9 @@ use crate::light::ShadingLight;
 use crate::scene::{Interpolation, Scene, Shading};
 use crate::shade::{clamp_rgb, ShadeContext, MAX_SHADOWED};
 use crate::shadow_map::{self, LightPlan};
-use crate::transparency::{self, BandLists, Composite, Fragment, FragmentLists, Optics};
+use crate::transparency::{
+    self, Composite, Fragment, FragmentLists, ListBuffers, Optics, Source, Walk,
+};
 
 mod bin;
 mod casters;
@@ -69,9 +71,8 @@ mod span;
 mod supersample;
 mod vertex;
 
-use bin::Bins;
 use casters::Casting;
-use fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
+use fill::{raster_stage, Mode, Pass, RasterBuffers, Sinks, Targets, Which};
 pub use frame::{DepthMap, Frame, LightLayer, LightMask, ShadingLayers, Stats};
 pub use inspect::ClippedPolygon;
 pub use plan::{Plan, PlanEntry, PlanPass};
@@ -161,12 +162,24 @@ pub struct Renderer {
 #[derive(Default)]
 struct Scratch {
     verts: Vec<Verts>,
-    bins: Vec<Bins>,
+    raster: RasterBuffers,
     /// The shadow mode's per-pixel normals and per-light terms.
     normal: Vec<[f32; 3]>,
     terms: Vec<Vec<[f32; 3]>>,
     /// The shadow pass's buffers.
     shadow: ShadowScratch,
+    /// The transparency pass's buffers.
+    glass: GlassScratch,
+}
+
+/// The transparency pass's buffers kept between frames: the camera's
+/// fragment lists, the composite's keys and sources and its walk.
+#[derive(Default)]
+struct GlassScratch {
+    lists: ListBuffers<Fragment>,
+    keys: Vec<(f32, u32)>,
+    sources: Vec<Source>,
+    walk: Walk,
 }
 
 impl Renderer {
@@ -437,19 +450,30 @@ impl Renderer {
             },
             targets,
             Sinks::None,
-            &mut scratch.bins,
+            &mut scratch.raster,
         );
         let t3 = Instant::now();
-        let mut lists = self
-            .transparent
-            .then(|| self.fragment_pass(&mut frame.depth, &scratch.verts, &mut scratch.bins));
+        let mut lists = self.transparent.then(|| {
+            let buffers = &mut scratch.glass.lists;
+            self.fragment_pass(
+                &mut frame.depth,
+                &scratch.verts,
+                &mut scratch.raster,
+                buffers,
+            )
+        });
         let t4 = Instant::now();
         // The previous frame's mask buffers are reused by the shadow pass.
-        scratch.shadow.spare_masks = frame.masks.drain(..).map(|m| m.mask).collect();
+        scratch.shadow.spare_masks.clear();
+        scratch.shadow.spare_tints.clear();
+        for m in frame.masks.drain(..) {
+            scratch.shadow.spare_masks.push(m.mask);
+            scratch.shadow.spare_tints.push(m.tint);
+        }
         let mut light_ms = Vec::new();
         let mut light_sides = Vec::new();
         if split {
-            let fragment_masks = self.shadow_pass(
+            self.shadow_pass(
                 frame,
                 &scratch.normal,
                 lists.as_ref(),
@@ -458,10 +482,11 @@ impl Renderer {
             );
             self.resolve(frame, &scratch.terms);
             if let Some(lists) = &mut lists {
-                resolve_fragments(lists, &fragment_masks);
+                resolve_fragments(lists, &scratch.shadow.fragment_masks);
             }
         }
         let t5 = Instant::now();
+        let glass_buffers = &mut scratch.glass;
         let composite = lists.as_ref().map(|lists| Composite {
             lists,
             optics: &self.optics,
@@ -470,23 +495,39 @@ impl Renderer {
             medium_ior: self.medium_ior,
             width: w as usize,
             height: h as usize,
-            keys: Composite::keys_of(lists),
+            keys: Composite::keys_of(lists, std::mem::take(&mut glass_buffers.keys)),
         });
         // The composite's sources are kept for the shading layers, which
         // go through the same composite.
         let glass = composite.as_ref().filter(|c| !c.lists.is_empty()).map(|c| {
-            let sources = c.sources(&frame.depth, threads);
-            c.apply(&sources, &mut frame.color, |f| f.color);
+            let sources = c.sources(
+                &frame.depth,
+                threads,
+                std::mem::take(&mut glass_buffers.sources),
+            );
+            let walk = &mut glass_buffers.walk;
+            c.apply(&sources, &mut frame.color, |f| f.color, walk);
             (c, sources)
         });
         let t6 = Instant::now();
-        if let Ok(mut g) = self.scratch.lock() {
-            *g = scratch;
-        }
         frame.layers = self.layers.then(|| {
             let glass = glass.as_ref().map(|(c, s)| (*c, s.as_slice()));
             self.layer_pass(frame, glass)
         });
+        let transparent_fragments = lists.as_ref().map_or(0, |l| l.len() as u64);
+        // The glass's buffers go back to the scratch for the next frame.
+        if let Some((_, sources)) = glass {
+            glass_buffers.sources = sources;
+        }
+        if let Some(c) = composite {
+            glass_buffers.keys = c.keys;
+        }
+        if let Some(lists) = lists {
+            glass_buffers.lists.recycle(lists);
+        }
+        if let Ok(mut g) = self.scratch.lock() {
+            *g = scratch;
+        }
         let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
         frame.stats = Stats {
             triangles: self
@@ -503,7 +544,7 @@ impl Renderer {
             shadow_light_ms: light_ms,
             shadow_map_sides: light_sides,
             supersample_ms: 0.0,
-            transparent_fragments: lists.as_ref().map_or(0, |l| l.len() as u64),
+            transparent_fragments,
             transparency_ms: if self.transparent {
                 ms(t3, t4) + ms(t5, t6)
             } else {
@@ -519,14 +560,13 @@ impl Renderer {
         &self,
         depth: &mut [f32],
         verts: &[Verts],
-        bins: &mut Vec<Bins>,
+        raster: &mut RasterBuffers,
+        buffers: &mut ListBuffers<Fragment>,
     ) -> FragmentLists<Fragment> {
         let (w, h) = (self.width, self.height);
         let band_px = BAND_ROWS as usize * w as usize;
         let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
-        let mut bands: Vec<BandLists<Fragment>> = (0..nbands)
-            .map(|_| BandLists::new(band_px, self.ctx.shadowed))
-            .collect();
+        let bands = buffers.bands(nbands, band_px, self.ctx.shadowed);
         raster_stage(
             &Pass {
                 objects: &self.objects,
@@ -546,10 +586,10 @@ impl Renderer {
                 normal: &mut [],
                 terms: Vec::new(),
             },
-            Sinks::Camera(&mut bands),
-            bins,
+            Sinks::Camera(bands),
+            raster,
         );
-        FragmentLists::finish(bands, (w as usize, h as usize), self.threads)
+        buffers.finish((w as usize, h as usize), self.threads)
     }
 }
 

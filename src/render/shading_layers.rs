@@ -8,9 +8,9 @@ use glam::DVec3;
 
 use crate::light::ShadingLight;
 use crate::shade::ShadeContext;
-use crate::transparency::{Composite, Fragment, Source};
+use crate::transparency::{Composite, Fragment, Source, Walk};
 
-use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
+use super::fill::{raster_stage, Mode, Pass, RasterBuffers, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Verts};
 use super::{Frame, LightLayer, Renderer, ShadingLayers};
@@ -46,7 +46,7 @@ impl Renderer {
         } else {
             Which::All
         };
-        let mut bins = Vec::new();
+        let mut bins = RasterBuffers::default();
         let mut pass = |part: Part, light: Option<&ShadingLight>| -> PassOut {
             let objects: Vec<Prepared> = self
                 .objects
@@ -164,11 +164,12 @@ impl Renderer {
 /// composite is linear, so they still add up to the colour.
 fn see_through_glass(layers: &mut ShadingLayers, composite: &Composite<'_>, sources: &[Source]) {
     let nothing = |_: &Fragment| [0.0f32; 3];
-    composite.apply(sources, &mut layers.background, nothing);
-    composite.apply(sources, &mut layers.ambient, nothing);
+    let walk = &mut Walk::default();
+    composite.apply(sources, &mut layers.background, nothing, walk);
+    composite.apply(sources, &mut layers.ambient, nothing, walk);
     for l in &mut layers.lights {
-        composite.apply(sources, &mut l.diffuse, nothing);
-        composite.apply(sources, &mut l.specular, nothing);
+        composite.apply(sources, &mut l.diffuse, nothing, walk);
+        composite.apply(sources, &mut l.specular, nothing, walk);
     }
-    composite.apply(sources, &mut layers.transparent, |f| f.color);
+    composite.apply(sources, &mut layers.transparent, |f| f.color, walk);
 }

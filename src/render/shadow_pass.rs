@@ -13,11 +13,10 @@ use crate::parallel;
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, ShadeContext};
 use crate::shadow_map::LightView;
-use crate::transparency::{BandLists, Fragment, FragmentLists, ShadowFragment};
+use crate::transparency::{Fragment, FragmentLists, ListBuffers, ShadowFragment};
 use crate::{shadow_map, transparency};
 
-use super::bin::Bins;
-use super::fill::{raster_stage, Mode, Pass, Sinks, Targets, Which};
+use super::fill::{raster_stage, Mode, Pass, RasterBuffers, Sinks, Targets, Which};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
 use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
@@ -32,9 +31,9 @@ type LightSides = (usize, Vec<u32>);
 struct Receivers<'a> {
     points: &'a [Option<DVec3>],
     normal: &'a [[f32; 3]],
-    frags: Vec<(DVec3, DVec3)>,
+    frags: &'a [(DVec3, DVec3)],
     lit: &'a mut Vec<(f64, u8)>,
-    frag_lit: Vec<(f64, u8)>,
+    frag_lit: &'a mut Vec<(f64, u8)>,
     /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
     /// the view named in `lit`), ascending.
     by_view: &'a mut Vec<Vec<u32>>,
@@ -48,12 +47,16 @@ struct MaskSums {
     frag_mask: Vec<f32>,
     frag_light: Light,
     depth_maps: Vec<DepthMap>,
+    /// One view's look-ups where they are more than a scalar, before
+    /// they are added in order.
+    got: Vec<(f64, DVec3)>,
 }
 
 impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
     /// then a look-up per visible pixel, and per transparent fragment of
-    /// `lists` (returned, in the same order as `frame.masks`). A light
+    /// `lists` (into `scratch.fragment_masks`, in the same order as
+    /// `frame.masks`). A light
     /// nothing can cast a shadow from (module `casters`) has no depth
     /// pass: its look-ups read an empty map, which is lit. Each light's
     /// time is pushed to `light_ms`, the sides of the maps it rendered to
@@ -65,7 +68,7 @@ impl Renderer {
         lists: Option<&FragmentLists<Fragment>>,
         scratch: &mut ShadowScratch,
         (light_ms, light_sides): (&mut Vec<(usize, f64)>, &mut Vec<LightSides>),
-    ) -> Vec<FragmentMask> {
+    ) {
         let (w, h) = (self.width as usize, self.height as usize);
         let ShadowScratch {
             points,
@@ -75,19 +78,28 @@ impl Renderer {
             bins,
             spare_masks,
             by_view,
+            light_lists,
+            frags,
+            frag_lit,
+            sums: kept,
+            spare_tints,
+            fragment_masks,
         } = scratch;
         self.visible_points(&frame.depth, points);
-        let frags = self.fragment_receivers(lists);
+        self.fragment_receivers(lists, frags);
         lit.resize(w * h, (0.0, 0));
+        frag_lit.clear();
+        frag_lit.resize(frags.len(), (0.0, 0));
         let mut rx = Receivers {
             points,
             normal,
-            frag_lit: vec![(0.0, 0); frags.len()],
             frags,
+            frag_lit,
             lit,
             by_view,
         };
-        let mut fragment_masks = Vec::new();
+        // The previous frame's fragment masks, to be filled again.
+        let mut spare_fragment_masks = std::mem::take(fragment_masks);
         for (plan, casting) in self.shadows.iter().zip(&self.casting) {
             let t0 = crate::clock::Instant::now();
             let casts = *casting == super::Casting::Casters;
@@ -95,15 +107,24 @@ impl Renderer {
             mask.clear();
             mask.resize(w * h, 0.0);
             let nf = rx.frags.len();
+            let (mut light, mut frag_light) = std::mem::take(&mut kept.0);
+            let FragmentMask {
+                mask: mut frag_mask,
+                tint: frag_tint,
+            } = spare_fragment_masks.pop().unwrap_or_default();
+            frag_mask.clear();
+            frag_mask.resize(nf, 0.0);
+            // Tinted scenes: Σ weight·(light through) and Σ weight·(RGB
+            // through), per pixel and per fragment; the tint is the ratio.
+            light.reset(if self.tinted { w * h } else { 0 });
+            frag_light.reset(if self.tinted { nf } else { 0 });
             let mut sums = MaskSums {
                 mask,
-                // Tinted scenes: Σ weight·(light through) and Σ
-                // weight·(RGB through), per pixel and per fragment; the
-                // tint is the ratio.
-                light: Light::new(if self.tinted { w * h } else { 0 }),
-                frag_mask: vec![0.0f32; nf],
-                frag_light: Light::new(if self.tinted { nf } else { 0 }),
+                light,
+                frag_mask,
+                frag_light,
                 depth_maps: Vec::new(),
+                got: std::mem::take(&mut kept.1),
             };
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
             let mut sides = Vec::new();
@@ -131,38 +152,41 @@ impl Renderer {
                             view,
                             self.threads,
                             self.transparent,
-                            (map, verts, bins),
+                            (map, verts, bins, light_lists),
                         )
                     } else {
                         map.clear(); // empty: every look-up is lit
                         None
                     };
-                    let deep = deep.filter(|d| !d.is_empty());
                     let at = ViewLookup {
                         plan,
                         view,
                         index: vi,
                         map,
-                        deep: deep.as_ref(),
+                        deep: deep.as_ref().filter(|d| !d.is_empty()),
                         weight,
                     };
                     self.look_up_view(&at, &rx, &mut sums);
+                    if let Some(lists) = deep {
+                        light_lists.recycle(lists); // for the next view's pass
+                    }
                 }
             }
+            let tint = sums.light.tint(spare_tints.pop().unwrap_or_default());
             frame.masks.push(LightMask {
                 light: plan.light,
                 mask: sums.mask,
                 depth_maps: sums.depth_maps,
-                tint: sums.light.tint(),
+                tint,
             });
             fragment_masks.push(FragmentMask {
                 mask: sums.frag_mask,
-                tint: sums.frag_light.tint(),
+                tint: sums.frag_light.tint(frag_tint),
             });
+            *kept = ((sums.light, sums.frag_light), sums.got);
             light_ms.push((plan.light, t0.elapsed().as_secs_f64() * 1e3));
             light_sides.push((plan.light, sides));
         }
-        fragment_masks
     }
 
     /// The visible point of every covered pixel (from its 1/w), once, in
@@ -181,20 +205,23 @@ impl Renderer {
 
     /// The transparent fragments' points and normals: they are receivers
     /// too.
-    fn fragment_receivers(&self, lists: Option<&FragmentLists<Fragment>>) -> Vec<(DVec3, DVec3)> {
+    /// (Into `out`, emptied first.)
+    fn fragment_receivers(
+        &self,
+        lists: Option<&FragmentLists<Fragment>>,
+        out: &mut Vec<(DVec3, DVec3)>,
+    ) {
         let w = self.width as usize;
-        lists.map_or_else(Vec::new, |l| {
-            l.fragments()
-                .iter()
-                .map(|f| {
-                    let i = f.pixel as usize;
-                    (
-                        self.rays.point(i % w, i / w, f.q),
-                        DVec3::from(f.normal.map(f64::from)),
-                    )
-                })
-                .collect()
-        })
+        out.clear();
+        if let Some(l) = lists {
+            out.extend(l.fragments().iter().map(|f| {
+                let i = f.pixel as usize;
+                (
+                    self.rays.point(i % w, i / w, f.q),
+                    DVec3::from(f.normal.map(f64::from)),
+                )
+            }));
+        }
     }
 
     /// N·L at each receiver (0 where the emitter cannot light the point)
@@ -215,7 +242,7 @@ impl Renderer {
                 });
             }
         });
-        for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(&rx.frags) {
+        for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
             *o = lit_at(p, n);
         }
         rx.by_view.resize_with(emitter.views.len(), Vec::new);
@@ -278,7 +305,7 @@ impl Renderer {
             });
             most[face] = chunks.iter().copied().fold(0.0, f64::max);
         }
-        for (&(ndotl, face), &(p, _)) in rx.frag_lit.iter().zip(&rx.frags) {
+        for (&(ndotl, face), &(p, _)) in rx.frag_lit.iter().zip(rx.frags) {
             if ndotl > 0.0 {
                 let f = usize::from(face) % MAX_VIEWS;
                 most[f] = most[f].max(need(p, face));
@@ -338,17 +365,21 @@ impl Renderer {
                 }
             });
         } else {
-            let mut got = vec![(0.0f64, DVec3::ZERO); list.len()];
-            parallel::rows(&mut got, 1, self.threads, |k0, out| {
+            let got = &mut sums.got;
+            got.clear();
+            got.resize(list.len(), (0.0f64, DVec3::ZERO));
+            parallel::rows(got, 1, self.threads, |k0, out| {
                 for (g, &i) in out.iter_mut().zip(&list[k0..]) {
                     let i = i as usize;
                     *g = look(point(i), normal(i), lit[i].0);
                 }
             });
-            sums.light.add_at(&mut sums.mask, list, &got, at.weight);
+            sums.light.add_at(&mut sums.mask, list, got, at.weight);
         }
         if !rx.frags.is_empty() {
-            let mut got = vec![(0.0f64, DVec3::ZERO); rx.frags.len()];
+            let got = &mut sums.got;
+            got.clear();
+            got.resize(rx.frags.len(), (0.0f64, DVec3::ZERO));
             let each = |start: usize, out: &mut [(f64, DVec3)]| {
                 for (k, g) in out.iter_mut().enumerate() {
                     let i = start + k;
@@ -359,8 +390,8 @@ impl Renderer {
                     }
                 }
             };
-            parallel::rows(&mut got, 1, self.threads, each);
-            sums.frag_light.add(&mut sums.frag_mask, &got, at.weight);
+            parallel::rows(got, 1, self.threads, each);
+            sums.frag_light.add(&mut sums.frag_mask, got, at.weight);
         }
         if self.keep_depth {
             let empty = vec![
@@ -409,6 +440,7 @@ struct ViewLookup<'a> {
 
 /// One shadow-casting light's mask and tint over the transparent
 /// fragments (in the order of their lists).
+#[derive(Default)]
 pub(super) struct FragmentMask {
     pub(super) mask: Vec<f32>,
     /// Empty when the scene has no tinted transparency.
@@ -445,7 +477,7 @@ fn views_used(rx: &Receivers<'_>) -> u64 {
             used |= 1u64 << face;
         }
     }
-    for &(ndotl, face) in &rx.frag_lit {
+    for &(ndotl, face) in rx.frag_lit.iter() {
         if ndotl > 0.0 {
             used |= 1u64 << (face & 63);
         }
@@ -454,17 +486,19 @@ fn views_used(rx: &Receivers<'_>) -> u64 {
 }
 
 /// Σ weight·(scalar) and Σ weight·(RGB) per receiver. Empty otherwise.
+#[derive(Default)]
 pub(super) struct Light {
     pub(super) plain: Vec<f64>,
     pub(super) rgb: Vec<DVec3>,
 }
 
 impl Light {
-    pub(super) fn new(n: usize) -> Self {
-        Light {
-            plain: vec![0.0; n],
-            rgb: vec![DVec3::ZERO; n],
-        }
+    /// Zero sums for `n` receivers, in the buffers it has.
+    pub(super) fn reset(&mut self, n: usize) {
+        self.plain.clear();
+        self.plain.resize(n, 0.0);
+        self.rgb.clear();
+        self.rgb.resize(n, DVec3::ZERO);
     }
 
     /// Adds one view's look-ups `got` with `weight` to `mask` (rounded as
@@ -501,22 +535,21 @@ impl Light {
     }
 
     /// The tint layer: RGB over scalar (1 where no light got through);
-    /// exactly 1 wherever no tinted surface was in the way.
-    pub(super) fn tint(&self) -> Vec<[f32; 3]> {
-        self.plain
-            .iter()
-            .zip(&self.rgb)
-            .map(|(p, c)| {
-                if *p > 0.0 {
-                    (*c / *p)
-                        .clamp(DVec3::ZERO, DVec3::ONE)
-                        .as_vec3()
-                        .to_array()
-                } else {
-                    [1.0; 3]
-                }
-            })
-            .collect()
+    /// exactly 1 wherever no tinted surface was in the way. In `into`'s
+    /// buffer (emptied first).
+    pub(super) fn tint(&self, mut into: Vec<[f32; 3]>) -> Vec<[f32; 3]> {
+        into.clear();
+        into.extend(self.plain.iter().zip(&self.rgb).map(|(p, c)| {
+            if *p > 0.0 {
+                (*c / *p)
+                    .clamp(DVec3::ZERO, DVec3::ONE)
+                    .as_vec3()
+                    .to_array()
+            } else {
+                [1.0; 3]
+            }
+        }));
+        into
     }
 }
 
@@ -572,7 +605,12 @@ pub(super) fn depth_pass(
     view: &LightView,
     threads: usize,
     transparent: bool,
-    (map, verts, bins): (&mut Vec<f32>, &mut Vec<Verts>, &mut Vec<Bins>),
+    (map, verts, bins, lists): (
+        &mut Vec<f32>,
+        &mut Vec<Verts>,
+        &mut RasterBuffers,
+        &mut ListBuffers<ShadowFragment>,
+    ),
 ) -> Option<FragmentLists<ShadowFragment>> {
     let size = view.size;
     let mut vol = ClipVolume::new(view.near, view.far, size, size);
@@ -623,10 +661,8 @@ pub(super) fn depth_pass(
         return None;
     }
     let band_px = BAND_ROWS as usize * size as usize;
-    let mut bands: Vec<BandLists<ShadowFragment>> = (0..(size as usize)
-        .div_ceil(BAND_ROWS as usize))
-        .map(|_| BandLists::new(band_px, 0))
-        .collect();
+    let nbands = (size as usize).div_ceil(BAND_ROWS as usize);
+    let bands = lists.bands(nbands, band_px, 0);
     raster_stage(
         &Pass {
             objects,
@@ -646,30 +682,38 @@ pub(super) fn depth_pass(
             normal: &mut [],
             terms: Vec::new(),
         },
-        Sinks::Light(&mut bands),
+        Sinks::Light(bands),
         bins,
     );
-    Some(FragmentLists::finish(
-        bands,
-        (size as usize, size as usize),
-        threads,
-    ))
+    Some(lists.finish((size as usize, size as usize), threads))
 }
 
 /// Buffers of the shadow pass kept between frames (in the renderer's
 /// scratch), so that a frame does not fault in fresh pages for them: the
 /// visible points, N·L and view per pixel, one light view's depth map
-/// and its pass's vertices and bins, and the masks' buffers.
+/// and its pass's vertices, bins and transparent fragments' lists, and the
+/// masks' buffers.
 #[derive(Default)]
 pub(super) struct ShadowScratch {
     points: Vec<Option<DVec3>>,
     lit: Vec<(f64, u8)>,
     map: Vec<f32>,
     verts: Vec<Verts>,
-    bins: Vec<Bins>,
+    bins: RasterBuffers,
     /// The previous frame's mask buffers, to be filled again.
     pub(super) spare_masks: Vec<Vec<f32>>,
     by_view: Vec<Vec<u32>>,
+    light_lists: ListBuffers<ShadowFragment>,
+    /// The transparent fragments as receivers: point and normal, N·L and
+    /// view.
+    frags: Vec<(DVec3, DVec3)>,
+    frag_lit: Vec<(f64, u8)>,
+    /// A light's tinted sums (pixels, fragments) and one view's look-ups.
+    sums: ((Light, Light), Vec<(f64, DVec3)>),
+    /// The previous frame's tint layers, to be filled again.
+    pub(super) spare_tints: Vec<Vec<[f32; 3]>>,
+    /// Per shadow-casting light, its mask over the transparent fragments.
+    pub(super) fragment_masks: Vec<FragmentMask>,
 }
 
 /// The world-space bounds of every object's vertices.

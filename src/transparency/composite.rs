@@ -51,6 +51,15 @@ pub(crate) enum Source {
     Exit(usize, Seen),
 }
 
+/// The buffers of [`Composite::apply`]'s walk, kept between frames: each
+/// fragment's composite and whether it is done, and the walk's stack.
+#[derive(Debug, Default)]
+pub(crate) struct Walk {
+    out: Vec<[f32; 3]>,
+    done: Vec<bool>,
+    stack: Vec<usize>,
+}
+
 /// The camera side: everything the composite reads.
 pub(crate) struct Composite<'a> {
     /// The camera's fragments, finished.
@@ -76,19 +85,22 @@ pub(crate) struct Composite<'a> {
 
 impl Composite<'_> {
     /// The (q, surface) of every fragment of `lists`, for
-    /// [`Composite::keys`].
-    pub fn keys_of(lists: &FragmentLists<Fragment>) -> Vec<(f32, u32)> {
-        lists.fragments().iter().map(|f| (f.q, f.surface)).collect()
+    /// [`Composite::keys`], in `keys`' buffer (emptied first).
+    pub fn keys_of(lists: &FragmentLists<Fragment>, mut keys: Vec<(f32, u32)>) -> Vec<(f32, u32)> {
+        keys.clear();
+        keys.extend(lists.fragments().iter().map(|f| (f.q, f.surface)));
+        keys
     }
 
     /// What every fragment's transmitted ray sees (see the module docs),
     /// `depth` being the opaque z-buffer: computed once, applied by
     /// [`Composite::apply`] to the colour (replacing the opaque colour of
     /// every pixel with fragments by the composite) and, for the shading
-    /// layers, to each layer.
-    pub fn sources(&self, depth: &[f32], threads: usize) -> Vec<Source> {
+    /// layers, to each layer. Written into `sources`' buffer.
+    pub fn sources(&self, depth: &[f32], threads: usize, mut sources: Vec<Source>) -> Vec<Source> {
         let n = self.lists.len();
-        let mut sources = vec![Source::Seen(Seen::Reflect); n];
+        sources.clear();
+        sources.resize(n, Source::Seen(Seen::Reflect));
         let threads = threads.clamp(1, n.div_ceil(SOURCE_RUN).max(1));
         if threads == 1 {
             for (i, s) in sources.iter_mut().enumerate() {
@@ -124,21 +136,25 @@ impl Composite<'_> {
     /// there are fragments. Linear in `color` and `own` together: the
     /// shading layers seen through the glass (`own` = 0) and the glass's
     /// own reflected light (`color` = 0, `own` = its colour) add up to the
-    /// composite of their sums.
+    /// composite of their sums. `walk` holds the walk's buffers.
     pub fn apply(
         &self,
         sources: &[Source],
         color: &mut [[f32; 3]],
         own: impl Fn(&Fragment) -> [f32; 3],
+        walk: &mut Walk,
     ) {
         let n = self.lists.len();
         // Each fragment after the one it sees (strictly later in the
         // order, so there is no cycle): a depth-first walk.
         let frags = self.lists.fragments();
         let kt = |f: &Fragment| self.optics[f.object()].kt;
-        let mut out = vec![[0.0f32; 3]; n];
-        let mut done = vec![false; n];
-        let mut stack = Vec::new();
+        let Walk { out, done, stack } = walk;
+        out.clear();
+        out.resize(n, [0.0f32; 3]);
+        done.clear();
+        done.resize(n, false);
+        stack.clear();
         for i in 0..n {
             if done[i] {
                 continue;

@@ -141,48 +141,76 @@ fn full_order<F: Listed>(a: &F, b: &F) -> Ordering {
 /// by [`Listed::order`]. The order is total, so the fragments come out
 /// exactly as a comparison sort of the whole band puts them, in far less
 /// time (a band holds tens of thousands of fragments, a pixel a few).
+#[cfg(test)]
 pub(super) fn sorted_order<F: Listed>(frags: &[F]) -> Vec<u32> {
-    let n = frags.len();
-    let (lo, hi) = frags.iter().fold((u32::MAX, 0), |(lo, hi), f| {
-        (lo.min(f.pixel()), hi.max(f.pixel()))
-    });
-    let range = if n == 0 { 0 } else { (hi - lo) as usize + 1 };
-    let by_index =
-        |a: &u32, b: &u32| full_order(&frags[*a as usize], &frags[*b as usize]).then(a.cmp(b));
-    let mut idx: Vec<u32> = (0..n as u32).collect();
-    if range > 4 * n + 4096 {
-        // Sparse fragments over many pixels: a comparison sort is cheaper
-        // than the counts.
-        idx.sort_unstable_by(by_index);
-        return idx;
-    }
-    // starts[p − lo] = the first place of pixel p's run.
-    let mut starts = vec![0u32; range + 1];
-    for f in frags {
-        starts[(f.pixel() - lo) as usize + 1] += 1;
-    }
-    for p in 1..=range {
-        starts[p] += starts[p - 1];
-    }
-    let mut next = starts.clone();
-    for (i, f) in frags.iter().enumerate() {
-        let at = &mut next[(f.pixel() - lo) as usize];
-        idx[*at as usize] = i as u32;
-        *at += 1;
-    }
-    for p in 0..range {
-        let run = &mut idx[starts[p] as usize..starts[p + 1] as usize];
-        if run.len() > 1 {
-            // Stable, so equal fragments keep their index order.
-            run.sort_by(|a, b| frags[*a as usize].order(&frags[*b as usize]));
+    let mut order = Order::default();
+    order.sort(frags);
+    order.idx
+}
+
+/// The buffers of [`sorted_order`], kept with a band between frames.
+#[derive(Debug, Default)]
+pub(super) struct Order {
+    /// The sorted indices.
+    idx: Vec<u32>,
+    /// Per pixel from the lowest, the first place of its run; one more at
+    /// the end.
+    starts: Vec<u32>,
+    /// The next free place of each pixel's run while they are dealt.
+    next: Vec<u32>,
+}
+
+impl Order {
+    /// Sorts `frags` as [`sorted_order`] does, into `self.idx`.
+    fn sort<F: Listed>(&mut self, frags: &[F]) {
+        let n = frags.len();
+        let (lo, hi) = frags.iter().fold((u32::MAX, 0), |(lo, hi), f| {
+            (lo.min(f.pixel()), hi.max(f.pixel()))
+        });
+        let range = if n == 0 { 0 } else { (hi - lo) as usize + 1 };
+        let by_index =
+            |a: &u32, b: &u32| full_order(&frags[*a as usize], &frags[*b as usize]).then(a.cmp(b));
+        let idx = &mut self.idx;
+        idx.clear();
+        idx.extend(0..n as u32);
+        if range > 4 * n + 4096 {
+            // Sparse fragments over many pixels: a comparison sort is
+            // cheaper than the counts.
+            idx.sort_unstable_by(by_index);
+            return;
+        }
+        // starts[p − lo] = the first place of pixel p's run.
+        let starts = &mut self.starts;
+        starts.clear();
+        starts.resize(range + 1, 0);
+        for f in frags {
+            starts[(f.pixel() - lo) as usize + 1] += 1;
+        }
+        for p in 1..=range {
+            starts[p] += starts[p - 1];
+        }
+        let next = &mut self.next;
+        next.clear();
+        next.extend_from_slice(starts);
+        for (i, f) in frags.iter().enumerate() {
+            let at = &mut next[(f.pixel() - lo) as usize];
+            idx[*at as usize] = i as u32;
+            *at += 1;
+        }
+        for p in 0..range {
+            let run = &mut idx[starts[p] as usize..starts[p + 1] as usize];
+            if run.len() > 1 {
+                // Stable, so equal fragments keep their index order.
+                run.sort_by(|a, b| frags[*a as usize].order(&frags[*b as usize]));
+            }
         }
     }
-    idx
 }
 
 /// One band's fragments while the band is rasterized: appended in raster
 /// order, each with `stride` RGB values of payload (the shadow mode's
-/// per-light terms).
+/// per-light terms). Kept between frames ([`ListBuffers`]) with its
+/// capacity, so a frame appends into memory the last one faulted in.
 #[derive(Debug)]
 pub(crate) struct BandLists<F> {
     pub(super) frags: Vec<F>,
@@ -190,6 +218,10 @@ pub(crate) struct BandLists<F> {
     stride: usize,
     /// At this many fragments the band is compacted.
     limit: usize,
+    /// What [`BandLists::compact`] writes the kept fragments into (then
+    /// swapped in), and its sort's buffers.
+    spare: (Vec<F>, Vec<[f32; 3]>),
+    order: Order,
 }
 
 impl<F: Listed> BandLists<F> {
@@ -200,13 +232,25 @@ impl<F: Listed> BandLists<F> {
             extra: Vec::new(),
             stride,
             limit: 2 * MAX_FRAGMENTS * pixels.max(1),
+            spare: (Vec::new(), Vec::new()),
+            order: Order::default(),
         }
+    }
+
+    /// Empties the band for a band of `pixels` pixels, keeping its buffers.
+    fn reset(&mut self, pixels: usize, stride: usize) {
+        self.frags.clear();
+        self.extra.clear();
+        self.stride = stride;
+        self.limit = 2 * MAX_FRAGMENTS * pixels.max(1);
     }
 
     /// Appends a fragment with its payload (`stride` values of `extra`).
     #[inline]
     pub fn push(&mut self, f: F, extra: &[[f32; 3]]) {
-        if self.frags.len() == self.frags.capacity() {
+        // A band kept from a larger view's pass may have room beyond its
+        // limit: the limit still decides when it is compacted.
+        if self.frags.len() >= self.frags.capacity().min(self.limit) {
             self.grow();
         }
         self.frags.push(f);
@@ -214,16 +258,17 @@ impl<F: Listed> BandLists<F> {
     }
 
     /// Makes room for one more fragment without letting the capacity
-    /// exceed the limit: compacts when the limit is reached.
+    /// exceed the limit: compacts when the limit is reached (which leaves
+    /// at most half of it, [`MAX_FRAGMENTS`] a pixel).
     #[cold]
     fn grow(&mut self) {
         if self.frags.len() >= self.limit {
             self.compact();
-            if self.frags.len() < self.frags.capacity() {
-                return;
-            }
         }
         let len = self.frags.len();
+        if len < self.frags.capacity() {
+            return;
+        }
         let want = (2 * len).max(64).min(self.limit).max(len + 1);
         self.frags.reserve_exact(want - len);
         self.extra.reserve_exact((want - len) * self.stride);
@@ -232,12 +277,19 @@ impl<F: Listed> BandLists<F> {
     /// Sorts by (pixel, order) and keeps the [`MAX_FRAGMENTS`] nearest
     /// fragments of each pixel.
     fn compact(&mut self) {
-        let idx = sorted_order(&self.frags);
-        let mut frags = Vec::with_capacity(idx.len());
-        let mut extra = Vec::with_capacity(idx.len() * self.stride);
+        self.order.sort(&self.frags);
+        let idx = &self.order.idx;
+        let (frags, extra) = &mut self.spare;
+        frags.clear();
+        extra.clear();
+        // As much room as the band has, so that swapping the two never
+        // leaves it less (a kept band then grows only once); no more, so
+        // its capacity stays within its limit.
+        frags.reserve_exact(self.frags.capacity());
+        extra.reserve_exact(self.extra.capacity());
         // The pixel of the current run and how many of it are kept.
         let mut run = (u32::MAX, 0);
-        for &i in &idx {
+        for &i in idx {
             let f = self.frags[i as usize];
             if f.pixel() != run.0 {
                 run = (f.pixel(), 0);
@@ -249,8 +301,8 @@ impl<F: Listed> BandLists<F> {
                 extra.extend_from_slice(&self.extra[at..at + self.stride]);
             }
         }
-        self.frags = frags;
-        self.extra = extra;
+        std::mem::swap(&mut self.frags, frags);
+        std::mem::swap(&mut self.extra, extra);
     }
 
     /// How many fragments the band holds.
@@ -282,29 +334,39 @@ pub(crate) struct FragmentLists<F> {
 
 impl<F: Listed> FragmentLists<F> {
     /// Finishes the bands (sorted, at most [`MAX_FRAGMENTS`] per pixel; in
-    /// parallel, each band on its own) and joins them in band order. The
-    /// bands hold consecutive rows of an image `width` × `height`, so the
-    /// result is sorted.
+    /// parallel, each band on its own) and joins them in band order, into
+    /// `into`'s buffers (emptied first). The bands hold consecutive rows
+    /// of an image `width` × `height`, so the result is sorted.
     pub fn finish(
-        mut bands: Vec<BandLists<F>>,
+        bands: &mut [BandLists<F>],
         (width, height): (usize, usize),
         threads: usize,
+        into: Self,
     ) -> Self {
-        parallel::for_each(&mut bands, threads, |b| {
+        parallel::for_each(bands, threads, |b| {
             if b.len() > 0 {
                 b.compact();
             }
         });
         let stride = bands.first().map_or(0, |b| b.stride);
         let total = bands.iter().map(BandLists::len).sum();
-        let mut frags = Vec::with_capacity(total);
-        let mut extra = Vec::with_capacity(total * stride);
-        for b in bands {
+        let FragmentLists {
+            mut frags,
+            mut extra,
+            mut rows,
+            mut offsets,
+            ..
+        } = into;
+        frags.clear();
+        extra.clear();
+        frags.reserve_exact(total);
+        extra.reserve_exact(total * stride);
+        for b in bands.iter() {
             frags.extend_from_slice(&b.frags);
             extra.extend_from_slice(&b.extra);
         }
         let width = width.max(1);
-        let (rows, offsets) = spans(&frags, width, height);
+        spans(&frags, width, height, (&mut rows, &mut offsets));
         FragmentLists {
             frags,
             extra,
@@ -312,6 +374,18 @@ impl<F: Listed> FragmentLists<F> {
             width,
             rows,
             offsets,
+        }
+    }
+
+    /// No fragments, and no buffers yet.
+    pub fn empty() -> Self {
+        FragmentLists {
+            frags: Vec::new(),
+            extra: Vec::new(),
+            stride: 0,
+            width: 1,
+            rows: Vec::new(),
+            offsets: Vec::new(),
         }
     }
 
@@ -366,11 +440,18 @@ impl<F: Listed> FragmentLists<F> {
 
 /// Per row of `frags` (sorted by pixel, rows of `width`), the span from
 /// its first to its last pixel with fragments and each span pixel's first
-/// fragment index (see [`FragmentLists`]); `height + 1` row entries, the
-/// last an empty span at the end.
-fn spans<F: Listed>(frags: &[F], width: usize, height: usize) -> (Vec<(u32, u32)>, Vec<u32>) {
-    let mut rows = Vec::with_capacity(height + 1);
-    let mut offsets = Vec::new();
+/// fragment index (see [`FragmentLists`]), into `rows` and `offsets`
+/// (emptied first); `height + 1` row entries, the last an empty span at
+/// the end.
+fn spans<F: Listed>(
+    frags: &[F],
+    width: usize,
+    height: usize,
+    (rows, offsets): (&mut Vec<(u32, u32)>, &mut Vec<u32>),
+) {
+    rows.clear();
+    rows.reserve(height + 1);
+    offsets.clear();
     let mut i = 0;
     for y in 0..height {
         let row_end = (y + 1) * width;
@@ -396,7 +477,57 @@ fn spans<F: Listed>(frags: &[F], width: usize, height: usize) -> (Vec<(u32, u32)
         offsets.push(i as u32);
     }
     rows.push((0, offsets.len() as u32));
-    (rows, offsets)
+}
+
+/// One kind of fragment list's buffers, kept between frames: the bands
+/// appended to while rasterizing, and the last finished lists' storage.
+/// A frame then fills memory the previous one faulted in, rather than
+/// fresh pages (the glass scenes' lists are tens of megabytes).
+#[derive(Debug)]
+pub(crate) struct ListBuffers<F> {
+    /// Every band any pass has had (a smaller pass leaves the rest
+    /// idle, with their buffers), the first `active` in use.
+    bands: Vec<BandLists<F>>,
+    active: usize,
+    spare: Option<FragmentLists<F>>,
+}
+
+impl<F> Default for ListBuffers<F> {
+    fn default() -> Self {
+        ListBuffers {
+            bands: Vec::new(),
+            active: 0,
+            spare: None,
+        }
+    }
+}
+
+impl<F: Listed> ListBuffers<F> {
+    /// `n` empty bands of `pixels` pixels each, `stride` payload values a
+    /// fragment, in the buffers of earlier frames.
+    pub fn bands(&mut self, n: usize, pixels: usize, stride: usize) -> &mut [BandLists<F>] {
+        if self.bands.len() < n {
+            self.bands.resize_with(n, || BandLists::new(pixels, stride));
+        }
+        self.active = n;
+        let bands = &mut self.bands[..n];
+        for b in bands.iter_mut() {
+            b.reset(pixels, stride);
+        }
+        bands
+    }
+
+    /// The bands finished ([`FragmentLists::finish`]) into the storage
+    /// last given back by [`ListBuffers::recycle`].
+    pub fn finish(&mut self, size: (usize, usize), threads: usize) -> FragmentLists<F> {
+        let into = self.spare.take().unwrap_or_else(FragmentLists::empty);
+        FragmentLists::finish(&mut self.bands[..self.active], size, threads, into)
+    }
+
+    /// Keeps a finished list's storage for the next [`ListBuffers::finish`].
+    pub fn recycle(&mut self, lists: FragmentLists<F>) {
+        self.spare = Some(lists);
+    }
 }
 
 /// The light a light view's transparent fragments at `texel` let through to

@@ -124,8 +124,10 @@ mod optics;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use composite::{Composite, Source};
-pub(crate) use lists::{transmittance, BandLists, Fragment, FragmentLists, ShadowFragment};
+pub(crate) use composite::{Composite, Source, Walk};
+pub(crate) use lists::{
+    transmittance, BandLists, Fragment, FragmentLists, ListBuffers, ShadowFragment,
+};
 pub(crate) use optics::Optics;
 pub use optics::{blend, refract, tint, Refraction};
 

@@ -172,7 +172,7 @@ fn band_lists_sort_and_keep_the_nearest() {
         band.push(frag(2, q, k, 0.5), &[]);
     }
     band.push(frag(0, 0.5, 99, 0.1), &[]);
-    let lists = FragmentLists::finish(vec![band], (2, 2), 1);
+    let lists = FragmentLists::finish(&mut [band], (2, 2), 1, FragmentLists::empty());
     assert_eq!(lists.len(), MAX_FRAGMENTS + 1);
     let (first, run) = lists.at(2);
     assert_eq!((first, run.len()), (1, MAX_FRAGMENTS));
@@ -199,7 +199,7 @@ fn compaction_bounds_memory_and_keeps_the_same_fragments() {
             most = most.max(band.frags.capacity());
         }
         assert!(most <= 2 * MAX_FRAGMENTS, "capacity {most}");
-        FragmentLists::finish(vec![band], (1, 1), 1)
+        FragmentLists::finish(&mut [band], (1, 1), 1, FragmentLists::empty())
     };
     let a = make(&mut (0..1000));
     let b = make(&mut (0..1000).rev());
@@ -250,7 +250,7 @@ fn every_pixels_list_is_found_in_constant_time() {
         let p = y * w + x;
         bands[y / 3].push(frag(p, (next() % 50) as f32 + 1.0, k, 0.5), &[]);
     }
-    let lists = FragmentLists::finish(bands, (w, h), 2);
+    let lists = FragmentLists::finish(&mut bands, (w, h), 2, FragmentLists::empty());
     let all = lists.fragments();
     for p in 0..w * h {
         let first = all.partition_point(|f| (f.pixel as usize) < p);
