@@ -288,6 +288,43 @@ impl Renderer {
         let ceiling = shadow_map::receiver_ceiling(self.width, self.height);
         let mut most = [0.0f64; MAX_VIEWS];
         for (face, list) in rx.by_view.iter().enumerate().take(MAX_VIEWS) {
+            let ortho = emitter.views.get(face).and_then(|v| {
+                v.ortho_far
+                    .map(|_| f64::from(v.size) * v.texel_at(DVec3::ZERO).unwrap_or(0.0))
+            });
+            // The largest of a run of the list: in an orthographic view
+            // (a texel the same size everywhere) the need falls as the
+            // camera depth d grows, each step of its arithmetic rounding
+            // monotonically, so the nearest receiver's is the largest:
+            // the same bits without a division per receiver (d = +0
+            // needs an infinite map, d < 0 or NaN nothing, as `need`
+            // gives them).
+            let largest = |run: &[u32]| -> f64 {
+                let Some(size_texel) = ortho else {
+                    let mut m = 0.0f64;
+                    for &i in run {
+                        if let Some(p) = points[i as usize] {
+                            m = m.max(need(p, face as u8));
+                        }
+                    }
+                    return m;
+                };
+                let (mut nearest, mut at_eye) = (f64::INFINITY, false);
+                for &i in run {
+                    if let Some(p) = points[i as usize] {
+                        let d = (p - eye).dot(forward);
+                        nearest = if d > 0.0 { nearest.min(d) } else { nearest };
+                        at_eye |= d == 0.0 && d.is_sign_positive();
+                    }
+                }
+                if at_eye {
+                    f64::INFINITY
+                } else if nearest.is_finite() {
+                    size_texel / (pixel_at_1 * nearest / shadow_map::TEXELS_PER_PIXEL)
+                } else {
+                    0.0
+                }
+            };
             // The largest per chunk of the list in parallel, then over
             // the chunks: exact, whatever the split.
             let mut chunks = vec![0.0f64; self.threads.clamp(1, list.len().max(1))];
@@ -296,11 +333,7 @@ impl Renderer {
                 for (k, m) in out.iter_mut().enumerate() {
                     let start = ((c0 + k) * per).min(list.len());
                     let end = (start + per).min(list.len());
-                    for &i in &list[start..end] {
-                        if let Some(p) = points[i as usize] {
-                            *m = m.max(need(p, face as u8));
-                        }
-                    }
+                    *m = largest(&list[start..end]);
                 }
             });
             most[face] = chunks.iter().copied().fold(0.0, f64::max);
