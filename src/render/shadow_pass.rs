@@ -440,22 +440,28 @@ impl Renderer {
         }
     }
 
-    /// colour = clamp(base + Σ mask · tint · term) per pixel.
+    /// colour = clamp(base + Σ mask · tint · term) per pixel, in parallel
+    /// rows (each pixel on its own: the same bits on any split).
     pub(super) fn resolve(&self, frame: &mut Frame, terms: &[Vec<[f32; 3]>]) {
-        for (i, c) in frame.color.iter_mut().enumerate() {
-            if frame.depth[i] <= 0.0 {
-                continue;
+        let (depth, masks) = (&frame.depth, &frame.masks);
+        let w = self.width as usize;
+        parallel::rows(&mut frame.color, w, self.threads, |y0, out| {
+            for (k, c) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                if depth[i] <= 0.0 {
+                    continue;
+                }
+                let mut sum = DVec3::from(c.map(f64::from));
+                for (m, t) in masks.iter().zip(terms) {
+                    let term = DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
+                    sum += match m.tint.get(i) {
+                        Some(tint) => term * DVec3::from(tint.map(f64::from)),
+                        None => term,
+                    };
+                }
+                *c = clamp_rgb(sum);
             }
-            let mut sum = DVec3::from(c.map(f64::from));
-            for (m, t) in frame.masks.iter().zip(terms) {
-                let term = DVec3::from(t[i].map(f64::from)) * f64::from(m.mask[i]);
-                sum += match m.tint.get(i) {
-                    Some(tint) => term * DVec3::from(tint.map(f64::from)),
-                    None => term,
-                };
-            }
-            *c = clamp_rgb(sum);
-        }
+        });
     }
 }
 
