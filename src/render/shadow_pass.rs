@@ -56,11 +56,10 @@ impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
     /// then a look-up per visible pixel, and per transparent fragment of
     /// `lists` (into `scratch.fragment_masks`, in the same order as
-    /// `frame.masks`). A light
-    /// nothing can cast a shadow from (module `casters`) has no depth
-    /// pass: its look-ups read an empty map, which is lit. Each light's
-    /// time is pushed to `light_ms`, the sides of the maps it rendered to
-    /// `light_sides`.
+    /// `frame.masks`). A light nothing can cast a shadow from (module
+    /// `casters`) has no depth pass: its look-ups read an empty map, which
+    /// is lit. Each light's time is pushed to `light_ms`, the sides of the
+    /// maps it rendered to `light_sides`.
     pub(super) fn shadow_pass(
         &self,
         frame: &mut Frame,
@@ -203,9 +202,8 @@ impl Renderer {
         });
     }
 
-    /// The transparent fragments' points and normals: they are receivers
-    /// too.
-    /// (Into `out`, emptied first.)
+    /// The transparent fragments' points and normals, into `out`
+    /// (emptied first): they are receivers too.
     fn fragment_receivers(
         &self,
         lists: Option<&FragmentLists<Fragment>>,
