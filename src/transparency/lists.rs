@@ -135,12 +135,7 @@ fn full_order<F: Listed>(a: &F, b: &F) -> Ordering {
     a.pixel().cmp(&b.pixel()).then_with(|| a.order(b))
 }
 
-/// The indices of `frags` in [`full_order`], fragments that compare equal
-/// (identical ones) in their given order: a counting sort by pixel, the
-/// band's pixels being few and dense, then each pixel's short run sorted
-/// by [`Listed::order`]. The order is total, so the fragments come out
-/// exactly as a comparison sort of the whole band puts them, in far less
-/// time (a band holds tens of thousands of fragments, a pixel a few).
+/// [`Order::sort`] in fresh buffers: the indices of `frags` in order.
 #[cfg(test)]
 pub(super) fn sorted_order<F: Listed>(frags: &[F]) -> Vec<u32> {
     let mut order = Order::default();
@@ -148,7 +143,7 @@ pub(super) fn sorted_order<F: Listed>(frags: &[F]) -> Vec<u32> {
     order.idx
 }
 
-/// The buffers of [`sorted_order`], kept with a band between frames.
+/// A band's sort and its buffers, kept with the band between frames.
 #[derive(Debug, Default)]
 pub(super) struct Order {
     /// The sorted indices.
@@ -161,7 +156,13 @@ pub(super) struct Order {
 }
 
 impl Order {
-    /// Sorts `frags` as [`sorted_order`] does, into `self.idx`.
+    /// The indices of `frags` in [`full_order`], into `self.idx`,
+    /// fragments that compare equal (identical ones) in their given order:
+    /// a counting sort by pixel, the band's pixels being few and dense,
+    /// then each pixel's short run sorted by [`Listed::order`]. The order
+    /// is total, so the fragments come out exactly as a comparison sort of
+    /// the whole band puts them, in far less time (a band holds tens of
+    /// thousands of fragments, a pixel a few).
     fn sort<F: Listed>(&mut self, frags: &[F]) {
         let n = frags.len();
         let (lo, hi) = frags.iter().fold((u32::MAX, 0), |(lo, hi), f| {
