@@ -307,21 +307,11 @@ impl Renderer {
                     }
                     return m;
                 };
-                let (mut nearest, mut at_eye) = (f64::INFINITY, false);
-                for &i in run {
-                    if let Some(p) = points[i as usize] {
-                        let d = (p - eye).dot(forward);
-                        nearest = if d > 0.0 { nearest.min(d) } else { nearest };
-                        at_eye |= d == 0.0 && d.is_sign_positive();
-                    }
-                }
-                if at_eye {
-                    f64::INFINITY
-                } else if nearest.is_finite() {
-                    size_texel / (pixel_at_1 * nearest / shadow_map::TEXELS_PER_PIXEL)
-                } else {
-                    0.0
-                }
+                let depths = run
+                    .iter()
+                    .filter_map(|&i| points[i as usize])
+                    .map(|p| (p - eye).dot(forward));
+                ortho_need(size_texel, pixel_at_1, depths)
             };
             // The largest per chunk of the list in parallel, then over
             // the chunks: exact, whatever the split.
@@ -473,6 +463,27 @@ struct ViewLookup<'a> {
     map: &'a [f32],
     deep: Option<&'a FragmentLists<ShadowFragment>>,
     weight: f32,
+}
+
+/// The largest texel count an orthographic view needs over receivers at
+/// camera depths `depths`, a view of `size_texel` = side × texel (≥ 0):
+/// the largest `size_texel / footprint(d)`, footprint(d) = `pixel_at_1` ·
+/// d / [`shadow_map::TEXELS_PER_PIXEL`], bit for bit, starting from 0 and
+/// skipping NaN as `f64::max` does. Each step of footprint(d) rounds
+/// monotonically, so the need falls as d grows and the nearest depth of
+/// those at or above +0 has the largest; d < 0, −0 and NaN give a need
+/// below 0 or NaN, which the maximum skips.
+fn ortho_need(size_texel: f64, pixel_at_1: f64, depths: impl Iterator<Item = f64>) -> f64 {
+    let mut nearest = f64::INFINITY;
+    for d in depths {
+        if d > 0.0 || (d == 0.0 && d.is_sign_positive()) {
+            nearest = nearest.min(d);
+        }
+    }
+    if nearest == f64::INFINITY {
+        return 0.0; // no receiver at or beyond the eye
+    }
+    0.0f64.max(size_texel / (pixel_at_1 * nearest / shadow_map::TEXELS_PER_PIXEL))
 }
 
 /// One shadow-casting light's mask and tint over the transparent
@@ -768,5 +779,49 @@ pub(super) fn world_bounds(objects: &[Prepared]) -> shadow_map::Bounds {
         (DVec3::ZERO, DVec3::ZERO)
     } else {
         (lo, hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The need as the sizing computed it before: per receiver, then the
+    /// largest.
+    fn each(size_texel: f64, pixel_at_1: f64, depths: &[f64]) -> f64 {
+        depths.iter().fold(0.0f64, |m, &d| {
+            let footprint = pixel_at_1 * d / shadow_map::TEXELS_PER_PIXEL;
+            m.max(size_texel / footprint)
+        })
+    }
+
+    fn depth() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            0.0f64..1e-300,
+            1e-3f64..1e3,
+            1e300f64..f64::MAX,
+            Just(0.0),
+            Just(-0.0),
+            Just(-1.0),
+            Just(f64::NAN),
+            Just(f64::MIN_POSITIVE / 4.0),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn the_nearest_receivers_need_is_the_largest(
+            size_texel in prop_oneof![1e-6f64..1e6, Just(0.0), Just(f64::MAX)],
+            pixel_at_1 in 1e-9f64..10.0,
+            depths in proptest::collection::vec(depth(), 0..40),
+        ) {
+            let fast = ortho_need(size_texel, pixel_at_1, depths.iter().copied());
+            let slow = each(size_texel, pixel_at_1, &depths);
+            prop_assert!(
+                fast.to_bits() == slow.to_bits() || (fast.is_nan() && slow.is_nan()),
+                "{fast} against {slow}"
+            );
+        }
     }
 }
