@@ -486,45 +486,8 @@ impl Renderer {
             }
         }
         let t5 = Instant::now();
-        let glass_buffers = &mut scratch.glass;
-        let composite = lists.as_ref().map(|lists| Composite {
-            lists,
-            optics: &self.optics,
-            rays: &self.rays,
-            far: self.far,
-            medium_ior: self.medium_ior,
-            width: w as usize,
-            height: h as usize,
-            keys: Composite::keys_of(lists, std::mem::take(&mut glass_buffers.keys)),
-        });
-        // The composite's sources are kept for the shading layers, which
-        // go through the same composite.
-        let glass = composite.as_ref().filter(|c| !c.lists.is_empty()).map(|c| {
-            let sources = c.sources(
-                &frame.depth,
-                threads,
-                std::mem::take(&mut glass_buffers.sources),
-            );
-            let walk = &mut glass_buffers.walk;
-            c.apply(&sources, &mut frame.color, |f| f.color, walk);
-            (c, sources)
-        });
-        let t6 = Instant::now();
-        frame.layers = self.layers.then(|| {
-            let glass = glass.as_ref().map(|(c, s)| (*c, s.as_slice()));
-            self.layer_pass(frame, glass)
-        });
-        let transparent_fragments = lists.as_ref().map_or(0, |l| l.len() as u64);
-        // The glass's buffers go back to the scratch for the next frame.
-        if let Some((_, sources)) = glass {
-            glass_buffers.sources = sources;
-        }
-        if let Some(c) = composite {
-            glass_buffers.keys = c.keys;
-        }
-        if let Some(lists) = lists {
-            glass_buffers.lists.recycle(lists);
-        }
+        let (transparent_fragments, composite_ms) =
+            self.composite_and_layers(frame, lists, &mut scratch.glass);
         if let Ok(mut g) = self.scratch.lock() {
             *g = scratch;
         }
@@ -546,11 +509,59 @@ impl Renderer {
             supersample_ms: 0.0,
             transparent_fragments,
             transparency_ms: if self.transparent {
-                ms(t3, t4) + ms(t5, t6)
+                ms(t3, t4) + composite_ms
             } else {
                 0.0
             },
         };
+    }
+
+    /// The glass's composite over `frame.color` (where `lists` has
+    /// fragments), then the shading layers if they are on (through the
+    /// same composite); the lists and the composite's buffers go back to
+    /// `buffers` for the next frame. Returns the number of transparent
+    /// fragments and the composite's time in ms.
+    fn composite_and_layers(
+        &self,
+        frame: &mut Frame,
+        lists: Option<FragmentLists<Fragment>>,
+        buffers: &mut GlassScratch,
+    ) -> (u64, f64) {
+        let t0 = Instant::now();
+        let composite = lists.as_ref().map(|lists| Composite {
+            lists,
+            optics: &self.optics,
+            rays: &self.rays,
+            far: self.far,
+            medium_ior: self.medium_ior,
+            width: self.width as usize,
+            height: self.height as usize,
+            keys: Composite::keys_of(lists, std::mem::take(&mut buffers.keys)),
+        });
+        // The composite's sources are kept for the shading layers, which
+        // go through the same composite.
+        let glass = composite.as_ref().filter(|c| !c.lists.is_empty()).map(|c| {
+            let kept = std::mem::take(&mut buffers.sources);
+            let sources = c.sources(&frame.depth, self.threads, kept);
+            c.apply(&sources, &mut frame.color, |f| f.color, &mut buffers.walk);
+            (c, sources)
+        });
+        let composite_ms = t0.elapsed().as_secs_f64() * 1e3;
+        frame.layers = self.layers.then(|| {
+            let glass = glass.as_ref().map(|(c, s)| (*c, s.as_slice()));
+            self.layer_pass(frame, glass)
+        });
+        let fragments = lists.as_ref().map_or(0, |l| l.len() as u64);
+        if let Some((_, sources)) = glass {
+            buffers.sources = sources;
+        }
+        if let Some(c) = composite {
+            buffers.keys = c.keys;
+        }
+        if let Some(lists) = lists {
+            buffers.lists.recycle(lists);
+        }
+        (fragments, composite_ms)
     }
 
     /// The transparent objects through the raster stage in mode
