@@ -286,10 +286,12 @@ impl Renderer {
         let ceiling = shadow_map::receiver_ceiling(self.width, self.height);
         let mut most = [0.0f64; MAX_VIEWS];
         for (face, list) in rx.by_view.iter().enumerate().take(MAX_VIEWS) {
-            let ortho = emitter.views.get(face).and_then(|v| {
-                v.ortho_far
-                    .map(|_| f64::from(v.size) * v.texel_at(DVec3::ZERO).unwrap_or(0.0))
-            });
+            // side × texel, as `size_for` multiplies them.
+            let ortho = emitter
+                .views
+                .get(face)
+                .filter(|v| v.ortho_far.is_some())
+                .map(|v| f64::from(v.size) * v.texel);
             // The largest of a run of the list: in an orthographic view
             // (a texel the same size everywhere) the need falls as the
             // camera depth d grows, each step of its arithmetic rounding

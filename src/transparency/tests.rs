@@ -297,3 +297,59 @@ fn the_counting_sort_orders_as_a_comparison_sort() {
         assert_eq!(idx, want, "{n} fragments over {pixels} texels");
     }
 }
+
+#[test]
+fn kept_bands_give_the_lists_fresh_ones_do() {
+    // A pass over a large image leaves its bands with room far beyond a
+    // small pass's limit; the small pass must compact at its own limit
+    // and finish to exactly the lists of fresh bands, on every reuse.
+    let mut seed = 0x9e37_79b9_u64;
+    let mut next = move |m: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % m
+    };
+    let small: Vec<(usize, Fragment)> = (0..5000)
+        .map(|k| {
+            let p = next(4) as usize;
+            (p / 2, frag(p, (next(100) + 1) as f32, k % 7, 0.5))
+        })
+        .collect();
+    let large: Vec<(usize, Fragment)> = (0..20_000)
+        .map(|k| {
+            let p = next(4096) as usize;
+            (p / 2048, frag(p, (next(100) + 1) as f32, k % 7, 0.5))
+        })
+        .collect();
+    let fill = |buffers: &mut ListBuffers<Fragment>, frags: &[(usize, Fragment)], w: usize| {
+        let bands = buffers.bands(2, w, 0);
+        for &(b, f) in frags {
+            bands[b].push(f, &[]);
+            // Compacted at the band's own limit, whatever its room.
+            assert!(bands[b].len() <= 2 * MAX_FRAGMENTS * w);
+        }
+        buffers.finish((w, 2), 1)
+    };
+    let fresh = fill(&mut ListBuffers::default(), &small, 2);
+    assert_eq!(
+        fresh.len(),
+        4 * MAX_FRAGMENTS,
+        "each pixel keeps its nearest"
+    );
+    let fresh_large = fill(&mut ListBuffers::default(), &large, 2048);
+    let mut kept = ListBuffers::default();
+    for _ in 0..2 {
+        let big = fill(&mut kept, &large, 2048);
+        assert_eq!(big.fragments(), fresh_large.fragments());
+        kept.recycle(big);
+        let room = kept.bands(2, 2, 0)[0].frags.capacity();
+        assert!(
+            room > 2 * MAX_FRAGMENTS * 2,
+            "the kept band has room {room}"
+        );
+        let again = fill(&mut kept, &small, 2);
+        assert_eq!(again.fragments(), fresh.fragments());
+        kept.recycle(again);
+    }
+}
