@@ -135,24 +135,37 @@ fn full_order<F: Listed>(a: &F, b: &F) -> Ordering {
     a.pixel().cmp(&b.pixel()).then_with(|| a.order(b))
 }
 
+/// The indices, in `idx`'s order (sorted by pixel), of the fragments a
+/// compaction keeps: the first [`MAX_FRAGMENTS`] of each pixel.
+fn kept<'a, F: Listed>(idx: &'a [u32], frags: &'a [F]) -> impl Iterator<Item = usize> + 'a {
+    // The pixel of the current run and how many of it were seen.
+    let mut run = (u32::MAX, 0);
+    idx.iter().filter_map(move |&i| {
+        let p = frags[i as usize].pixel();
+        if p != run.0 {
+            run = (p, 0);
+        }
+        run.1 += 1;
+        (run.1 <= MAX_FRAGMENTS).then_some(i as usize)
+    })
+}
+
 /// [`Order::sort`] in fresh buffers: the indices of `frags` in order.
 #[cfg(test)]
 pub(super) fn sorted_order<F: Listed>(frags: &[F]) -> Vec<u32> {
     let mut order = Order::default();
-    order.sort(frags);
+    order.sort(frags, &mut Vec::new());
     order.idx
 }
 
-/// A band's sort and its buffers, kept with the band between frames.
+/// A band's sort, kept with the band between frames.
 #[derive(Debug, Default)]
 pub(super) struct Order {
     /// The sorted indices.
     idx: Vec<u32>,
-    /// Per pixel from the lowest, the first place of its run; one more at
-    /// the end.
-    starts: Vec<u32>,
-    /// The next free place of each pixel's run while they are dealt.
-    next: Vec<u32>,
+    /// How many of the sorted fragments a compaction keeps (set by
+    /// [`BandLists::sort_kept`]).
+    kept: usize,
 }
 
 impl Order {
@@ -163,7 +176,9 @@ impl Order {
     /// is total, so the fragments come out exactly as a comparison sort of
     /// the whole band puts them, in far less time (a band holds tens of
     /// thousands of fragments, a pixel a few).
-    fn sort<F: Listed>(&mut self, frags: &[F]) {
+    /// `counts` is the sort's scratch (one entry a pixel of the band's
+    /// range, emptied first), which only the sort itself needs.
+    fn sort<F: Listed>(&mut self, frags: &[F], counts: &mut Vec<u32>) {
         let n = frags.len();
         let (lo, hi) = frags.iter().fold((u32::MAX, 0), |(lo, hi), f| {
             (lo.min(f.pixel()), hi.max(f.pixel()))
@@ -180,26 +195,28 @@ impl Order {
             idx.sort_unstable_by(by_index);
             return;
         }
-        // starts[p − lo] = the first place of pixel p's run.
-        let starts = &mut self.starts;
-        starts.clear();
-        starts.resize(range + 1, 0);
+        // ends[p − lo] = the place after pixel p's run (a prefix sum of
+        // the counts); dealt from the last fragment back, each run then
+        // holds its fragments in index order and ends[p − lo] becomes
+        // the first place of p's run.
+        let ends = counts;
+        ends.clear();
+        ends.resize(range, 0);
         for f in frags {
-            starts[(f.pixel() - lo) as usize + 1] += 1;
+            ends[(f.pixel() - lo) as usize] += 1;
         }
-        for p in 1..=range {
-            starts[p] += starts[p - 1];
+        for p in 1..range {
+            ends[p] += ends[p - 1];
         }
-        let next = &mut self.next;
-        next.clear();
-        next.extend_from_slice(starts);
-        for (i, f) in frags.iter().enumerate() {
-            let at = &mut next[(f.pixel() - lo) as usize];
+        for (i, f) in frags.iter().enumerate().rev() {
+            let at = &mut ends[(f.pixel() - lo) as usize];
+            *at -= 1;
             idx[*at as usize] = i as u32;
-            *at += 1;
         }
+        let starts = &*ends;
         for p in 0..range {
-            let run = &mut idx[starts[p] as usize..starts[p + 1] as usize];
+            let end = starts.get(p + 1).map_or(n, |&e| e as usize);
+            let run = &mut idx[starts[p] as usize..end];
             if run.len() > 1 {
                 // Stable, so equal fragments keep their index order.
                 run.sort_by(|a, b| frags[*a as usize].order(&frags[*b as usize]));
@@ -223,6 +240,9 @@ pub(crate) struct BandLists<F> {
     /// swapped in), and its sort's buffers.
     spare: (Vec<F>, Vec<[f32; 3]>),
     order: Order,
+    /// The scratch of a compaction while filling (see [`Order::sort`]);
+    /// empty unless a band has filled to its limit.
+    counts: Vec<u32>,
 }
 
 impl<F: Listed> BandLists<F> {
@@ -235,6 +255,7 @@ impl<F: Listed> BandLists<F> {
             limit: 2 * MAX_FRAGMENTS * pixels.max(1),
             spare: (Vec::new(), Vec::new()),
             order: Order::default(),
+            counts: Vec::new(),
         }
     }
 
@@ -278,8 +299,7 @@ impl<F: Listed> BandLists<F> {
     /// Sorts by (pixel, order) and keeps the [`MAX_FRAGMENTS`] nearest
     /// fragments of each pixel.
     fn compact(&mut self) {
-        self.order.sort(&self.frags);
-        let idx = &self.order.idx;
+        self.order.sort(&self.frags, &mut self.counts);
         let (frags, extra) = &mut self.spare;
         frags.clear();
         extra.clear();
@@ -288,25 +308,37 @@ impl<F: Listed> BandLists<F> {
         // its capacity stays within its limit.
         frags.reserve_exact(self.frags.capacity());
         extra.reserve_exact(self.extra.capacity());
-        // The pixel of the current run and how many of it are kept.
-        let mut run = (u32::MAX, 0);
-        for &i in idx {
-            let f = self.frags[i as usize];
-            if f.pixel() != run.0 {
-                run = (f.pixel(), 0);
-            }
-            run.1 += 1;
-            if run.1 <= MAX_FRAGMENTS {
-                frags.push(f);
-                let at = i as usize * self.stride;
-                extra.extend_from_slice(&self.extra[at..at + self.stride]);
-            }
+        for i in kept(&self.order.idx, &self.frags) {
+            frags.push(self.frags[i]);
+            let at = i * self.stride;
+            extra.extend_from_slice(&self.extra[at..at + self.stride]);
         }
         std::mem::swap(&mut self.frags, frags);
         std::mem::swap(&mut self.extra, extra);
     }
 
+    /// Sorts the band (into its order's buffers) for
+    /// [`BandLists::write_kept`]: how many fragments it keeps.
+    fn sort_kept(&mut self, counts: &mut Vec<u32>) -> usize {
+        self.order.sort(&self.frags, counts);
+        self.order.kept = kept(&self.order.idx, &self.frags).count();
+        self.order.kept
+    }
+
+    /// The fragments [`BandLists::compact`] would keep, in its order, into
+    /// `frags` and their payload into `extra` (exactly their lengths),
+    /// after [`BandLists::sort_kept`]; the band itself is left as it is.
+    fn write_kept(&self, frags: &mut [F], extra: &mut [[f32; 3]]) {
+        let stride = self.stride;
+        for (k, i) in kept(&self.order.idx, &self.frags).enumerate() {
+            frags[k] = self.frags[i];
+            extra[k * stride..(k + 1) * stride]
+                .copy_from_slice(&self.extra[i * stride..(i + 1) * stride]);
+        }
+    }
+
     /// How many fragments the band holds.
+    #[cfg(test)]
     pub fn len(&self) -> usize {
         self.frags.len()
     }
@@ -334,23 +366,44 @@ pub(crate) struct FragmentLists<F> {
 }
 
 impl<F: Listed> FragmentLists<F> {
+    /// [`FragmentLists::finish_with`] with fresh scratch.
+    #[cfg(test)]
+    pub fn finish(
+        bands: &mut [BandLists<F>],
+        size: (usize, usize),
+        threads: usize,
+        into: Self,
+    ) -> Self {
+        Self::finish_with(bands, size, threads, into, &mut Vec::new())
+    }
+
     /// Finishes the bands (sorted, at most [`MAX_FRAGMENTS`] per pixel; in
     /// parallel, each band on its own) and joins them in band order, into
-    /// `into`'s buffers (emptied first). The bands hold consecutive rows
-    /// of an image `width` × `height`, so the result is sorted.
-    pub fn finish(
+    /// `into`'s buffers (overwritten). The bands hold consecutive rows of
+    /// an image `width` × `height`, so the result is sorted. `counts`
+    /// keeps each thread's sort scratch (between frames: see
+    /// [`ListBuffers`]); the bands keep their fragments, unsorted.
+    fn finish_with(
         bands: &mut [BandLists<F>],
         (width, height): (usize, usize),
         threads: usize,
         into: Self,
+        counts: &mut Vec<Vec<u32>>,
     ) -> Self {
-        parallel::for_each(bands, threads, |b| {
-            if b.len() > 0 {
-                b.compact();
+        // Each band sorted in parallel (the bands in contiguous runs, one
+        // a thread, each run with its thread's scratch), then its kept
+        // fragments written straight into its part of the joined lists
+        // (no compacted copy of the band in between).
+        let per = bands.len().div_ceil(threads.max(1)).max(1);
+        counts.resize_with(bands.len().div_ceil(per), Vec::new);
+        let mut runs: Vec<_> = bands.chunks_mut(per).zip(counts.iter_mut()).collect();
+        parallel::for_each(&mut runs, threads, |(run, counts)| {
+            for b in run.iter_mut() {
+                b.sort_kept(counts);
             }
         });
         let stride = bands.first().map_or(0, |b| b.stride);
-        let total = bands.iter().map(BandLists::len).sum();
+        let total: usize = bands.iter().map(|b| b.order.kept).sum();
         let FragmentLists {
             mut frags,
             mut extra,
@@ -358,14 +411,26 @@ impl<F: Listed> FragmentLists<F> {
             mut offsets,
             ..
         } = into;
-        frags.clear();
-        extra.clear();
-        frags.reserve_exact(total);
-        extra.reserve_exact(total * stride);
-        for b in bands.iter() {
-            frags.extend_from_slice(&b.frags);
-            extra.extend_from_slice(&b.extra);
+        // Last frame's storage is overwritten where it reaches; only
+        // beyond it are the places filled first (with any fragment).
+        frags.truncate(total);
+        extra.truncate(total * stride);
+        if let Some(&any) = bands.iter().find_map(|b| b.frags.first()) {
+            frags.reserve_exact(total - frags.len());
+            frags.resize(total, any);
         }
+        extra.reserve_exact(total * stride - extra.len());
+        extra.resize(total * stride, [0.0; 3]);
+        let mut parts = Vec::with_capacity(bands.len());
+        let (mut f_rest, mut e_rest) = (&mut frags[..], &mut extra[..]);
+        for b in bands.iter() {
+            let k = b.order.kept;
+            let (f, f_tail) = std::mem::take(&mut f_rest).split_at_mut(k);
+            let (e, e_tail) = std::mem::take(&mut e_rest).split_at_mut(k * stride);
+            parts.push((b, f, e));
+            (f_rest, e_rest) = (f_tail, e_tail);
+        }
+        parallel::for_each(&mut parts, threads, |(b, f, e)| b.write_kept(f, e));
         let width = width.max(1);
         spans(&frags, width, height, (&mut rows, &mut offsets));
         FragmentLists {
@@ -491,6 +556,8 @@ pub(crate) struct ListBuffers<F> {
     bands: Vec<BandLists<F>>,
     active: usize,
     spare: Option<FragmentLists<F>>,
+    /// Each finishing thread's sort scratch.
+    counts: Vec<Vec<u32>>,
 }
 
 impl<F> Default for ListBuffers<F> {
@@ -499,6 +566,7 @@ impl<F> Default for ListBuffers<F> {
             bands: Vec::new(),
             active: 0,
             spare: None,
+            counts: Vec::new(),
         }
     }
 }
@@ -518,11 +586,13 @@ impl<F: Listed> ListBuffers<F> {
         bands
     }
 
-    /// The bands finished ([`FragmentLists::finish`]) into the storage
+    /// The bands finished (sorted, at most [`MAX_FRAGMENTS`] a pixel, and
+    /// joined in band order) into the storage
     /// last given back by [`ListBuffers::recycle`].
     pub fn finish(&mut self, size: (usize, usize), threads: usize) -> FragmentLists<F> {
         let into = self.spare.take().unwrap_or_else(FragmentLists::empty);
-        FragmentLists::finish(&mut self.bands[..self.active], size, threads, into)
+        let bands = &mut self.bands[..self.active];
+        FragmentLists::finish_with(bands, size, threads, into, &mut self.counts)
     }
 
     /// Keeps a finished list's storage for the next [`ListBuffers::finish`].

@@ -353,3 +353,68 @@ fn kept_bands_give_the_lists_fresh_ones_do() {
         kept.recycle(again);
     }
 }
+
+#[test]
+fn finished_lists_are_each_pixels_nearest_with_their_payload() {
+    // Three bands of two rows of 3 pixels, payload of two values, finished
+    // into fresh storage, into a larger list's and into a smaller one's:
+    // always the nearest MAX_FRAGMENTS of each pixel, sorted, each with
+    // its own payload, as a comparison sort of all of them gives.
+    let mut seed = 0x2545_f491_u64;
+    let mut next = move |m: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % m
+    };
+    let (w, rows_per_band, nbands) = (3usize, 2usize, 3usize);
+    let make = |n: usize, next: &mut dyn FnMut(u64) -> u64| -> Vec<Fragment> {
+        (0..n)
+            .map(|k| {
+                let p = next((w * rows_per_band * nbands) as u64) as usize;
+                frag(p, (next(50) + 1) as f32, k % 5, (next(4) as f32) * 0.25)
+            })
+            .collect()
+    };
+    let payload = |f: &Fragment| [[f.q, f.pixel as f32, 1.0], [f.color[0], 2.0, 3.0]];
+    let want = |all: &[Fragment]| -> Vec<Fragment> {
+        let mut sorted = all.to_vec();
+        sorted.sort_by(|a, b| a.pixel.cmp(&b.pixel).then_with(|| a.order(b)));
+        let mut kept: Vec<Fragment> = Vec::new();
+        for f in sorted {
+            let same = kept.iter().rev().take_while(|g| g.pixel == f.pixel).count();
+            if same < MAX_FRAGMENTS {
+                kept.push(f);
+            }
+        }
+        kept
+    };
+    let fill = |buffers: &mut ListBuffers<Fragment>, all: &[Fragment]| {
+        let bands = buffers.bands(nbands, w * rows_per_band, 2);
+        for f in all {
+            let b = f.pixel as usize / (w * rows_per_band);
+            bands[b].push(*f, &payload(f));
+        }
+        buffers.finish((w, rows_per_band * nbands), 2)
+    };
+    let mut buffers = ListBuffers::default();
+    for n in [400, 2000, 30, 0, 700] {
+        let all = make(n, &mut next);
+        let lists = fill(&mut buffers, &all);
+        let expect = want(&all);
+        assert_eq!(lists.fragments(), &expect[..], "{n} fragments");
+        for (i, f) in lists.fragments().iter().enumerate() {
+            assert_eq!(lists.extra(i), &payload(f)[..], "payload of fragment {i}");
+        }
+        for p in 0..w * rows_per_band * nbands {
+            let (first, run) = lists.at(p);
+            assert!(run.iter().all(|f| f.pixel as usize == p));
+            assert_eq!(
+                run.len(),
+                expect.iter().filter(|f| f.pixel as usize == p).count()
+            );
+            assert!(run.is_empty() || lists.fragments()[first] == run[0]);
+        }
+        buffers.recycle(lists);
+    }
+}
