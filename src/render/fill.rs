@@ -20,7 +20,7 @@ use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
 use super::prepare::Prepared;
-use super::span::{span_depth, span_depth_fragments, FLAT, GOURAUD, PHONG};
+use super::span::{span_depth, span_depth_fragments, spans_depth, FLAT, GOURAUD, PHONG};
 use super::vertex::{Geometry, ScreenVertex, Verts};
 use super::BAND_ROWS;
 
@@ -737,6 +737,9 @@ impl Stage<'_> {
             normal,
             terms,
         };
+        if self.mode == Mode::Depth {
+            return spans_depth(&mut target, setup, self.width, &spans[..n]);
+        }
         let mut fragments = 0;
         for &(row, x0, x1) in &spans[..n] {
             fragments += match (self.mode, self.ctx.shading) {

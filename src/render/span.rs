@@ -300,6 +300,96 @@ pub(super) fn shading_of(k: u8) -> Shading {
     }
 }
 
+/// Spans [`spans_depth`] fills together.
+const DEPTH_LANES: usize = 4;
+
+/// Depth only, every span of a polygon: [`span_depth`] on each, the same
+/// bits, but [`DEPTH_LANES`] spans of different rows at a time, so that
+/// their chains of additions (each texel's depth is the previous one's
+/// plus the step, one addition's latency a texel) run side by side.
+pub(super) fn spans_depth(
+    t: &mut Target<'_, '_>,
+    s: &Setup,
+    width: i32,
+    spans: &[(i32, i32, i32)],
+) -> u64 {
+    let mut groups = spans.chunks_exact(DEPTH_LANES);
+    let mut fragments = 0;
+    for group in &mut groups {
+        fragments += match lanes_of(t.y0, width, group) {
+            Some(lanes) => lanes_depth(t.depth, s, lanes),
+            None => group
+                .iter()
+                .map(|&(row, x0, x1)| span_depth(t, s, width, row, x0, x1))
+                .sum(),
+        };
+    }
+    for &(row, x0, x1) in groups.remainder() {
+        fragments += span_depth(t, s, width, row, x0, x1);
+    }
+    fragments
+}
+
+/// A lane of [`lanes_depth`]: the span's first depth, where it starts in
+/// the band and how many texels it covers.
+type Lane = (i32, i32, usize, usize);
+
+/// The spans of `group` as lanes, if they lie one after another in the
+/// band without overlapping (the rows of one polygon, top down); `None`
+/// otherwise, to be filled one by one.
+fn lanes_of(y0: i32, width: i32, group: &[(i32, i32, i32)]) -> Option<[Lane; DEPTH_LANES]> {
+    let mut lanes = [(0, 0, 0, 0); DEPTH_LANES];
+    let mut end = 0usize;
+    for (lane, &(row, x0, x1)) in lanes.iter_mut().zip(group) {
+        let at = ((row - y0) * width + x0) as usize;
+        let len = (x1 - x0).max(0) as usize;
+        if at < end {
+            return None;
+        }
+        end = at + len;
+        *lane = (row, x0, at, len);
+    }
+    Some(lanes)
+}
+
+/// The depth writes of [`span_depth`] for each lane, the lanes' texels
+/// interleaved: each lane's depths are its own chain of additions, as
+/// there, and the lanes never share a texel, so every texel ends with the
+/// same value and the count of writes is the same.
+fn lanes_depth(depth: &mut [f32], s: &Setup, lanes: [Lane; DEPTH_LANES]) -> u64 {
+    let gx = s.q.gx;
+    let mut q = lanes.map(|(row, x0, _, _)| s.basis.at(&s.q, x0, row));
+    // Each lane's texels, cut from the band in order.
+    let mut rest = depth;
+    let mut done = 0;
+    let mut rows: [&mut [f32]; DEPTH_LANES] = Default::default();
+    for (row, &(_, _, at, len)) in rows.iter_mut().zip(&lanes) {
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(at - done);
+        let (mine, tail) = tail.split_at_mut(len);
+        (*row, rest, done) = (mine, tail, at + len);
+    }
+    let common = rows.iter().map(|r| r.len()).min().unwrap_or(0);
+    let mut fragments = 0u64;
+    let mut write = |d: &mut f32, q: &mut f64| {
+        let qf = *q as f32;
+        let nearer = qf > *d;
+        *d = if nearer { qf } else { *d };
+        fragments += u64::from(nearer);
+        *q += gx;
+    };
+    for i in 0..common {
+        for (row, q) in rows.iter_mut().zip(&mut q) {
+            write(&mut row[i], q);
+        }
+    }
+    for (row, q) in rows.iter_mut().zip(&mut q) {
+        for d in &mut row[common..] {
+            write(d, q);
+        }
+    }
+    fragments
+}
+
 /// Depth only: the light passes.
 pub(super) fn span_depth(
     t: &mut Target<'_, '_>,
@@ -359,4 +449,82 @@ pub(super) fn span_depth_fragments(
         q += s.q.gx;
     }
     fragments
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::interp::Plane;
+
+    /// A band of `rows` × `width` with scattered depths, a setup whose
+    /// depth plane has steps of awkward bits, and spans one a row (some
+    /// empty, some at the band's edges) or, with `repeat`, rows repeated.
+    fn case(
+        seed: u64,
+        width: i32,
+        rows: i32,
+        repeat: bool,
+    ) -> (Vec<f32>, Setup, Vec<(i32, i32, i32)>) {
+        let mut state = seed | 1;
+        let mut next = move |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        let depth: Vec<f32> = (0..width * rows)
+            .map(|_| next(1000) as f32 / 1000.0 * 0.7)
+            .collect();
+        let mut setup = Setup::default();
+        setup.q = Plane {
+            v0: 0.3 + next(1000) as f64 / 3000.0,
+            gx: (next(2001) as f64 - 1000.0) / 7.0e5 / 3.0,
+            gy: (next(2001) as f64 - 1000.0) / 9.0e5 / 7.0,
+        };
+        let spans = (0..rows)
+            .map(|r| {
+                let row = if repeat { r / 2 } else { r };
+                let a = next(width as u64 + 1) as i32;
+                let b = next(width as u64 + 1) as i32;
+                (row, a.min(b), a.max(b))
+            })
+            .collect();
+        (depth, setup, spans)
+    }
+
+    #[test]
+    fn spans_filled_side_by_side_are_filled_one_by_one() {
+        for seed in 0..40 {
+            let (width, rows) = (37 + seed as i32, 11);
+            let repeat = seed % 5 == 4;
+            let (start, setup, spans) = case(seed * 7919 + 3, width, rows, repeat);
+            let fill = |each: bool| {
+                let mut depth = start.clone();
+                let mut terms = Vec::new();
+                let mut t = Target {
+                    y0: 5,
+                    color: &mut [],
+                    depth: &mut depth,
+                    normal: &mut [],
+                    terms: &mut terms,
+                };
+                let spans: Vec<_> = spans.iter().map(|&(r, a, b)| (r + 5, a, b)).collect();
+                let n = if each {
+                    spans
+                        .iter()
+                        .map(|&(r, a, b)| span_depth(&mut t, &setup, width, r, a, b))
+                        .sum()
+                } else {
+                    spans_depth(&mut t, &setup, width, &spans)
+                };
+                (depth, n)
+            };
+            let (one, n1) = fill(true);
+            let (lanes, n2) = fill(false);
+            assert_eq!(n1, n2, "seed {seed}: count of writes");
+            assert!(n1 > 0, "seed {seed}: the case writes");
+            let bits = |d: &[f32]| d.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&one), bits(&lanes), "seed {seed}");
+        }
+    }
 }
