@@ -475,11 +475,13 @@ mod tests {
         let depth: Vec<f32> = (0..width * rows)
             .map(|_| next(1000) as f32 / 1000.0 * 0.7)
             .collect();
-        let mut setup = Setup::default();
-        setup.q = Plane {
-            v0: 0.3 + next(1000) as f64 / 3000.0,
-            gx: (next(2001) as f64 - 1000.0) / 7.0e5 / 3.0,
-            gy: (next(2001) as f64 - 1000.0) / 9.0e5 / 7.0,
+        let setup = Setup {
+            q: Plane {
+                v0: 0.3 + next(1000) as f64 / 3000.0,
+                gx: (next(2001) as f64 - 1000.0) / 7.0e5 / 3.0,
+                gy: (next(2001) as f64 - 1000.0) / 9.0e5 / 7.0,
+            },
+            ..Setup::default()
         };
         let spans = (0..rows)
             .map(|r| {
