@@ -37,8 +37,6 @@ struct Receivers<'a> {
     /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
     /// the view named in `lit`), ascending.
     by_view: &'a mut Vec<Vec<u32>>,
-    /// The same per run of rows, as each thread finds them.
-    by_view_runs: &'a mut Vec<Vec<Vec<u32>>>,
 }
 
 /// One light's mask over the pixels and the fragments as it is summed
@@ -79,7 +77,6 @@ impl Renderer {
             bins,
             spare_masks,
             by_view,
-            by_view_runs,
             light_lists,
             frags,
             frag_lit,
@@ -99,7 +96,6 @@ impl Renderer {
             frag_lit,
             lit,
             by_view,
-            by_view_runs,
         };
         // The previous frame's fragment masks, to be filled again.
         let mut spare_fragment_masks = std::mem::take(fragment_masks);
@@ -236,46 +232,26 @@ impl Renderer {
                 .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
         };
         let (points, normal) = (rx.points, rx.normal);
-        let views = emitter.views.len();
-        // N·L and the view of each pixel in runs of whole rows, one a
-        // thread, each run listing its own pixels per view; the runs'
-        // lists joined in order are every view's pixels, ascending.
-        let rows = rx.lit.len() / w.max(1);
-        let per = rows.div_ceil(self.threads.clamp(1, rows.max(1))).max(1) * w.max(1);
-        let runs = rx.lit.len().div_ceil(per);
-        rx.by_view_runs.resize_with(runs, Vec::new);
-        let mut work: Vec<_> = rx
-            .lit
-            .chunks_mut(per)
-            .zip(rx.by_view_runs.iter_mut())
-            .enumerate()
-            .map(|(k, (out, lists))| (k * per, out, lists))
-            .collect();
-        parallel::for_each(&mut work, self.threads, |(first, out, lists)| {
-            lists.resize_with(views, Vec::new);
-            for list in lists.iter_mut() {
-                list.clear();
-            }
+        parallel::rows(rx.lit, w, self.threads, |y0, out| {
             for (k, o) in out.iter_mut().enumerate() {
-                let i = *first + k;
+                let i = y0 * w + k;
                 *o = points[i].map_or((0.0, 0), |p| {
                     lit_at(p, DVec3::from(normal[i].map(f64::from)))
                 });
-                if o.0 > 0.0 {
-                    if let Some(list) = lists.get_mut(usize::from(o.1)) {
-                        list.push(i as u32);
-                    }
-                }
             }
         });
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
             *o = lit_at(p, n);
         }
-        rx.by_view.resize_with(views, Vec::new);
-        for (v, list) in rx.by_view.iter_mut().enumerate() {
+        rx.by_view.resize_with(emitter.views.len(), Vec::new);
+        for list in rx.by_view.iter_mut() {
             list.clear();
-            for run in rx.by_view_runs.iter().take(runs) {
-                list.extend_from_slice(&run[v]);
+        }
+        for (i, &(ndotl, face)) in rx.lit.iter().enumerate() {
+            if ndotl > 0.0 {
+                if let Some(list) = rx.by_view.get_mut(usize::from(face)) {
+                    list.push(i as u32);
+                }
             }
         }
     }
@@ -777,7 +753,6 @@ pub(super) struct ShadowScratch {
     /// The previous frame's mask buffers, to be filled again.
     pub(super) spare_masks: Vec<Vec<f32>>,
     by_view: Vec<Vec<u32>>,
-    by_view_runs: Vec<Vec<Vec<u32>>>,
     light_lists: ListBuffers<ShadowFragment>,
     /// The transparent fragments as receivers: point and normal, N·L and
     /// view.
