@@ -265,17 +265,21 @@ fn every_pixels_list_is_found_in_constant_time() {
     assert_eq!(lists.at(usize::MAX / 2).1.len(), 0);
 }
 
-#[test]
-fn the_counting_sort_orders_as_a_comparison_sort() {
-    // Dense (the counting path) and sparse (the comparison path) bands,
-    // with ties in q and duplicate fragments.
-    let mut seed = 0x2545_f491_u64;
-    let mut next = move |m: u64| {
+/// A fixed-seed xorshift generator: `next(m)` is in `0..m`.
+fn xorshift(mut seed: u64) -> impl FnMut(u64) -> u64 {
+    move |m: u64| {
         seed ^= seed << 13;
         seed ^= seed >> 7;
         seed ^= seed << 17;
         seed % m
-    };
+    }
+}
+
+#[test]
+fn the_counting_sort_orders_as_a_comparison_sort() {
+    // Dense (the counting path) and sparse (the comparison path) bands,
+    // with ties in q and duplicate fragments.
+    let mut next = xorshift(0x2545_f491_u64);
     for (n, pixels) in [(0, 1), (1, 1), (500, 64), (3000, 700), (200, 1_000_000)] {
         let frags: Vec<ShadowFragment> = (0..n)
             .map(|_| ShadowFragment {
@@ -303,13 +307,7 @@ fn kept_bands_give_the_lists_fresh_ones_do() {
     // A pass over a large image leaves its bands with room far beyond a
     // small pass's limit; the small pass must compact at its own limit
     // and finish to exactly the lists of fresh bands, on every reuse.
-    let mut seed = 0x9e37_79b9_u64;
-    let mut next = move |m: u64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % m
-    };
+    let mut next = xorshift(0x9e37_79b9_u64);
     let small: Vec<(usize, Fragment)> = (0..5000)
         .map(|k| {
             let p = next(4) as usize;
@@ -360,13 +358,7 @@ fn finished_lists_are_each_pixels_nearest_with_their_payload() {
     // into fresh storage, into a larger list's and into a smaller one's:
     // always the nearest MAX_FRAGMENTS of each pixel, sorted, each with
     // its own payload, as a comparison sort of all of them gives.
-    let mut seed = 0x2545_f491_u64;
-    let mut next = move |m: u64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % m
-    };
+    let mut next = xorshift(0x2545_f491_u64);
     let (w, rows_per_band, nbands) = (3usize, 2usize, 3usize);
     let make = |n: usize, next: &mut dyn FnMut(u64) -> u64| -> Vec<Fragment> {
         (0..n)
