@@ -330,8 +330,8 @@ pub(super) fn spans_depth(
     fragments
 }
 
-/// A lane of [`lanes_depth`]: the span's first depth, where it starts in
-/// the band and how many texels it covers.
+/// A lane of [`lanes_depth`]: the span's row and first column, where it
+/// starts in the band and how many texels it covers.
 type Lane = (i32, i32, usize, usize);
 
 /// The spans of `group` as lanes, if they lie one after another in the
