@@ -247,6 +247,7 @@ impl Stage<'_> {
                     continue;
                 };
                 bins.add_area(&pts, area2, (b0, b1), (self.width, self.height));
+                v.mark([a, b, c]);
                 let entry = ti as u32 | if back { BACK } else { 0 };
                 if b0 == b1 {
                     bins.per_band[b0].push(entry);

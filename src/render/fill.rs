@@ -21,7 +21,7 @@ use crate::transparency::{BandLists, Fragment, ShadowFragment};
 use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
 use super::prepare::Prepared;
 use super::span::{span_depth, span_depth_fragments, spans_depth, FLAT, GOURAUD, PHONG};
-use super::vertex::{Geometry, ScreenVertex, Verts};
+use super::vertex::{light_needed, Geometry, ScreenVertex, Verts};
 use super::BAND_ROWS;
 
 /// Planes a setup holds: Phong's 6, or in the shadow mode the normal plus
@@ -299,6 +299,8 @@ pub(super) fn raster_stage(
     let mut work: Vec<(Chunk, &mut Bins)> = chunks.iter().copied().zip(bins.iter_mut()).collect();
     parallel::for_each(&mut work, threads, |(chunk, b)| stage.bin(*chunk, b));
     drop(work);
+    // The vertices the bins use, lit four at a time where batched.
+    light_needed(objects, verts, ctx, threads);
     // Pass 2: every thread fills its bands, chunk by chunk in scene order.
     let t = threads.clamp(1, nbands.max(1));
     let band_px = BAND_ROWS as usize * w as usize;

@@ -400,6 +400,9 @@ impl Renderer {
             let extra = if o.normal_at.is_some() { 3 } else { 0 };
             let na = self.ctx.vertex_attr_count(o.two_sided) + extra;
             vertex_stage(o, na, &self.vp, &self.geo, threads, v);
+            if self.ctx.batches_gouraud() && o.normal_at.is_none() {
+                v.batch_lighting();
+            }
         }
         let t2 = Instant::now();
         let npix = w as usize * h as usize;

@@ -11,8 +11,9 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use glam::{DMat4, DVec3};
 
 use crate::clip::{ClipVolume, MAX_ATTRS};
+use crate::parallel;
 use crate::raster::{snap, Point};
-use crate::shade::ShadeContext;
+use crate::shade::{gouraud4, ShadeContext, LANES};
 
 use super::prepare::Prepared;
 
@@ -79,6 +80,13 @@ pub(super) struct Verts {
     /// `n_attrs` attribute bit patterns per vertex, valid where `ready`.
     pub(super) attrs: Vec<AtomicU64>,
     pub(super) ready: Vec<AtomicBool>,
+    /// Whether the binning pass marks the vertices its polygons use
+    /// (`needed`) for [`light_needed`] to light four at a time before the
+    /// fill: Gouraud colours without the shadow mode's terms. Off for
+    /// every other pass (the lazy path alone).
+    pub(super) batch: bool,
+    /// Per vertex, set by the binning pass where `batch` is on.
+    pub(super) needed: Vec<AtomicBool>,
     pub(super) n_attrs: usize,
     /// Object to clip space, for re-deriving clip coordinates of the few
     /// vertices that need clipping.
@@ -154,6 +162,110 @@ impl Verts {
     }
 }
 
+impl Verts {
+    /// Turns on the batched lighting of [`light_needed`] for this pass
+    /// (after [`vertex_stage`], which turns it off): every mark cleared.
+    pub(super) fn batch_lighting(&mut self) {
+        let nv = self.ready.len();
+        if self.needed.len() != nv {
+            self.needed = (0..nv).map(|_| AtomicBool::new(false)).collect();
+        }
+        for m in &mut self.needed {
+            *m.get_mut() = false;
+        }
+        self.batch = true;
+    }
+
+    /// Marks vertices `tri` as used by a polygon that is filled (the
+    /// binning pass), where batched lighting is on.
+    #[inline(always)]
+    pub(super) fn mark(&self, tri: [usize; 3]) {
+        if self.batch {
+            for i in tri {
+                self.needed[i].store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// Lights the marked vertices `start..end` not yet lit, four at a
+    /// time ([`gouraud4`]: the same bits as [`Verts::light_vertex`]).
+    fn light_run(&self, o: &Prepared, ctx: &ShadeContext, (start, end): (usize, usize)) {
+        let mut idx = [0usize; LANES];
+        let mut k = 0;
+        for i in start..end {
+            if self.needed[i].load(Ordering::Relaxed) && !self.ready[i].load(Ordering::Acquire) {
+                idx[k] = i;
+                k += 1;
+                if k == LANES {
+                    self.light_four(o, ctx, &idx, LANES);
+                    k = 0;
+                }
+            }
+        }
+        if k > 0 {
+            for j in k..LANES {
+                idx[j] = idx[0]; // padding: lit again, not stored again
+            }
+            self.light_four(o, ctx, &idx, k);
+        }
+    }
+
+    /// Lights vertices `idx` and caches the first `count` of them.
+    #[inline(always)]
+    fn light_four(&self, o: &Prepared, ctx: &ShadeContext, idx: &[usize; LANES], count: usize) {
+        let p = idx.map(|i| Self::world(o, i));
+        let n = idx.map(|i| o.normal_matrix * o.mesh.normals[i]);
+        let sides = gouraud4(
+            &ctx.lamps,
+            &ctx.lights,
+            &o.coeffs,
+            ctx.eye,
+            (p, n),
+            o.two_sided,
+        );
+        let na = self.n_attrs;
+        for (lane, &i) in idx.iter().enumerate().take(count) {
+            let slot = &self.attrs[i * na..(i + 1) * na];
+            let front = sides[0][lane].iter();
+            let back = sides[1][lane].iter();
+            for (a, v) in slot.iter().zip(front.chain(back)) {
+                a.store(v.to_bits(), Ordering::Relaxed);
+            }
+            self.ready[i].store(true, Ordering::Release);
+        }
+    }
+}
+
+/// Vertices per run of [`light_needed`]: a fixed partition.
+const LIGHT_RUN: usize = 8192;
+
+/// Lights every vertex the binning pass marked, in fixed runs of
+/// [`LIGHT_RUN`] vertices over `threads`, before the fill reads them:
+/// four vertices' square roots and divisions go side by side where the
+/// fill's first use would take them one at a time. Objects without
+/// batched lighting are left to the lazy path.
+pub(super) fn light_needed(
+    objects: &[Prepared],
+    verts: &[Verts],
+    ctx: &ShadeContext,
+    threads: usize,
+) {
+    let mut runs = Vec::new();
+    for (k, v) in verts.iter().enumerate() {
+        if v.batch {
+            let nv = v.needed.len();
+            runs.extend(
+                (0..nv)
+                    .step_by(LIGHT_RUN)
+                    .map(|s| (k, s, (s + LIGHT_RUN).min(nv))),
+            );
+        }
+    }
+    parallel::for_each(&mut runs, threads, |&mut (k, s, e)| {
+        verts[k].light_run(&objects[k], ctx, (s, e));
+    });
+}
+
 pub(super) fn vertex_stage(
     o: &Prepared,
     na: usize,
@@ -174,6 +286,7 @@ pub(super) fn vertex_stage(
     for r in &mut v.ready {
         *r.get_mut() = false;
     }
+    v.batch = false;
     v.n_attrs = na;
     v.mvp = *vp * o.model;
     let mvp = v.mvp;

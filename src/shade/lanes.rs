@@ -188,6 +188,17 @@ impl V4 {
         }
     }
 
+    /// `-v`: every component's sign flipped (as glam's `Neg`, zeros too).
+    #[inline(always)]
+    fn neg(self) -> V4 {
+        let sign = f64x4::splat(-0.0);
+        V4 {
+            x: F4(self.x.0 ^ sign),
+            y: F4(self.y.0 ^ sign),
+            z: F4(self.z.0 ^ sign),
+        }
+    }
+
     /// Component-wise product.
     #[inline(always)]
     fn mul(self, o: V4) -> V4 {
@@ -312,55 +323,108 @@ pub(crate) fn phong4<const SPECULAR: bool>(
     let n = ok.select3(nu, V4::splat(face_normal));
     let (vu, ok) = V4::splat(eye).sub(b.p).unit();
     let v = ok.select3(vu, n);
-    let mut i = V4::splat(c.ambient);
     debug_assert_eq!(SPECULAR, c.has_specular);
-    if c.has_diffuse || SPECULAR {
-        let power = Power::of(c.shininess);
-        for (k, lamp) in lamps.lamps().iter().enumerate() {
-            let term = match *lamp {
-                Lamp::Directional {
-                    to_light,
-                    intensity,
-                } => {
-                    let l = V4::splat(to_light);
-                    reflect4::<SPECULAR>(c, power, l, V4::splat(intensity), n, v, None)
-                }
-                Lamp::Point {
-                    position,
-                    attenuation,
-                    intensity,
-                } => {
-                    let to = V4::splat(position).sub(b.p);
-                    let d = to.dot(to).sqrt();
-                    let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
-                    let l = to.div(d);
-                    // No attenuation (f = 1): I_L as it is, the same bits.
-                    let il = match attenuation {
-                        Some(a) => {
-                            let [a0, a1, a2] = a.map(F4::splat);
-                            let denom = a0 + d * (a1 + d * a2);
-                            let one = F4::splat(1.0);
-                            let f = denom.le(one).select(one, one / denom);
-                            V4::splat(intensity).scale(f)
-                        }
-                        None => V4::splat(intensity),
-                    };
-                    reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
-                }
-                Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
-                    let (p, nl, vl) = (b.p.lane(lane), n.lane(lane), v.lane(lane));
-                    lamps.term(k, lights, c, p, nl, vl)
-                })),
-            };
-            i = i.add(term);
-        }
-    }
+    let i = illuminate4::<SPECULAR>(lamps, lights, c, (b.p, n, v));
     // clamp_rgb: clamp to [0, 1], then narrow.
     let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
     let clamp = |x: F4| x.max(zero).min(one);
     let (r, g, bl) = (clamp(i.x), clamp(i.y), clamp(i.z));
     let (r, g, bl) = (r.0.to_array(), g.0.to_array(), bl.0.to_array());
     array::from_fn(|k| [r[k] as f32, g[k] as f32, bl[k] as f32])
+}
+
+/// `Lamps::illuminate` per lane at points `p` with unit normals `n` and
+/// unit directions to the eye `v`: ambient plus every light's term, in
+/// the lights' order, not clamped. Spot and area lights (`Lamp::Other`)
+/// per lane by the scalar code.
+#[inline(always)]
+fn illuminate4<const SPECULAR: bool>(
+    lamps: &Lamps,
+    lights: &[ShadingLight],
+    c: &Coefficients,
+    (p, n, v): (V4, V4, V4),
+) -> V4 {
+    let mut i = V4::splat(c.ambient);
+    if !(c.has_diffuse || SPECULAR) {
+        return i;
+    }
+    let power = Power::of(c.shininess);
+    for (k, lamp) in lamps.lamps().iter().enumerate() {
+        let term = match *lamp {
+            Lamp::Directional {
+                to_light,
+                intensity,
+            } => {
+                let l = V4::splat(to_light);
+                reflect4::<SPECULAR>(c, power, l, V4::splat(intensity), n, v, None)
+            }
+            Lamp::Point {
+                position,
+                attenuation,
+                intensity,
+            } => {
+                let to = V4::splat(position).sub(p);
+                let d = to.dot(to).sqrt();
+                let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
+                let l = to.div(d);
+                // No attenuation (f = 1): I_L as it is, the same bits.
+                let il = match attenuation {
+                    Some(a) => {
+                        let [a0, a1, a2] = a.map(F4::splat);
+                        let denom = a0 + d * (a1 + d * a2);
+                        let one = F4::splat(1.0);
+                        let f = denom.le(one).select(one, one / denom);
+                        V4::splat(intensity).scale(f)
+                    }
+                    None => V4::splat(intensity),
+                };
+                reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
+            }
+            Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
+                let (pl, nl, vl) = (p.lane(lane), n.lane(lane), v.lane(lane));
+                lamps.term(k, lights, c, pl, nl, vl)
+            })),
+        };
+        i = i.add(term);
+    }
+    i
+}
+
+/// Four vertices' Gouraud colours: `ShadeContext::vertex_attrs` in the
+/// colour mode per lane, the same bits. `p` are world positions, `n` the
+/// transformed normals (not unit; a vanishing one lights as zero, as
+/// `normalize_or_zero`). Returns the front colours, clamped to [0, 1],
+/// and for a two-sided object the back face's (the normal negated, the
+/// direction to the eye kept).
+#[inline]
+pub(crate) fn gouraud4(
+    lamps: &Lamps,
+    lights: &[ShadingLight],
+    c: &Coefficients,
+    eye: DVec3,
+    (p, n): ([DVec3; LANES], [DVec3; LANES]),
+    two_sided: bool,
+) -> [[[f64; 3]; LANES]; 2] {
+    let p = V4::from_lanes(p);
+    let zero = V4::splat(DVec3::ZERO);
+    let (nu, ok) = V4::from_lanes(n).unit();
+    let n = ok.select3(nu, zero);
+    let (vu, ok) = V4::splat(eye).sub(p).unit();
+    let v = ok.select3(vu, n);
+    let side = |n: V4| {
+        let i = if c.has_specular {
+            illuminate4::<true>(lamps, lights, c, (p, n, v))
+        } else {
+            illuminate4::<false>(lamps, lights, c, (p, n, v))
+        };
+        // glam's `clamp(ZERO, ONE)`: max with 0, then min with 1.
+        let (lo, hi) = (F4::splat(0.0), F4::splat(1.0));
+        let [r, g, b] = [i.x, i.y, i.z].map(|x| x.max(lo).min(hi).0.to_array());
+        array::from_fn(|k| [r[k], g[k], b[k]])
+    };
+    let front = side(n);
+    let back = if two_sided { side(n.neg()) } else { front };
+    [front, back]
 }
 
 /// `light::reflect` per lane: k_d·max(0, N·L) + k_s·max(0, N·H)^s, times
@@ -539,6 +603,112 @@ mod tests {
                         want.map(f32::to_bits),
                         "s = {shininess}, lane {lane}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn four_vertices_give_the_scalar_gouraud_bits() {
+        let lights = vec![
+            ShadingLight {
+                emitter: Emitter::Point {
+                    position: DVec3::new(-2.0, 3.0, 1.0),
+                    attenuation: [1.0, 0.2, 0.05],
+                },
+                intensity: DVec3::new(0.9, 1.0, 0.8),
+            },
+            ShadingLight {
+                emitter: Emitter::Point {
+                    position: DVec3::new(1.0, 0.5, 0.0),
+                    attenuation: [1.0, 0.0, 0.0],
+                },
+                intensity: DVec3::splat(0.5),
+            },
+            ShadingLight {
+                emitter: Emitter::Directional {
+                    to_light: DVec3::new(0.3, 1.0, -0.2).normalize(),
+                },
+                intensity: DVec3::new(0.4, 0.35, 0.3),
+            },
+            ShadingLight::resolve(&crate::scene::Light {
+                kind: crate::scene::LightKind::Spot {
+                    position: DVec3::new(0.0, 4.0, 0.0),
+                    direction: DVec3::new(0.0, -1.0, 0.0),
+                    cone: 40.0,
+                    falloff: 2.0,
+                },
+                ..crate::scene::Light::point(DVec3::ZERO)
+            })
+            .unwrap(),
+        ];
+        let eye = DVec3::new(0.5, 1.5, 5.0);
+        let ctx = ShadeContext::new(
+            lights,
+            eye,
+            crate::scene::Shading::Gouraud,
+            vec![None; 4],
+            0,
+        );
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        for (shininess, ks, kd) in [
+            (32.0, 0.7, 0.8),
+            (5.0, 0.0, 0.6),
+            (9.5, 0.4, 0.0),
+            (1.0, 2.0, 3.0),
+        ] {
+            let mut m = Material::new("m");
+            m.ka = DVec3::splat(0.2);
+            m.kd = DVec3::new(kd, kd * 0.5, kd * 0.25);
+            m.ks = DVec3::splat(ks);
+            m.shininess = shininess;
+            let c = Coefficients::new(&m, DVec3::splat(0.3));
+            for two_sided in [false, true] {
+                for round in 0..400 {
+                    let mut p = [DVec3::ZERO; LANES];
+                    let mut n = [DVec3::ZERO; LANES];
+                    for lane in 0..LANES {
+                        p[lane] = DVec3::new(
+                            rng(&mut state) * 4.0 - 2.0,
+                            rng(&mut state) * 2.0,
+                            rng(&mut state) * 2.0 - 1.0,
+                        );
+                        // Some normals vanish, some points sit on the eye
+                        // or a light, some normals are tiny or huge.
+                        let u = rng(&mut state);
+                        n[lane] = DVec3::new(
+                            rng(&mut state) - 0.5,
+                            rng(&mut state) - 0.5,
+                            rng(&mut state) - 0.5,
+                        ) * if u < 0.5 { 3.0 } else { 1e-160 };
+                        if u < 0.05 {
+                            n[lane] = DVec3::ZERO;
+                        } else if u < 0.08 {
+                            p[lane] = eye;
+                        } else if u < 0.1 {
+                            p[lane] = DVec3::new(1.0, 0.5, 0.0);
+                        }
+                    }
+                    let got = gouraud4(&ctx.lamps, &ctx.lights, &c, eye, (p, n), two_sided);
+                    for lane in 0..LANES {
+                        let mut want = [0.0; 6];
+                        let unit_n = n[lane].normalize_or_zero();
+                        let na = ctx.vertex_attr_count(two_sided);
+                        ctx.vertex_attrs(&c, p[lane], unit_n, two_sided, &mut want[..na]);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(
+                            bits(&got[0][lane]),
+                            bits(&want[..3]),
+                            "front, round {round} lane {lane}"
+                        );
+                        if two_sided {
+                            assert_eq!(
+                                bits(&got[1][lane]),
+                                bits(&want[3..]),
+                                "back, round {round} lane {lane}"
+                            );
+                        }
+                    }
                 }
             }
         }

@@ -22,7 +22,7 @@ use glam::DVec3;
 
 use crate::light::{illuminate, unit, Coefficients, Lamps, ShadingLight};
 
-pub(crate) use lanes::{phong4, Batch, LANES};
+pub(crate) use lanes::{gouraud4, phong4, Batch, LANES};
 
 /// The most lights that may cast shadows in one scene.
 pub const MAX_SHADOWED: usize = 8;
@@ -174,6 +174,13 @@ impl ShadeContext {
             Shading::Gouraud => 3,
             Shading::Phong => 6,
         }
+    }
+
+    /// Whether Gouraud vertices may be lit four at a time ([`gouraud4`]):
+    /// Gouraud colours without the shadow mode's split terms.
+    #[must_use]
+    pub fn batches_gouraud(&self) -> bool {
+        self.shading == Shading::Gouraud && self.shadowed == 0
     }
 
     /// The shadow mode's per-side Gouraud block: base colour plus one RGB
