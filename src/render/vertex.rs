@@ -9,6 +9,7 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::{DMat4, DVec3};
+use wide::{f64x4, CmpGe};
 
 use crate::clip::{ClipVolume, MAX_ATTRS};
 use crate::parallel;
@@ -290,15 +291,10 @@ pub(super) fn vertex_stage(
     v.n_attrs = na;
     v.mvp = *vp * o.model;
     let mvp = v.mvp;
+    let positions = &o.mesh.positions[..];
     let run = |start: usize, screen: &mut [ScreenVertex], code: &mut [u8]| {
-        for (k, (s, c)) in screen.iter_mut().zip(code.iter_mut()).enumerate() {
-            let c4 = mvp * o.mesh.positions[start + k].extend(1.0);
-            let clip = DVec3::new(c4.x, c4.y, c4.w);
-            *c = geo.vol.outcode(clip);
-            if *c == 0 {
-                *s = geo.project(clip);
-            }
-        }
+        let end = start + screen.len();
+        project_run(&mvp, geo, &positions[start..end], screen, code);
     };
     let t = if nv < PARALLEL_VERTICES {
         1
@@ -321,4 +317,191 @@ pub(super) fn vertex_stage(
             s.spawn(move || run(k * chunk, sc, co));
         }
     });
+}
+
+/// Vertex `p` to clip space, its outcode, and inside the clip volume its
+/// screen position: one vertex of the stage.
+#[inline(always)]
+fn project_one(mvp: &DMat4, geo: &Geometry, p: DVec3, s: &mut ScreenVertex, c: &mut u8) {
+    let c4 = *mvp * p.extend(1.0);
+    let clip = DVec3::new(c4.x, c4.y, c4.w);
+    *c = geo.vol.outcode(clip);
+    if *c == 0 {
+        *s = geo.project(clip);
+    }
+}
+
+/// [`project_one`] over a run of vertices, four at a time: each lane runs
+/// the same IEEE operations in the same order (glam's matrix product with
+/// w = 1, the clip distances, the divide and the viewport mapping), so the
+/// bits are those of one vertex at a time; a group with a vertex outside
+/// the clip volume takes the scalar path for each of its four.
+fn project_run(
+    mvp: &DMat4,
+    geo: &Geometry,
+    positions: &[DVec3],
+    screen: &mut [ScreenVertex],
+    code: &mut [u8],
+) {
+    let mut p4 = positions.chunks_exact(4);
+    let mut s4 = screen.chunks_exact_mut(4);
+    let mut c4 = code.chunks_exact_mut(4);
+    for ((p, s), c) in p4.by_ref().zip(s4.by_ref()).zip(c4.by_ref()) {
+        if let (Ok(p), Ok(s), Ok(c)) = (p.try_into(), s.try_into(), c.try_into()) {
+            project_four(mvp, geo, p, s, c);
+        }
+    }
+    let tails = p4
+        .remainder()
+        .iter()
+        .zip(s4.into_remainder())
+        .zip(c4.into_remainder());
+    for ((&p, s), c) in tails {
+        project_one(mvp, geo, p, s, c);
+    }
+}
+
+/// Four vertices of [`project_run`].
+#[inline(always)]
+fn project_four(
+    mvp: &DMat4,
+    geo: &Geometry,
+    p: &[DVec3; 4],
+    s: &mut [ScreenVertex; 4],
+    c: &mut [u8; 4],
+) {
+    let lanes = |f: fn(&DVec3) -> f64| f64x4::new([f(&p[0]), f(&p[1]), f(&p[2]), f(&p[3])]);
+    let (px, py, pz) = (lanes(|v| v.x), lanes(|v| v.y), lanes(|v| v.z));
+    let m = mvp;
+    // glam's `mul_vec4`: ((x·px + y·py) + z·pz) + w·1, per output row.
+    let row = |x: f64, y: f64, z: f64, w: f64| {
+        let sp = f64x4::splat;
+        ((sp(x) * px + sp(y) * py) + sp(z) * pz) + sp(w) * sp(1.0)
+    };
+    let cx = row(m.x_axis.x, m.y_axis.x, m.z_axis.x, m.w_axis.x);
+    let cy = row(m.x_axis.y, m.y_axis.y, m.z_axis.y, m.w_axis.y);
+    let cw = row(m.x_axis.w, m.y_axis.w, m.z_axis.w, m.w_axis.w);
+    // `ClipVolume::distances`, all ≥ 0 (NaN fails) in every lane.
+    let vol = &geo.vol;
+    let sp = f64x4::splat;
+    let w = if vol.ortho { sp(1.0) } else { cw };
+    let (gx, gy) = (sp(vol.gx) * w, sp(vol.gy) * w);
+    let zero = sp(0.0);
+    let inside = (cw - sp(vol.near)).cmp_ge(zero)
+        & (sp(vol.far) - cw).cmp_ge(zero)
+        & (cx + gx).cmp_ge(zero)
+        & (gx - cx).cmp_ge(zero)
+        & (cy + gy).cmp_ge(zero)
+        & (gy - cy).cmp_ge(zero);
+    if !inside.all() {
+        for k in 0..4 {
+            project_one(mvp, geo, p[k], &mut s[k], &mut c[k]);
+        }
+        return;
+    }
+    // `Geometry::project`.
+    let (q, scale) = match geo.ortho_far {
+        None => {
+            let q = sp(1.0) / cw;
+            (q, q)
+        }
+        Some(far) => (sp(2.0) - cw / sp(far), sp(1.0)),
+    };
+    let x = ((cx * scale + sp(1.0)) * sp(geo.half_w)).to_array();
+    let y = ((sp(1.0) - cy * scale) * sp(geo.half_h)).to_array();
+    let q = q.to_array();
+    for k in 0..4 {
+        c[k] = 0;
+        s[k] = ScreenVertex {
+            p: Point {
+                x: snap(x[k]),
+                y: snap(y[k]),
+            },
+            q: q[k],
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// xorshift64*: deterministic, in [0, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state >> 12;
+        *state ^= *state << 25;
+        *state ^= *state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn four_vertices_project_as_one_at_a_time() {
+        // Any matrices do: a perspective one whose w is positive for most
+        // of the points (w = 4 − z and a little of x and y), and one whose
+        // w row is the identity's (an orthographic view).
+        let persp = DMat4::from_cols_array(&[
+            1.3, 0.1, 0.05, 0.02, //
+            -0.2, 1.7, -0.1, 0.03, //
+            0.3, 0.2, -1.01, -1.0, //
+            0.1, -0.3, 3.8, 4.0,
+        ]);
+        let ortho = DMat4::from_cols_array(&[
+            0.31, 0.02, 0.0, 0.0, //
+            -0.05, 0.45, 0.0, 0.0, //
+            0.1, 0.07, -0.1, 0.0, //
+            0.2, -0.1, 0.5, 1.0,
+        ]);
+        let views = [(persp, None), (ortho, Some(20.0))];
+        let mut state = 0x1234_5678_9ABC_DEF1u64;
+        for (m, ortho_far) in views {
+            let mut vol = ClipVolume::new(0.1, 50.0, 640, 480);
+            vol.ortho = ortho_far.is_some();
+            let geo = Geometry {
+                vol,
+                half_w: 320.0,
+                half_h: 240.0,
+                perspective: true,
+                ortho_far,
+            };
+            // Mostly inside, some behind the eye or far off to the side,
+            // a few NaN; 4001 of them, so the run has a scalar tail.
+            let positions: Vec<DVec3> = (0..4001)
+                .map(|_| {
+                    let u = rng(&mut state);
+                    // The guard band is ±2^21 pixels: spreads of 10² to
+                    // 10⁸ (evenly in the logarithm) cross it at every
+                    // distance.
+                    let spread = if u < 0.8 {
+                        2.0
+                    } else {
+                        libm::pow(10.0, 2.0 + 6.0 * rng(&mut state))
+                    };
+                    let mut p = DVec3::new(
+                        (rng(&mut state) - 0.5) * spread,
+                        (rng(&mut state) - 0.5) * spread,
+                        (rng(&mut state) - 0.5) * spread,
+                    );
+                    if u > 0.995 {
+                        p.y = f64::NAN;
+                    }
+                    p
+                })
+                .collect();
+            let n = positions.len();
+            let (mut s4, mut c4) = (vec![ScreenVertex::default(); n], vec![0u8; n]);
+            project_run(&m, &geo, &positions, &mut s4, &mut c4);
+            let mut inside = 0;
+            for (k, &p) in positions.iter().enumerate() {
+                let (mut s, mut c) = (ScreenVertex::default(), 0u8);
+                project_one(&m, &geo, p, &mut s, &mut c);
+                assert_eq!(c, c4[k], "outcode of vertex {k}");
+                if c == 0 {
+                    inside += 1;
+                    assert_eq!(s.p, s4[k].p, "vertex {k}");
+                    assert_eq!(s.q.to_bits(), s4[k].q.to_bits(), "vertex {k}");
+                }
+            }
+            assert!(inside > n / 2 && inside < n, "{inside} of {n} inside");
+        }
+    }
 }
