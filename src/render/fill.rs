@@ -363,10 +363,9 @@ pub(super) fn raster_stage(
                 if !tile_depth {
                     band.depth.fill(0.0);
                 }
-                clear_rows(band.normal, w as usize, [0.0; 3]);
-                for t in &mut band.terms {
-                    clear_rows(t, w as usize, [0.0; 3]);
-                }
+                // The shadow mode's normals and terms are not cleared: they
+                // are read only where the depth shows a pixel covered, and
+                // a covered pixel's are written with its depth.
             }
             if !tile_depth {
                 fragments += stage.fill_band(chunks, bins, *b, band);
