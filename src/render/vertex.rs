@@ -1,7 +1,9 @@
 //! The vertex stage: every vertex to clip space, its outcode, and, for
 //! the vertices inside the clip volume, the divide and the snap to the
-//! subpixel grid; the lazily computed, cached vertex attributes (Gouraud
-//! colours, Phong positions and normals).
+//! subpixel grid (four vertices side by side); the cached vertex
+//! attributes (Gouraud colours, Phong positions and normals), computed on
+//! first use or, for Gouraud colours, four at a time for the vertices the
+//! binning pass marked.
 //!
 //! What it does not do: clipping (module `clip`, from the binning pass) or
 //! culling.
@@ -69,7 +71,12 @@ impl Geometry {
 /// Vertex attributes (Gouraud colours, Phong position and normal) are
 /// computed lazily, the first time a polygon that covers a pixel needs
 /// them, and cached: vertices of back faces, of clipped-away geometry and
-/// of triangles too small to cover a pixel centre are never lit. Two
+/// of triangles too small to cover a pixel centre are never lit. Gouraud
+/// colours without the shadow mode's terms are lit earlier, between the
+/// binning pass and the fill, for the vertices of the polygons binned
+/// ([`light_needed`]): the same vertices as the fill would light, bar
+/// the few of polygons whose bounding box holds a pixel centre their
+/// edges leave out, and the same bits. Two
 /// threads may compute the same vertex at once; both write the same bits
 /// (the computation is a pure function of the vertex), so the cache holds
 /// f64 bit patterns in relaxed atomics and a release/acquire flag, which
