@@ -66,6 +66,7 @@
 //! What it does not do: any lighting: it produces masks.
 
 use glam::{DMat4, DVec3, DVec4};
+use wide::{f64x4, CmpGt, CmpLe, CmpLt};
 
 use crate::camera::{look_at, perspective};
 use crate::scene::{Camera, Light, LightKind};
@@ -851,9 +852,16 @@ impl LightView {
         pcf: u32,
         bias: [f64; 2],
     ) -> f32 {
-        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
-            return 1.0;
-        };
+        match self.locate(p, n, ndotl, pcf, bias) {
+            Some(at) => self.visibility_tiled_at(map, &at, pcf),
+            None => 1.0,
+        }
+    }
+
+    /// [`LightView::visibility_tiled`] of a receiver already located.
+    #[inline]
+    #[must_use]
+    pub(crate) fn visibility_tiled_at(&self, map: &[f32], at: &Located, pcf: u32) -> f32 {
         let size = self.size as usize;
         let (side, r) = (i64::from(self.size), i64::from(pcf));
         if at.u >= r && at.v >= r && at.u + r < side && at.v + r < side {
@@ -874,7 +882,7 @@ impl LightView {
                 return lit as f32 / k as f32;
             }
         }
-        self.visibility_at(map, |x, y| tiled_index(size, x, y), &at, pcf)
+        self.visibility_at(map, |x, y| tiled_index(size, x, y), at, pcf)
     }
 
     /// The PCF average of the kernel of radius `pcf` around `at`, texel
@@ -1061,6 +1069,86 @@ impl LightView {
         // Nothing drawn (q ≤ 0) is always lit: the threshold is at least 0.
         let q_max = f32_at_most(q_max).max(0.0);
         Some(Located { u, v, d, b, q_max })
+    }
+
+    /// [`LightView::locate`] of four receivers side by side: each lane
+    /// runs the same IEEE operations in the same order (the normal offset,
+    /// glam's matrix product with w = 1, the divide, the bias with its
+    /// clamps and the threshold), the scalar code's branches turned into
+    /// per-lane selects, and each lane's result assembled as `locate`
+    /// assembles it, so the results are the same. Four divisions and a
+    /// square root a receiver, two lanes to an SSE2 instruction.
+    #[must_use]
+    pub(crate) fn locate4(
+        &self,
+        (p, n): (&[DVec3; 4], &[DVec3; 4]),
+        ndotl: [f64; 4],
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> [Option<Located>; 4] {
+        let sp = f64x4::splat;
+        let lanes = |v: &[DVec3; 4], c: usize| f64x4::new(v.map(|v| v.to_array()[c]));
+        let (px, py, pz) = (lanes(p, 0), lanes(p, 1), lanes(p, 2));
+        let (nx, ny, nz) = (lanes(n, 0), lanes(n, 1), lanes(n, 2));
+        let m = &self.matrix;
+        let ortho = self.ortho_far.is_some();
+        // `depth_of`: ((x·px + y·py) + z·pz) + w.
+        let w =
+            ((sp(m.x_axis.w) * px + sp(m.y_axis.w) * py) + sp(m.z_axis.w) * pz) + sp(m.w_axis.w);
+        let at = if ortho {
+            sp(self.texel)
+        } else {
+            sp(self.texel) * w
+        };
+        let k = sp(NORMAL_OFFSET) * at;
+        let (qx, qy, qz) = (px + nx * k, py + ny * k, pz + nz * k);
+        let row = |r: DVec4| ((sp(r.x) * qx + sp(r.y) * qy) + sp(r.z) * qz) + sp(r.w) * sp(1.0);
+        let t = m.transpose();
+        let (cx, cy, d) = (row(t.x_axis), row(t.y_axis), row(t.w_axis));
+        let (x, y, texel) = if ortho {
+            (cx, cy, sp(self.texel))
+        } else {
+            (cx / d, cy / d, sp(self.texel) * d)
+        };
+        let size = sp(self.size as f64);
+        let u = ((x + sp(1.0)) * sp(0.5) * size).to_array();
+        let v = ((sp(1.0) - y) * sp(0.5) * size).to_array();
+        // `f64::clamp(1e-6, 1)`, `f64::max(·, 0)` and `f64::min(·, 20)`
+        // as selects (NaN as they treat it).
+        let nl = f64x4::new(ndotl);
+        let nl = nl.cmp_lt(sp(1e-6)).blend(sp(1e-6), nl);
+        let nl = nl.cmp_gt(sp(1.0)).blend(sp(1.0), nl);
+        let s2 = sp(1.0) - nl * nl;
+        let s2 = s2.cmp_gt(sp(0.0)).blend(s2, sp(0.0));
+        let tan = s2.sqrt() / nl;
+        let tan = tan.cmp_lt(sp(20.0)).blend(tan, sp(20.0));
+        let b = texel * (sp(bias[0]) + sp(bias[1] * f64::from(pcf + 1)) * tan);
+        let e = d - b;
+        let q = match self.ortho_far {
+            Some(far) => sp(2.0) - e / sp(far),
+            None => sp(1.0) / e,
+        };
+        let q = e.cmp_le(sp(0.0)).blend(sp(f64::INFINITY), q).to_array();
+        let (w, x, y, d, b) = (
+            w.to_array(),
+            x.to_array(),
+            y.to_array(),
+            d.to_array(),
+            b.to_array(),
+        );
+        std::array::from_fn(|k| {
+            let behind = !ortho && (w[k].is_nan() || w[k] <= 0.0 || d[k] <= 0.0);
+            if behind || !(x[k].abs() <= 1.0 && y[k].abs() <= 1.0) {
+                return None;
+            }
+            Some(Located {
+                u: u[k] as i64,
+                v: v[k] as i64,
+                d: d[k],
+                b: b[k],
+                q_max: f32_at_most(q[k]).max(0.0),
+            })
+        })
     }
 }
 
@@ -1421,6 +1509,75 @@ mod tests {
             // Both lit and shadowed texels were met.
             let mean = sum / f64::from(count);
             assert!(mean > 0.1 && mean < 0.9, "size {size}: mean {mean}");
+        }
+    }
+
+    #[test]
+    fn four_receivers_are_located_as_one_at_a_time() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
+        let ortho = fit_directional(
+            &camera(),
+            (400, 300),
+            bounds,
+            DVec3::new(0.3, -1.0, 0.2),
+            1024,
+            1,
+        )
+        .unwrap();
+        let cube = unit_emitter(512, 2, None);
+        let mut views = vec![ortho];
+        views.extend(cube.views.iter().cloned());
+        for view in &views {
+            let (mut found, mut outside) = (0, 0);
+            for _ in 0..2000 {
+                // Points around the view (some outside it, some behind a
+                // perspective view's origin), normals of any length (some
+                // zero), N·L from below the clamp to above 1.
+                let mut p: [DVec3; 4] = std::array::from_fn(|_| {
+                    DVec3::new(rnd() * 12.0 - 6.0, rnd() * 4.0 - 2.0, rnd() * 12.0 - 6.0)
+                });
+                let mut n: [DVec3; 4] = std::array::from_fn(|k| {
+                    DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5)
+                        * if k == 3 { 0.0 } else { 2.0 }
+                });
+                if let Some(axis) = view.axis.filter(|_| rnd() < 0.1) {
+                    // Just in front of a cube face's origin, the normal
+                    // offset taking the point behind it.
+                    p[2] = axis * 1e-9 + axis.any_orthogonal_vector() * (rnd() * 1e-9);
+                    n[2] = -axis * 1e10;
+                }
+                let ndotl: [f64; 4] = std::array::from_fn(|k| match k {
+                    0 => rnd() * 1e-6,
+                    1 => 1.0 + rnd() * 1e-9,
+                    _ => rnd(),
+                });
+                for (pcf, bias) in [(0, [0.0, 0.0]), (2, [1.0, 1.5])] {
+                    let got = view.locate4((&p, &n), ndotl, pcf, bias);
+                    for k in 0..4 {
+                        let want = view.locate(p[k], n[k], ndotl[k], pcf, bias);
+                        let bits = |l: Option<Located>| {
+                            l.map(|l| (l.u, l.v, l.d.to_bits(), l.b.to_bits(), l.q_max.to_bits()))
+                        };
+                        assert_eq!(bits(got[k]), bits(want), "{p:?} lane {k}");
+                        if want.is_some() {
+                            found += 1;
+                        } else {
+                            outside += 1;
+                        }
+                    }
+                }
+            }
+            assert!(
+                found > 100 && outside > 100,
+                "{found} located, {outside} not"
+            );
         }
     }
 

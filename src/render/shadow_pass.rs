@@ -381,8 +381,25 @@ impl Renderer {
             // of the (ascending) list adding into its own part of the mask.
             let weight = at.weight;
             let mut parts = mask_parts(&mut sums.mask, list, self.threads);
+            // Four receivers located side by side (`LightView::locate4`:
+            // the same results as one at a time), then each one's kernel.
+            let four = |idx: [usize; 4]| -> [f32; 4] {
+                if map.is_empty() {
+                    return [1.0; 4];
+                }
+                let (p, n) = (idx.map(point), idx.map(normal));
+                let located = view.locate4((&p, &n), idx.map(|i| lit[i].0), plan.pcf, plan.bias);
+                located.map(|at| at.map_or(1.0, |at| view.visibility_tiled_at(map, &at, plan.pcf)))
+            };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
-                for &i in *run {
+                let mut quads = run.chunks_exact(4);
+                for q in quads.by_ref() {
+                    let idx = [q[0], q[1], q[2], q[3]].map(|i| i as usize);
+                    for (&i, v) in idx.iter().zip(four(idx)) {
+                        mask[i - *first] += weight * v;
+                    }
+                }
+                for &i in quads.remainder() {
                     let i = i as usize;
                     mask[i - *first] += weight * visibility(point(i), normal(i), lit[i].0);
                 }
