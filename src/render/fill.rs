@@ -757,6 +757,12 @@ impl Stage<'_> {
                 (Mode::Color, Shading::Phong) => {
                     self.span::<PHONG, false>(&mut target, o, setup, row, x0, x1)
                 }
+                (Mode::Split, Shading::Phong) if o.coeffs.has_specular => {
+                    self.span_split_phong::<true>(&mut target, o, setup, row, (x0, x1))
+                }
+                (Mode::Split, Shading::Phong) => {
+                    self.span_split_phong::<false>(&mut target, o, setup, row, (x0, x1))
+                }
                 (Mode::Split, _) => self.span_split(&mut target, o, setup, row, x0, x1),
                 (Mode::Depth, _) => span_depth(&mut target, setup, self.width, row, x0, x1),
                 (Mode::Fragments | Mode::DepthFragments, _) => 0,

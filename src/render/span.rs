@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use crate::scene::Shading;
-use crate::shade::{clamp_rgb, phong4, Attrs, Batch, LANES, MAX_SHADOWED};
+use crate::shade::{clamp_rgb, phong4, split4, Attrs, Batch, LANES, MAX_SHADOWED};
 use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::fill::{Setup, Stage, Target, MAX_PLANES};
@@ -157,6 +157,80 @@ impl Stage<'_> {
             q += s.q.gx;
         }
         fragments
+    }
+
+    /// [`Stage::span_split`] for Phong: the visible pixels lit four at a
+    /// time (`shade::split4`, the same bits as one at a time), their
+    /// base, normal and terms stored once each batch is lit. `SPECULAR`
+    /// as in [`Stage::span`].
+    pub(super) fn span_split_phong<const SPECULAR: bool>(
+        &self,
+        t: &mut Target<'_, '_>,
+        o: &Prepared,
+        s: &Setup,
+        row: i32,
+        (x0, x1): (i32, i32),
+    ) -> u64 {
+        let base_idx = ((row - t.y0) * self.width) as usize;
+        let mut q = s.basis.at(&s.q, x0, row);
+        let mut start = [0.0; 6];
+        for (st, plane) in start.iter_mut().zip(&s.attrs) {
+            *st = s.basis.at(plane, x0, row);
+        }
+        let perspective = self.geo.perspective;
+        let side = if s.back { -1.0 } else { 1.0 };
+        let (mut batch, mut waiting, mut count) = (Batch::new(), [0usize; LANES], 0);
+        let mut fragments = 0;
+        for (i, x) in (x0..x1).enumerate() {
+            let idx = base_idx + x as usize;
+            let qf = q as f32;
+            if qf > t.depth[idx] {
+                t.depth[idx] = qf;
+                fragments += 1;
+                let fi = i as f64;
+                let inv = if perspective { 1.0 / q } else { 1.0 };
+                let at = |k: usize| (start[k] + s.attrs[k].gx * fi) * inv;
+                let v3 = |k: usize| DVec3::new(at(k), at(k + 1), at(k + 2));
+                // −n on a back face exactly, as a product with −1.
+                batch.set(count, v3(Attrs::POSITION), v3(Attrs::NORMAL) * side);
+                waiting[count] = idx;
+                count += 1;
+                if count == LANES {
+                    self.store_split::<SPECULAR>(t, o, s, &batch, &waiting);
+                    count = 0;
+                }
+            }
+            q += s.q.gx;
+        }
+        if count > 0 {
+            batch.pad(count);
+            self.store_split::<SPECULAR>(t, o, s, &batch, &waiting[..count]);
+        }
+        fragments
+    }
+
+    /// Lights a batch of the shadow mode's Phong pixels and stores the
+    /// first `pixels.len()`: base, normal and each light's term.
+    #[inline(always)]
+    fn store_split<const SPECULAR: bool>(
+        &self,
+        t: &mut Target<'_, '_>,
+        o: &Prepared,
+        s: &Setup,
+        batch: &Batch,
+        pixels: &[usize],
+    ) {
+        let ns = self.ctx.shadowed;
+        let mut terms = [[[0.0f32; 3]; LANES]; MAX_SHADOWED];
+        let [base, normal] =
+            split4::<SPECULAR>(self.ctx, &o.coeffs, s.face_normal, batch, &mut terms[..ns]);
+        for (lane, &idx) in pixels.iter().enumerate() {
+            t.color[idx] = base[lane];
+            t.normal[idx] = normal[lane];
+            for (buf, term) in t.terms.iter_mut().zip(&terms[..ns]) {
+                buf[idx] = term[lane];
+            }
+        }
     }
 
     /// The camera's transparency span: every pixel in front of the opaque

@@ -335,59 +335,116 @@ pub(crate) fn phong4<const SPECULAR: bool>(
 
 /// `Lamps::illuminate` per lane at points `p` with unit normals `n` and
 /// unit directions to the eye `v`: ambient plus every light's term, in
-/// the lights' order, not clamped. Spot and area lights (`Lamp::Other`)
-/// per lane by the scalar code.
+/// the lights' order, not clamped.
 #[inline(always)]
 fn illuminate4<const SPECULAR: bool>(
     lamps: &Lamps,
     lights: &[ShadingLight],
     c: &Coefficients,
-    (p, n, v): (V4, V4, V4),
+    pnv: (V4, V4, V4),
 ) -> V4 {
     let mut i = V4::splat(c.ambient);
     if !(c.has_diffuse || SPECULAR) {
         return i;
     }
     let power = Power::of(c.shininess);
-    for (k, lamp) in lamps.lamps().iter().enumerate() {
-        let term = match *lamp {
-            Lamp::Directional {
-                to_light,
-                intensity,
-            } => {
-                let l = V4::splat(to_light);
-                reflect4::<SPECULAR>(c, power, l, V4::splat(intensity), n, v, None)
-            }
-            Lamp::Point {
-                position,
-                attenuation,
-                intensity,
-            } => {
-                let to = V4::splat(position).sub(p);
-                let d = to.dot(to).sqrt();
-                let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
-                let l = to.div(d);
-                // No attenuation (f = 1): I_L as it is, the same bits.
-                let il = match attenuation {
-                    Some(a) => {
-                        let [a0, a1, a2] = a.map(F4::splat);
-                        let denom = a0 + d * (a1 + d * a2);
-                        let one = F4::splat(1.0);
-                        let f = denom.le(one).select(one, one / denom);
-                        V4::splat(intensity).scale(f)
-                    }
-                    None => V4::splat(intensity),
-                };
-                reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
-            }
-            Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
-                let (pl, nl, vl) = (p.lane(lane), n.lane(lane), v.lane(lane));
-                lamps.term(k, lights, c, pl, nl, vl)
-            })),
-        };
-        i = i.add(term);
+    for k in 0..lamps.lamps().len() {
+        i = i.add(term4::<SPECULAR>(lamps, lights, c, power, k, pnv));
     }
     i
+}
+
+/// `Lamps::term` per lane: light `k`'s contribution. Spot and area
+/// lights (`Lamp::Other`) per lane by the scalar code.
+#[inline(always)]
+fn term4<const SPECULAR: bool>(
+    lamps: &Lamps,
+    lights: &[ShadingLight],
+    c: &Coefficients,
+    power: Power,
+    k: usize,
+    (p, n, v): (V4, V4, V4),
+) -> V4 {
+    match lamps.lamps()[k] {
+        Lamp::Directional {
+            to_light,
+            intensity,
+        } => {
+            let l = V4::splat(to_light);
+            reflect4::<SPECULAR>(c, power, l, V4::splat(intensity), n, v, None)
+        }
+        Lamp::Point {
+            position,
+            attenuation,
+            intensity,
+        } => {
+            let to = V4::splat(position).sub(p);
+            let d = to.dot(to).sqrt();
+            let ok = d.gt(F4::splat(0.0)).and(d.lt(F4::splat(f64::INFINITY)));
+            let l = to.div(d);
+            // No attenuation (f = 1): I_L as it is, the same bits.
+            let il = match attenuation {
+                Some(a) => {
+                    let [a0, a1, a2] = a.map(F4::splat);
+                    let denom = a0 + d * (a1 + d * a2);
+                    let one = F4::splat(1.0);
+                    let f = denom.le(one).select(one, one / denom);
+                    V4::splat(intensity).scale(f)
+                }
+                None => V4::splat(intensity),
+            };
+            reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
+        }
+        Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
+            let (pl, nl, vl) = (p.lane(lane), n.lane(lane), v.lane(lane));
+            lamps.term(k, lights, c, pl, nl, vl)
+        })),
+    }
+}
+
+/// The shadow mode's Phong pixels, four at a time: per lane the span's
+/// unit normal (`face_normal` where the interpolated one vanishes) and
+/// view vector, then `ShadeContext::split_illuminate`, the same bits.
+/// Returns per lane the base (ambient plus the lights that cast no
+/// shadow, not clamped) and the unit normal, narrowed to f32, and writes
+/// shadow-casting light j's term into `terms[j]`.
+#[inline(always)]
+pub(crate) fn split4<const SPECULAR: bool>(
+    ctx: &crate::shade::ShadeContext,
+    c: &Coefficients,
+    face_normal: DVec3,
+    batch: &Batch,
+    terms: &mut [[[f32; 3]; LANES]],
+) -> [[[f32; 3]; LANES]; 2] {
+    let lanes = |c: &[[f64; LANES]; 3]| V4 {
+        x: F4(f64x4::new(c[0])),
+        y: F4(f64x4::new(c[1])),
+        z: F4(f64x4::new(c[2])),
+    };
+    let p = lanes(&batch.p);
+    let (nu, ok) = lanes(&batch.n).unit();
+    let n = ok.select3(nu, V4::splat(face_normal));
+    let (vu, ok) = V4::splat(ctx.eye).sub(p).unit();
+    let v = ok.select3(vu, n);
+    let narrow = |x: V4| -> [[f32; 3]; LANES] {
+        let (a, b, c) = (x.x.0.to_array(), x.y.0.to_array(), x.z.0.to_array());
+        array::from_fn(|k| [a[k] as f32, b[k] as f32, c[k] as f32])
+    };
+    let mut base = V4::splat(c.ambient);
+    for t in terms.iter_mut() {
+        *t = [[0.0; 3]; LANES];
+    }
+    if c.has_diffuse || SPECULAR {
+        let power = Power::of(c.shininess);
+        for (k, slot) in ctx.shadow_slot.iter().enumerate() {
+            let term = term4::<SPECULAR>(&ctx.lamps, &ctx.lights, c, power, k, (p, n, v));
+            match slot {
+                Some(j) => terms[*j] = narrow(term),
+                None => base = base.add(term),
+            }
+        }
+    }
+    [narrow(base), narrow(n)]
 }
 
 /// Four vertices' Gouraud colours: `ShadeContext::vertex_attrs` in the
@@ -708,6 +765,95 @@ mod tests {
                                 "back, round {round} lane {lane}"
                             );
                         }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn four_split_pixels_give_the_scalar_bits() {
+        let lights = vec![
+            ShadingLight {
+                emitter: Emitter::Point {
+                    position: DVec3::new(3.0, 5.0, 4.0),
+                    attenuation: [1.0, 0.1, 0.01],
+                },
+                intensity: DVec3::new(1.0, 0.95, 0.9),
+            },
+            ShadingLight {
+                emitter: Emitter::Directional {
+                    to_light: DVec3::new(-1.0, 0.6, 0.4).normalize(),
+                },
+                intensity: DVec3::new(0.25, 0.3, 0.45),
+            },
+            ShadingLight::resolve(&crate::scene::Light {
+                kind: crate::scene::LightKind::Spot {
+                    position: DVec3::new(0.0, 4.0, 0.0),
+                    direction: DVec3::new(0.0, -1.0, 0.0),
+                    cone: 40.0,
+                    falloff: 2.0,
+                },
+                ..crate::scene::Light::point(DVec3::ZERO)
+            })
+            .unwrap(),
+        ];
+        let eye = DVec3::new(0.0, 2.0, 6.0);
+        // The point and the spot light cast shadows (slots 1 and 0), the
+        // directional one goes into the base.
+        let ctx = ShadeContext::new(
+            lights,
+            eye,
+            crate::scene::Shading::Phong,
+            vec![Some(1), None, Some(0)],
+            2,
+        );
+        let mut state = 0x51_7CC1_B727_220Au64;
+        for (shininess, ks) in [(24.0, 0.6), (7.5, 0.6), (16.0, 0.0)] {
+            let mut m = Material::new("m");
+            m.ka = DVec3::splat(0.3);
+            m.kd = DVec3::new(0.8, 0.12, 0.1);
+            m.ks = DVec3::splat(ks);
+            m.shininess = shininess;
+            let c = Coefficients::new(&m, DVec3::splat(0.25));
+            for _ in 0..500 {
+                let mut b = Batch::new();
+                for lane in 0..LANES {
+                    let p = DVec3::new(
+                        rng(&mut state) * 4.0 - 2.0,
+                        rng(&mut state),
+                        rng(&mut state) * 2.0 - 1.0,
+                    );
+                    let p = if rng(&mut state) < 0.05 { eye } else { p };
+                    let n = if rng(&mut state) < 0.1 {
+                        DVec3::ZERO
+                    } else {
+                        DVec3::new(
+                            rng(&mut state) - 0.5,
+                            rng(&mut state) - 0.3,
+                            rng(&mut state) - 0.5,
+                        ) * 3.0
+                    };
+                    b.set(lane, p, n);
+                }
+                let face = DVec3::Y;
+                let mut terms = [[[0.0f32; 3]; LANES]; 2];
+                let [base, normal] = if c.has_specular {
+                    split4::<true>(&ctx, &c, face, &b, &mut terms)
+                } else {
+                    split4::<false>(&ctx, &c, face, &b, &mut terms)
+                };
+                for lane in 0..LANES {
+                    let n = b.n(lane).try_normalize().unwrap_or(face);
+                    let v = (eye - b.p(lane)).try_normalize().unwrap_or(n);
+                    let mut want = [DVec3::ZERO; 2];
+                    let want_base = ctx.split_illuminate(&c, b.p(lane), n, v, &mut want);
+                    let bits = |v: DVec3| v.as_vec3().to_array().map(f32::to_bits);
+                    let got = |v: [f32; 3]| v.map(f32::to_bits);
+                    assert_eq!(got(base[lane]), bits(want_base), "base, lane {lane}");
+                    assert_eq!(got(normal[lane]), bits(n), "normal, lane {lane}");
+                    for j in 0..2 {
+                        assert_eq!(got(terms[j][lane]), bits(want[j]), "term {j}, lane {lane}");
                     }
                 }
             }

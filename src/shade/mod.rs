@@ -22,7 +22,7 @@ use glam::DVec3;
 
 use crate::light::{illuminate, unit, Coefficients, Lamps, ShadingLight};
 
-pub(crate) use lanes::{gouraud4, phong4, Batch, LANES};
+pub(crate) use lanes::{gouraud4, phong4, split4, Batch, LANES};
 
 /// The most lights that may cast shadows in one scene.
 pub const MAX_SHADOWED: usize = 8;
