@@ -23,7 +23,7 @@ use std::ops::{Add, Div, Mul, Sub};
 use glam::DVec3;
 use wide::{f64x4, CmpGt, CmpLe, CmpLt};
 
-use crate::light::{Coefficients, Lamp, Lamps, ShadingLight};
+use crate::light::{Coefficients, Emitter, Lamp, Lamps, ShadingLight};
 
 /// Pixels per batch.
 pub(crate) const LANES: usize = 4;
@@ -127,6 +127,12 @@ impl M4 {
     #[inline(always)]
     fn any(self) -> bool {
         self.0.any()
+    }
+
+    /// Set where unset.
+    #[inline(always)]
+    fn not(self) -> M4 {
+        M4(!self.0)
     }
 }
 
@@ -395,11 +401,63 @@ fn term4<const SPECULAR: bool>(
             };
             reflect4::<SPECULAR>(c, power, l, il, n, v, Some(ok))
         }
-        Lamp::Other(_) => V4::from_lanes(array::from_fn(|lane| {
-            let (pl, nl, vl) = (p.lane(lane), n.lane(lane), v.lane(lane));
-            lamps.term(k, lights, c, pl, nl, vl)
-        })),
+        Lamp::Other(i) => match &lights[i].emitter {
+            Emitter::Area {
+                emitters,
+                attenuation,
+                normal,
+            } => {
+                let il = lights[i].intensity / emitters.len() as f64;
+                area4::<SPECULAR>(c, power, (emitters, *attenuation, *normal), il, (p, n, v))
+            }
+            _ => V4::from_lanes(array::from_fn(|lane| {
+                let (pl, nl, vl) = (p.lane(lane), n.lane(lane), v.lane(lane));
+                lamps.term(k, lights, c, pl, nl, vl)
+            })),
+        },
     }
+}
+
+/// `light::area_contribution` per lane: the sum over the point emitters
+/// (each of intensity `il`, I_L over their count) in their order, an
+/// emitter adding zero where the scalar code skips it (behind a one-sided
+/// rectangle, on the point, or not lighting it), which leaves the sum's
+/// bits as they are (the sum starts at +0 and no term is negative).
+#[inline(always)]
+fn area4<const SPECULAR: bool>(
+    c: &Coefficients,
+    power: Power,
+    (emitters, attenuation, normal): (&[DVec3], [f64; 3], Option<DVec3>),
+    il: DVec3,
+    (p, n, v): (V4, V4, V4),
+) -> V4 {
+    let mut sum = V4::splat(DVec3::ZERO);
+    let il = V4::splat(il);
+    let [a0, a1, a2] = attenuation.map(F4::splat);
+    let attenuated = !crate::light::unattenuated(attenuation);
+    let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+    for &e in emitters {
+        let e = V4::splat(e);
+        let to = e.sub(p);
+        let d = to.dot(to).sqrt();
+        let mut ok = d.gt(zero).and(d.lt(F4::splat(f64::INFINITY)));
+        if let Some(nrm) = normal {
+            // Skipped where (p − e)·N ≤ 0: behind the emitting side.
+            ok = ok.and(p.sub(e).dot(V4::splat(nrm)).le(zero).not());
+        }
+        if !ok.any() {
+            continue;
+        }
+        let l = to.div(d);
+        let li = if attenuated {
+            let denom = a0 + d * (a1 + d * a2);
+            il.scale(denom.le(one).select(one, one / denom))
+        } else {
+            il
+        };
+        sum = sum.add(reflect4::<SPECULAR>(c, power, l, li, n, v, Some(ok)));
+    }
+    sum
 }
 
 /// The shadow mode's Phong pixels, four at a time: per lane the span's
@@ -609,13 +667,37 @@ mod tests {
                 ..crate::scene::Light::point(DVec3::ZERO)
             })
             .unwrap(),
+            // Area lights: a one-sided, attenuated rectangle just above
+            // the points (some of them behind it) and an unattenuated
+            // segment.
+            ShadingLight::resolve(&crate::scene::Light {
+                kind: crate::scene::LightKind::Area {
+                    position: DVec3::new(0.5, 0.6, 0.0),
+                    u: DVec3::new(1.5, 0.0, 0.0),
+                    v: Some(DVec3::new(0.0, 0.0, -1.0)),
+                    samples: [3, 2],
+                },
+                attenuation: [1.0, 0.3, 0.2],
+                ..crate::scene::Light::point(DVec3::ZERO)
+            })
+            .unwrap(),
+            ShadingLight::resolve(&crate::scene::Light {
+                kind: crate::scene::LightKind::Area {
+                    position: DVec3::new(-1.0, 2.0, 1.0),
+                    u: DVec3::new(0.0, 0.0, 2.0),
+                    v: None,
+                    samples: [4, 1],
+                },
+                ..crate::scene::Light::point(DVec3::ZERO)
+            })
+            .unwrap(),
         ];
         let eye = DVec3::new(0.0, 2.0, 6.0);
         let ctx = ShadeContext::new(
             lights.clone(),
             eye,
             crate::scene::Shading::Phong,
-            vec![None; 3],
+            vec![None; 5],
             0,
         );
         let mut state = 0x9E37_79B9_7F4A_7C15u64;
