@@ -109,7 +109,9 @@ impl Stage<'_> {
 
     /// The shadow mode's span: depth test, then the base colour (unclamped),
     /// the unit normal facing the viewer and each shadow-casting light's
-    /// term, for the masks to be applied later.
+    /// term, for the masks to be applied later. Flat and Gouraud pixels
+    /// one at a time; the fill sends Phong spans to
+    /// [`Stage::span_split_phong`], which gives the same bits.
     pub(super) fn span_split(
         &self,
         t: &mut Target<'_, '_>,
