@@ -160,6 +160,17 @@ impl V4 {
         DVec3::new(self.x.lane(k), self.y.lane(k), self.z.lane(k))
     }
 
+    /// Each lane's vector narrowed to f32 (`DVec3::as_vec3`).
+    #[inline(always)]
+    fn narrow(self) -> [[f32; 3]; LANES] {
+        let (a, b, c) = (
+            self.x.0.to_array(),
+            self.y.0.to_array(),
+            self.z.0.to_array(),
+        );
+        array::from_fn(|k| [a[k] as f32, b[k] as f32, c[k] as f32])
+    }
+
     /// Four vectors into lanes.
     #[inline(always)]
     fn from_lanes(v: [DVec3; LANES]) -> V4 {
@@ -316,27 +327,17 @@ pub(crate) fn phong4<const SPECULAR: bool>(
     face_normal: DVec3,
     batch: &Batch,
 ) -> [[f32; 3]; LANES] {
-    let lanes = |c: &[[f64; LANES]; 3]| V4 {
-        x: F4(f64x4::new(c[0])),
-        y: F4(f64x4::new(c[1])),
-        z: F4(f64x4::new(c[2])),
-    };
-    let b = Lanes {
-        p: lanes(&batch.p),
-        n: lanes(&batch.n),
-    };
-    let (nu, ok) = b.n.unit();
-    let n = ok.select3(nu, V4::splat(face_normal));
-    let (vu, ok) = V4::splat(eye).sub(b.p).unit();
-    let v = ok.select3(vu, n);
     debug_assert_eq!(SPECULAR, c.has_specular);
-    let i = illuminate4::<SPECULAR>(lamps, lights, c, (b.p, n, v));
+    let i = illuminate4::<SPECULAR>(lamps, lights, c, batch.at_pixels(eye, face_normal));
     // clamp_rgb: clamp to [0, 1], then narrow.
     let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
     let clamp = |x: F4| x.max(zero).min(one);
-    let (r, g, bl) = (clamp(i.x), clamp(i.y), clamp(i.z));
-    let (r, g, bl) = (r.0.to_array(), g.0.to_array(), bl.0.to_array());
-    array::from_fn(|k| [r[k] as f32, g[k] as f32, bl[k] as f32])
+    V4 {
+        x: clamp(i.x),
+        y: clamp(i.y),
+        z: clamp(i.z),
+    }
+    .narrow()
 }
 
 /// `Lamps::illuminate` per lane at points `p` with unit normals `n` and
@@ -474,20 +475,7 @@ pub(crate) fn split4<const SPECULAR: bool>(
     batch: &Batch,
     terms: &mut [[[f32; 3]; LANES]],
 ) -> [[[f32; 3]; LANES]; 2] {
-    let lanes = |c: &[[f64; LANES]; 3]| V4 {
-        x: F4(f64x4::new(c[0])),
-        y: F4(f64x4::new(c[1])),
-        z: F4(f64x4::new(c[2])),
-    };
-    let p = lanes(&batch.p);
-    let (nu, ok) = lanes(&batch.n).unit();
-    let n = ok.select3(nu, V4::splat(face_normal));
-    let (vu, ok) = V4::splat(ctx.eye).sub(p).unit();
-    let v = ok.select3(vu, n);
-    let narrow = |x: V4| -> [[f32; 3]; LANES] {
-        let (a, b, c) = (x.x.0.to_array(), x.y.0.to_array(), x.z.0.to_array());
-        array::from_fn(|k| [a[k] as f32, b[k] as f32, c[k] as f32])
-    };
+    let (p, n, v) = batch.at_pixels(ctx.eye, face_normal);
     let mut base = V4::splat(c.ambient);
     for t in terms.iter_mut() {
         *t = [[0.0; 3]; LANES];
@@ -497,12 +485,12 @@ pub(crate) fn split4<const SPECULAR: bool>(
         for (k, slot) in ctx.shadow_slot.iter().enumerate() {
             let term = term4::<SPECULAR>(&ctx.lamps, &ctx.lights, c, power, k, (p, n, v));
             match slot {
-                Some(j) => terms[*j] = narrow(term),
+                Some(j) => terms[*j] = term.narrow(),
                 None => base = base.add(term),
             }
         }
     }
-    [narrow(base), narrow(n)]
+    [base.narrow(), n.narrow()]
 }
 
 /// Four vertices' Gouraud colours: `ShadeContext::vertex_attrs` in the
@@ -578,13 +566,25 @@ fn reflect4<const SPECULAR: bool>(
     lit.select3(il.mul(term), zero)
 }
 
-/// A batch in lanes.
-struct Lanes {
-    p: V4,
-    n: V4,
-}
-
 impl Batch {
+    /// The batch in lanes as a Phong pixel sees it: its points, unit
+    /// normals (`face_normal` where the interpolated one vanishes) and
+    /// unit directions to the eye (the normal where the point is the eye),
+    /// as `ShadeContext::phong_color` makes them.
+    #[inline(always)]
+    fn at_pixels(&self, eye: DVec3, face_normal: DVec3) -> (V4, V4, V4) {
+        let lanes = |c: &[[f64; LANES]; 3]| V4 {
+            x: F4(f64x4::new(c[0])),
+            y: F4(f64x4::new(c[1])),
+            z: F4(f64x4::new(c[2])),
+        };
+        let p = lanes(&self.p);
+        let (nu, ok) = lanes(&self.n).unit();
+        let n = ok.select3(nu, V4::splat(face_normal));
+        let (vu, ok) = V4::splat(eye).sub(p).unit();
+        (p, n, ok.select3(vu, n))
+    }
+
     /// An empty batch.
     pub(crate) fn new() -> Batch {
         Batch {
