@@ -98,6 +98,8 @@ mod shadow_map;
 #[cfg(feature = "overlay")]
 pub mod study;
 pub mod tessellate;
+#[cfg(test)]
+mod testing;
 mod transparency;
 
 #[cfg(feature = "png")]

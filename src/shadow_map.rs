@@ -1475,12 +1475,7 @@ mod tests {
         // A side that is no multiple of a tile, random depths, receivers
         // all over a face (kernels inside tiles, across them, at edges).
         let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = move || crate::testing::xorshift(&mut state);
         for (size, pcf) in [(100u32, 0u32), (100, 1), (70, 2), (1024, 1)] {
             let e = unit_emitter(size, pcf, None);
             let rows: Vec<f32> = (0..size * size).map(|_| (0.5 + rnd()) as f32).collect();
@@ -1515,12 +1510,7 @@ mod tests {
     #[test]
     fn four_receivers_are_located_as_one_at_a_time() {
         let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = move || crate::testing::xorshift(&mut state);
         let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
         let ortho = fit_directional(
             &camera(),

@@ -597,13 +597,8 @@ mod tests {
         });
     }
 
-    /// A deterministic xorshift for jitter.
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 53) as f64
-    }
+    // A deterministic xorshift for jitter.
+    use crate::testing::xorshift as rng;
 
     #[test]
     fn tiled_screen_is_covered_exactly_once() {

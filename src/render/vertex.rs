@@ -433,13 +433,7 @@ fn project_four(
 mod tests {
     use super::*;
 
-    /// xorshift64*: deterministic, in [0, 1).
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state >> 12;
-        *state ^= *state << 25;
-        *state ^= *state >> 27;
-        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::testing::xorshift_star as rng;
 
     #[test]
     fn four_vertices_project_as_one_at_a_time() {

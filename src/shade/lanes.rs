@@ -633,17 +633,14 @@ mod tests {
     use crate::scene::Material;
     use crate::shade::ShadeContext;
 
-    /// xorshift64*: deterministic.
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state >> 12;
-        *state ^= *state << 25;
-        *state ^= *state >> 27;
-        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::testing::xorshift_star as rng;
 
-    #[test]
-    fn four_lanes_give_the_scalar_bits() {
-        let lights = vec![
+    /// The lights the lane tests shade with: an attenuated point light,
+    /// a directional light, a spot light, a one-sided attenuated
+    /// rectangle just above the points (some of them behind it) and an
+    /// unattenuated segment.
+    fn test_lights() -> Vec<ShadingLight> {
+        vec![
             ShadingLight {
                 emitter: Emitter::Point {
                     position: DVec3::new(3.0, 5.0, 4.0),
@@ -691,7 +688,12 @@ mod tests {
                 ..crate::scene::Light::point(DVec3::ZERO)
             })
             .unwrap(),
-        ];
+        ]
+    }
+
+    #[test]
+    fn four_lanes_give_the_scalar_bits() {
+        let lights = test_lights();
         let eye = DVec3::new(0.0, 2.0, 6.0);
         let ctx = ShadeContext::new(
             lights.clone(),
@@ -855,40 +857,17 @@ mod tests {
 
     #[test]
     fn four_split_pixels_give_the_scalar_bits() {
-        let lights = vec![
-            ShadingLight {
-                emitter: Emitter::Point {
-                    position: DVec3::new(3.0, 5.0, 4.0),
-                    attenuation: [1.0, 0.1, 0.01],
-                },
-                intensity: DVec3::new(1.0, 0.95, 0.9),
-            },
-            ShadingLight {
-                emitter: Emitter::Directional {
-                    to_light: DVec3::new(-1.0, 0.6, 0.4).normalize(),
-                },
-                intensity: DVec3::new(0.25, 0.3, 0.45),
-            },
-            ShadingLight::resolve(&crate::scene::Light {
-                kind: crate::scene::LightKind::Spot {
-                    position: DVec3::new(0.0, 4.0, 0.0),
-                    direction: DVec3::new(0.0, -1.0, 0.0),
-                    cone: 40.0,
-                    falloff: 2.0,
-                },
-                ..crate::scene::Light::point(DVec3::ZERO)
-            })
-            .unwrap(),
-        ];
+        let lights = test_lights();
         let eye = DVec3::new(0.0, 2.0, 6.0);
-        // The point and the spot light cast shadows (slots 1 and 0), the
-        // directional one goes into the base.
+        // The point light, the spot light and the rectangle cast shadows
+        // (slots 1, 0 and 2); the directional light and the segment go
+        // into the base.
         let ctx = ShadeContext::new(
             lights,
             eye,
             crate::scene::Shading::Phong,
-            vec![Some(1), None, Some(0)],
-            2,
+            vec![Some(1), None, Some(0), Some(2), None],
+            3,
         );
         let mut state = 0x51_7CC1_B727_220Au64;
         for (shininess, ks) in [(24.0, 0.6), (7.5, 0.6), (16.0, 0.0)] {
@@ -919,7 +898,7 @@ mod tests {
                     b.set(lane, p, n);
                 }
                 let face = DVec3::Y;
-                let mut terms = [[[0.0f32; 3]; LANES]; 2];
+                let mut terms = [[[0.0f32; 3]; LANES]; 3];
                 let [base, normal] = if c.has_specular {
                     split4::<true>(&ctx, &c, face, &b, &mut terms)
                 } else {
@@ -928,13 +907,13 @@ mod tests {
                 for lane in 0..LANES {
                     let n = b.n(lane).try_normalize().unwrap_or(face);
                     let v = (eye - b.p(lane)).try_normalize().unwrap_or(n);
-                    let mut want = [DVec3::ZERO; 2];
+                    let mut want = [DVec3::ZERO; 3];
                     let want_base = ctx.split_illuminate(&c, b.p(lane), n, v, &mut want);
                     let bits = |v: DVec3| v.as_vec3().to_array().map(f32::to_bits);
                     let got = |v: [f32; 3]| v.map(f32::to_bits);
                     assert_eq!(got(base[lane]), bits(want_base), "base, lane {lane}");
                     assert_eq!(got(normal[lane]), bits(n), "normal, lane {lane}");
-                    for j in 0..2 {
+                    for j in 0..3 {
                         assert_eq!(got(terms[j][lane]), bits(want[j]), "term {j}, lane {lane}");
                     }
                 }
