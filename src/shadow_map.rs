@@ -1328,6 +1328,21 @@ mod tests {
         )
     }
 
+    /// A directional light's view fitted to a 10 × 10 floor seen by
+    /// [`camera`] at 400 × 300.
+    fn floor_view() -> LightView {
+        let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
+        fit_directional(
+            &camera(),
+            (400, 300),
+            bounds,
+            DVec3::new(0.3, -1.0, 0.2),
+            1024,
+            1,
+        )
+        .unwrap()
+    }
+
     fn camera() -> Camera {
         Camera {
             eye: DVec3::new(0.0, 3.0, 6.0),
@@ -1408,16 +1423,7 @@ mod tests {
 
     #[test]
     fn directional_fit_contains_the_visible_receivers() {
-        let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
-        let view = fit_directional(
-            &camera(),
-            (400, 300),
-            bounds,
-            DVec3::new(0.3, -1.0, 0.2),
-            1024,
-            1,
-        )
-        .unwrap();
+        let view = floor_view();
         // The centre of the floor is visible and must map inside the view.
         let c = view.matrix * DVec4::new(0.0, 0.0, 0.0, 1.0);
         assert!(c.x.abs() < 1.0 && c.y.abs() < 1.0);
@@ -1511,16 +1517,7 @@ mod tests {
     fn four_receivers_are_located_as_one_at_a_time() {
         let mut state = 0x9E37_79B9_7F4A_7C15u64;
         let mut rnd = move || crate::testing::xorshift(&mut state);
-        let bounds = (DVec3::new(-5.0, 0.0, -5.0), DVec3::new(5.0, 1.0, 5.0));
-        let ortho = fit_directional(
-            &camera(),
-            (400, 300),
-            bounds,
-            DVec3::new(0.3, -1.0, 0.2),
-            1024,
-            1,
-        )
-        .unwrap();
+        let ortho = floor_view();
         let cube = unit_emitter(512, 2, None);
         let mut views = vec![ortho];
         views.extend(cube.views.iter().cloned());

@@ -637,8 +637,9 @@ mod tests {
 
     /// The lights the lane tests shade with: an attenuated point light,
     /// a directional light, a spot light, a one-sided attenuated
-    /// rectangle just above the points (some of them behind it) and an
-    /// unattenuated segment.
+    /// rectangle just above the points (some of them behind it), an
+    /// unattenuated segment and an unattenuated point light among the
+    /// points.
     fn test_lights() -> Vec<ShadingLight> {
         vec![
             ShadingLight {
@@ -688,6 +689,14 @@ mod tests {
                 ..crate::scene::Light::point(DVec3::ZERO)
             })
             .unwrap(),
+            // Unattenuated (f = 1): a point on it is lit by nothing.
+            ShadingLight {
+                emitter: Emitter::Point {
+                    position: DVec3::new(1.0, 0.5, 0.0),
+                    attenuation: [1.0, 0.0, 0.0],
+                },
+                intensity: DVec3::splat(0.5),
+            },
         ]
     }
 
@@ -699,7 +708,7 @@ mod tests {
             lights.clone(),
             eye,
             crate::scene::Shading::Phong,
-            vec![None; 5],
+            vec![None; 6],
             0,
         );
         let mut state = 0x9E37_79B9_7F4A_7C15u64;
@@ -751,44 +760,13 @@ mod tests {
 
     #[test]
     fn four_vertices_give_the_scalar_gouraud_bits() {
-        let lights = vec![
-            ShadingLight {
-                emitter: Emitter::Point {
-                    position: DVec3::new(-2.0, 3.0, 1.0),
-                    attenuation: [1.0, 0.2, 0.05],
-                },
-                intensity: DVec3::new(0.9, 1.0, 0.8),
-            },
-            ShadingLight {
-                emitter: Emitter::Point {
-                    position: DVec3::new(1.0, 0.5, 0.0),
-                    attenuation: [1.0, 0.0, 0.0],
-                },
-                intensity: DVec3::splat(0.5),
-            },
-            ShadingLight {
-                emitter: Emitter::Directional {
-                    to_light: DVec3::new(0.3, 1.0, -0.2).normalize(),
-                },
-                intensity: DVec3::new(0.4, 0.35, 0.3),
-            },
-            ShadingLight::resolve(&crate::scene::Light {
-                kind: crate::scene::LightKind::Spot {
-                    position: DVec3::new(0.0, 4.0, 0.0),
-                    direction: DVec3::new(0.0, -1.0, 0.0),
-                    cone: 40.0,
-                    falloff: 2.0,
-                },
-                ..crate::scene::Light::point(DVec3::ZERO)
-            })
-            .unwrap(),
-        ];
+        let lights = test_lights();
         let eye = DVec3::new(0.5, 1.5, 5.0);
         let ctx = ShadeContext::new(
             lights,
             eye,
             crate::scene::Shading::Gouraud,
-            vec![None; 4],
+            vec![None; 6],
             0,
         );
         let mut state = 0x2545_F491_4F6C_DD1Du64;
@@ -860,13 +838,13 @@ mod tests {
         let lights = test_lights();
         let eye = DVec3::new(0.0, 2.0, 6.0);
         // The point light, the spot light and the rectangle cast shadows
-        // (slots 1, 0 and 2); the directional light and the segment go
-        // into the base.
+        // (slots 1, 0 and 2); the directional light, the segment and the
+        // unattenuated point light go into the base.
         let ctx = ShadeContext::new(
             lights,
             eye,
             crate::scene::Shading::Phong,
-            vec![Some(1), None, Some(0), Some(2), None],
+            vec![Some(1), None, Some(0), Some(2), None, None],
             3,
         );
         let mut state = 0x51_7CC1_B727_220Au64;
