@@ -1071,21 +1071,10 @@ impl LightView {
         Some(Located { u, v, d, b, q_max })
     }
 
-    /// [`LightView::locate`] of four receivers side by side: each lane
-    /// runs the same IEEE operations in the same order (the normal offset,
-    /// glam's matrix product with w = 1, the divide, the bias with its
-    /// clamps and the threshold), the scalar code's branches turned into
-    /// per-lane selects, and each lane's result assembled as `locate`
-    /// assembles it, so the results are the same. Four divisions and a
-    /// square root a receiver, two lanes to an SSE2 instruction.
-    #[must_use]
-    pub(crate) fn locate4(
-        &self,
-        (p, n): (&[DVec3; 4], &[DVec3; 4]),
-        ndotl: [f64; 4],
-        pcf: u32,
-        bias: [f64; 2],
-    ) -> [Option<Located>; 4] {
+    /// The first half of [`LightView::locate4`]: four receivers moved
+    /// along their normals and projected, on lanes.
+    #[inline]
+    fn project4(&self, (p, n): (&[DVec3; 4], &[DVec3; 4])) -> Projected4 {
         let sp = f64x4::splat;
         let lanes = |v: &[DVec3; 4], c: usize| f64x4::new(v.map(|v| v.to_array()[c]));
         let (px, py, pz) = (lanes(p, 0), lanes(p, 1), lanes(p, 2));
@@ -1111,8 +1100,55 @@ impl LightView {
             (cx / d, cy / d, sp(self.texel) * d)
         };
         let size = sp(self.size as f64);
-        let u = ((x + sp(1.0)) * sp(0.5) * size).to_array();
-        let v = ((sp(1.0) - y) * sp(0.5) * size).to_array();
+        let u = (x + sp(1.0)) * sp(0.5) * size;
+        let v = (sp(1.0) - y) * sp(0.5) * size;
+        let (wa, xa, ya, da) = (w.to_array(), x.to_array(), y.to_array(), d.to_array());
+        let inside = std::array::from_fn(|k| {
+            let behind = !ortho && (wa[k].is_nan() || wa[k] <= 0.0 || da[k] <= 0.0);
+            !behind && xa[k].abs() <= 1.0 && ya[k].abs() <= 1.0
+        });
+        Projected4 {
+            d,
+            texel,
+            u: u.to_array(),
+            v: v.to_array(),
+            inside,
+        }
+    }
+
+    /// Where four receivers at points `p` with normals `n` are looked up:
+    /// the continuous texel coordinates (u right, v down, in [0, size])
+    /// [`LightView::locate`] truncates to its texel, `None` where it finds
+    /// none (the receiver behind the view's origin or outside the map).
+    #[must_use]
+    pub(crate) fn texels4(&self, pn: (&[DVec3; 4], &[DVec3; 4])) -> [Option<(f64, f64)>; 4] {
+        let at = self.project4(pn);
+        std::array::from_fn(|k| at.inside[k].then_some((at.u[k], at.v[k])))
+    }
+
+    /// [`LightView::locate`] of four receivers side by side: each lane
+    /// runs the same IEEE operations in the same order (the normal offset,
+    /// glam's matrix product with w = 1, the divide, the bias with its
+    /// clamps and the threshold), the scalar code's branches turned into
+    /// per-lane selects, and each lane's result assembled as `locate`
+    /// assembles it, so the results are the same. Four divisions and a
+    /// square root a receiver, two lanes to an SSE2 instruction.
+    #[must_use]
+    pub(crate) fn locate4(
+        &self,
+        pn: (&[DVec3; 4], &[DVec3; 4]),
+        ndotl: [f64; 4],
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> [Option<Located>; 4] {
+        let sp = f64x4::splat;
+        let Projected4 {
+            d,
+            texel,
+            u,
+            v,
+            inside,
+        } = self.project4(pn);
         // `f64::clamp(1e-6, 1)`, `f64::max(·, 0)` and `f64::min(·, 20)`
         // as selects (NaN as they treat it).
         let nl = f64x4::new(ndotl);
@@ -1129,19 +1165,9 @@ impl LightView {
             None => sp(1.0) / e,
         };
         let q = e.cmp_le(sp(0.0)).blend(sp(f64::INFINITY), q).to_array();
-        let (w, x, y, d, b) = (
-            w.to_array(),
-            x.to_array(),
-            y.to_array(),
-            d.to_array(),
-            b.to_array(),
-        );
+        let (d, b) = (d.to_array(), b.to_array());
         std::array::from_fn(|k| {
-            let behind = !ortho && (w[k].is_nan() || w[k] <= 0.0 || d[k] <= 0.0);
-            if behind || !(x[k].abs() <= 1.0 && y[k].abs() <= 1.0) {
-                return None;
-            }
-            Some(Located {
+            inside[k].then(|| Located {
                 u: u[k] as i64,
                 v: v[k] as i64,
                 d: d[k],
@@ -1150,6 +1176,17 @@ impl LightView {
             })
         })
     }
+}
+
+/// Four receivers projected into a view ([`LightView::project4`]): their
+/// distance along the view and texel size there (lanes), their continuous
+/// texel coordinates, and whether each has a texel at all.
+struct Projected4 {
+    d: f64x4,
+    texel: f64x4,
+    u: [f64; 4],
+    v: [f64; 4],
+    inside: [bool; 4],
 }
 
 /// Rows of a tile of a depth map as the shadow pass stores it: one band

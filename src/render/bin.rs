@@ -232,6 +232,15 @@ impl Stage<'_> {
         bins.clipped.clear();
         let o = &self.objects[chunk.object];
         let v = &self.verts[chunk.object];
+        // A light pass limited to where the object may shadow (module
+        // `footprint`): its polygons are binned only into those bands.
+        let (lo, hi) = match self.limits {
+            None => (0, usize::MAX),
+            Some(l) => match l.object_bands.get(chunk.object).copied().flatten() {
+                Some(bands) => bands,
+                None => return,
+            },
+        };
         let (code, screen) = (&v.code[..], &v.screen[..]);
         let tris = &o.mesh.triangles[chunk.start..chunk.end];
         for (ti, &tri) in (chunk.start..).zip(tris) {
@@ -246,6 +255,10 @@ impl Stage<'_> {
                 let Some((b0, b1)) = self.bands_of(&pts) else {
                     continue;
                 };
+                let (b0, b1) = (b0.max(lo), b1.min(hi));
+                if b0 > b1 {
+                    continue;
+                }
                 bins.add_area(&pts, area2, (b0, b1), (self.width, self.height));
                 v.mark([a, b, c]);
                 let entry = ti as u32 | if back { BACK } else { 0 };
@@ -257,7 +270,7 @@ impl Stage<'_> {
                     }
                 }
             } else if ca & cb & cc == 0 {
-                self.bin_clipped(o, v, tri, ca | cb | cc, bins);
+                self.bin_clipped(o, v, tri, ca | cb | cc, (lo, hi), bins);
             }
         }
     }
@@ -268,6 +281,7 @@ impl Stage<'_> {
         v: &Verts,
         tri: [u32; 3],
         planes: u8,
+        (lo, hi): (usize, usize),
         bins: &mut Bins,
     ) {
         let na = v.n_attrs;
@@ -305,6 +319,10 @@ impl Stage<'_> {
         let Some((b0, b1)) = self.bands_of(&poly.pts[..n]) else {
             return;
         };
+        let (b0, b1) = (b0.max(lo), b1.min(hi));
+        if b0 > b1 {
+            return;
+        }
         bins.add_area(&poly.pts[..n], area2, (b0, b1), (self.width, self.height));
         let entry = bins.clipped.len() as u32 | CLIPPED | if back { BACK } else { 0 };
         bins.clipped.push((poly, tri));

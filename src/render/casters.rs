@@ -9,7 +9,7 @@
 //! light and B: the convex hull of the light's emitters and B's bounding
 //! box (for a directional light, B's box swept toward the light), the box
 //! widened by the look-up's reach (the PCF kernel, a texel of rounding
-//! and the largest depth bias, in world units at B). A plane separating
+//! and the largest negative depth bias, in world units at B). A plane separating
 //! A's box from that hull (tried along the box axes, the light's
 //! directions and their cross products) proves A casts nothing on B. An
 //! object shadows itself unless it is planar (every vertex on one plane,
@@ -23,7 +23,7 @@
 
 use glam::DVec3;
 
-use crate::shadow_map::{Bounds, EmitterPlan, LightPlan};
+use crate::shadow_map::{Bounds, EmitterPlan, LightPlan, RECEIVER_SIZES};
 
 use super::cull::corners;
 use super::prepare::Prepared;
@@ -95,6 +95,119 @@ pub(super) fn casting(objects: &[Prepared], boxes: &[Option<Bounds>], plan: &Lig
     }
 }
 
+/// A caster, a receiver (object indices) and the part of the
+/// receiver's box the caster may shadow.
+pub(crate) type Pair = (usize, usize, Bounds);
+
+/// The pairs of objects among `objects` (with their `boxes`) where the
+/// first may shadow the second from light `plan`, in ascending order:
+/// every receiver the camera may see and the light reaches, with each
+/// object the separating planes do not clear of it (itself too, unless it
+/// is free of self-shadowing). The part of the receiver a plane aligned
+/// with the axes may shadow is its box cut to the plane's far side from
+/// the light, widened by the look-up's reach (a point on the lit side of
+/// a plane is never behind it; a pair is left out where nothing is
+/// left). `None` above [`MAX_OBJECTS`] objects: then any object may
+/// shadow any other.
+pub(super) fn cast_pairs(
+    objects: &[Prepared],
+    boxes: &[Option<Bounds>],
+    plan: &LightPlan,
+) -> Option<Vec<Pair>> {
+    if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
+        return None;
+    }
+    let sides: Vec<Option<Side>> = objects
+        .iter()
+        .zip(boxes)
+        .map(|(o, b)| {
+            let (p0, n) = plane_of(o)?;
+            far_side((p0, n), (*b)?, plan)
+        })
+        .collect();
+    let mut pairs = Vec::new();
+    for (b, (ob, bb)) in objects.iter().zip(boxes).enumerate() {
+        let Some(bb) = *bb else { continue };
+        if ob.culled || !plan.emitters.iter().any(|e| reaches(e, bb)) {
+            continue;
+        }
+        let free = self_shadow_free(ob, bb, plan);
+        let r = reach(plan, bb);
+        let widened = widen(bb, r);
+        for (a, ab) in boxes.iter().enumerate() {
+            let Some(ab) = *ab else { continue };
+            let casts = if a == b {
+                !free
+            } else {
+                !plan.emitters.iter().all(|e| separated(ab, widened, e))
+            };
+            if !casts {
+                continue;
+            }
+            let part = match sides[a] {
+                Some(side) if a != b => side.cut(bb, r),
+                _ => Some(bb),
+            };
+            if let Some(part) = part {
+                pairs.push((a, b, part));
+            }
+        }
+    }
+    pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
+    Some(pairs)
+}
+
+/// The far side from a light of a plane normal to an axis: points with
+/// coordinate `axis` below `at` (`below`) or above it.
+#[derive(Debug, Clone, Copy)]
+struct Side {
+    axis: usize,
+    at: f64,
+    below: bool,
+}
+
+impl Side {
+    /// Box `b` cut to this side, widened by `r` across the plane; `None`
+    /// where nothing of it is left.
+    fn cut(self, (mut lo, mut hi): Bounds, r: f64) -> Option<Bounds> {
+        let (l, h) = (&mut lo[self.axis], &mut hi[self.axis]);
+        if self.below {
+            *h = h.min(self.at + r);
+        } else {
+            *l = l.max(self.at - r);
+        }
+        (*l <= *h).then_some((lo, hi))
+    }
+}
+
+/// The far side from every emitter of `plan` of a planar object through
+/// `p0` with unit normal `n` and box `b`, where the plane is normal to an
+/// axis and every emitter is strictly on one side of it; `None`
+/// otherwise. The side begins at the box's face beyond the plane (its
+/// vertices lie within rounding of the plane).
+fn far_side((p0, n): (DVec3, DVec3), b: Bounds, plan: &LightPlan) -> Option<Side> {
+    let axis = (0..3).find(|&i| n[i].abs() >= 1.0 - 1e-12)?;
+    let mut sign = 0.0;
+    for e in &plan.emitters {
+        let s = match (e.position, e.to_light) {
+            (Some(p), _) => p[axis] - p0[axis],
+            (None, Some(l)) => l[axis],
+            (None, None) => return None,
+        };
+        if s.is_nan() || s.abs() <= 1e-9 || (sign != 0.0 && s.signum() != sign) {
+            return None;
+        }
+        sign = s.signum();
+    }
+    // The emitters above the plane shadow only what is below it.
+    let below = sign > 0.0;
+    Some(Side {
+        axis,
+        at: if below { b.1[axis] } else { b.0[axis] },
+        below,
+    })
+}
+
 /// Whether emitter `e` can light any point of box `b` (inside a spot's
 /// cone, in front of a one-sided rectangle). Conservative.
 fn reaches(e: &EmitterPlan, b: Bounds) -> bool {
@@ -124,7 +237,12 @@ fn reaches(e: &EmitterPlan, b: Bounds) -> bool {
 }
 
 /// How far (world units) a look-up at a point of `b` reads around it: the
-/// PCF kernel, a texel of rounding and its largest bias, doubled.
+/// PCF kernel, a texel of rounding (which also covers the normal offset
+/// of half a texel) and the largest negative bias, doubled, in texels of
+/// the coarsest map the light may render. A bias of zero or more only
+/// lets more light through (a texel shadows a point only if it is nearer
+/// the light than the point less the bias), so it does not widen what
+/// can shadow.
 fn reach(plan: &LightPlan, b: Bounds) -> f64 {
     let mut texel: f64 = 0.0;
     for e in &plan.emitters {
@@ -140,11 +258,18 @@ fn reach(plan: &LightPlan, b: Bounds) -> f64 {
             } else {
                 v.texel * far
             };
-            texel = texel.max(t);
+            // A view sized to its receivers may be rendered as coarse as
+            // the smallest receiver size: its texels are then larger.
+            let coarsest = if plan.sized_to_receivers {
+                (f64::from(v.size) / f64::from(RECEIVER_SIZES.0)).max(1.0)
+            } else {
+                1.0
+            };
+            texel = texel.max(t * coarsest);
         }
     }
     let pcf = f64::from(plan.pcf);
-    let bias = plan.bias[0].abs() + plan.bias[1].abs() * (pcf + 1.0) * 20.0;
+    let bias = (-plan.bias[0]).max(0.0) + (-plan.bias[1]).max(0.0) * (pcf + 1.0) * 20.0;
     2.0 * texel * (pcf + 2.0 + bias)
 }
 

@@ -19,6 +19,7 @@ use crate::shade::{face_normal, Attrs, ShadeContext, MAX_SHADOWED};
 use crate::transparency::{BandLists, Fragment, ShadowFragment};
 
 use super::bin::{chunks_of, Bins, Chunk, Poly, BACK, CLIPPED, INDEX_MASK};
+use super::footprint::Footprint;
 use super::prepare::Prepared;
 use super::span::{span_depth, span_depth_fragments, spans_depth, FLAT, GOURAUD, PHONG};
 use super::vertex::{light_needed, Geometry, ScreenVertex, Verts};
@@ -206,6 +207,8 @@ pub(super) struct Stage<'g> {
     pub(super) height: i32,
     pub(super) nbands: usize,
     pub(super) mode: Mode,
+    /// Where a light pass draws (module `footprint`); `None`: everywhere.
+    pub(super) limits: Option<&'g Footprint>,
 }
 
 /// One run of the raster stage: what is drawn, from where, how.
@@ -231,6 +234,9 @@ pub(super) struct Pass<'a> {
     /// Whether each band's depth is stored in tiles once filled (a
     /// light's map, see `shadow_map::tiled_index`); the pass's last.
     pub tile_depth: bool,
+    /// A light's depth pass: the bands each object is drawn in and the
+    /// bands filled at all (module `footprint`); `None`: all of them.
+    pub limits: Option<&'a Footprint>,
 }
 
 /// The raster stage's buffers, kept between passes and frames so that a
@@ -276,6 +282,7 @@ pub(super) fn raster_stage(
         which,
         background,
         tile_depth,
+        limits,
     } = pass;
     let nbands = (h as usize).div_ceil(BAND_ROWS as usize);
     let stage = Stage {
@@ -287,6 +294,7 @@ pub(super) fn raster_stage(
         height: h as i32,
         nbands,
         mode,
+        limits,
     };
     // Pass 1: cull, clip and bin every chunk of triangles.
     let chunks = chunks_of(objects, which, mode);
@@ -312,7 +320,14 @@ pub(super) fn raster_stage(
         .take(t)
         .map(|rows| (Vec::new(), rows))
         .collect();
-    let owner = band_owners(bins, nbands, w as usize, t, pixel_cost(mode, ctx.shading));
+    let filled = limits.map(|l| &l.bands[..]);
+    let owner = band_owners(
+        bins,
+        (nbands, filled),
+        w as usize,
+        t,
+        pixel_cost(mode, ctx.shading),
+    );
     // Every pass starts from the same state as with fresh buffers.
     span_buffers.clear();
     span_buffers.resize(nbands, [(0, 0, 0); SPAN_BUFFER]);
@@ -356,6 +371,10 @@ pub(super) fn raster_stage(
     let work = |(mut bands, rows): ThreadBands<'_, '_>| -> u64 {
         let mut fragments = 0;
         for (b, band) in &mut bands {
+            // A band no look-up reads is left as it is (module `footprint`).
+            if filled.is_some_and(|f| !f.get(*b).copied().unwrap_or(true)) {
+                continue;
+            }
             // The fragment modes read the depth of an earlier pass.
             let appends = stage.mode.appends();
             if !appends {
@@ -403,12 +422,13 @@ pub(super) fn raster_stage(
 /// 29.4 against 26.0 ms of one thread's band times. The estimate comes
 /// from the bins alone, so the partition is fixed by the scene, never by
 /// timing; and a band's pixels do not depend on which thread fills it.
+/// A band left out (`filled` false) costs nothing.
 /// Contiguous runs keep each thread's vertices and rows apart (bands
 /// dealt out in turn made both threads work on neighbouring vertex data
 /// and cost about a fifth more time on two threads).
 fn band_owners(
     bins: &[Bins],
-    nbands: usize,
+    (nbands, filled): (usize, Option<&[bool]>),
     width: usize,
     threads: usize,
     per_pixel: u64,
@@ -416,6 +436,9 @@ fn band_owners(
     let px = (BAND_ROWS as usize * width) as u64;
     let cost: Vec<u64> = (0..nbands)
         .map(|b| {
+            if filled.is_some_and(|f| !f.get(b).copied().unwrap_or(true)) {
+                return 0; // left out
+            }
             let polys: usize = bins
                 .iter()
                 .map(|c| c.per_band.get(b).map_or(0, Vec::len))
@@ -844,28 +867,28 @@ mod tests {
     fn band_owners_are_contiguous_runs_of_equal_work() {
         // Uniform work: halves, thirds.
         let uniform = bins(&[100; 12]);
-        assert_eq!(band_owners(&uniform, 12, 64, 1, 4), vec![0; 12]);
+        assert_eq!(band_owners(&uniform, (12, None), 64, 1, 4), vec![0; 12]);
         assert_eq!(
-            band_owners(&uniform, 12, 64, 2, 4),
+            band_owners(&uniform, (12, None), 64, 2, 4),
             [vec![0; 6], vec![1; 6]].concat()
         );
         assert_eq!(
-            band_owners(&uniform, 12, 64, 3, 4),
+            band_owners(&uniform, (12, None), 64, 3, 4),
             [vec![0; 4], vec![1; 4], vec![2; 4]].concat()
         );
         // All the work in the last quarter: the second thread takes only
         // the busiest bands, the first the empty ones and the rest.
         let mut skewed = vec![0; 12];
         skewed[9..].fill(1000);
-        let own = band_owners(&bins(&skewed), 12, 64, 2, 4);
+        let own = band_owners(&bins(&skewed), (12, None), 64, 2, 4);
         assert!(own.windows(2).all(|w| w[0] <= w[1]), "contiguous: {own:?}");
         assert_eq!(own[..10], [0; 10], "{own:?}");
         assert_eq!(own[10..], [1; 2], "{own:?}");
         // More threads than bands: every owner in range.
-        let own = band_owners(&bins(&[5, 5]), 2, 64, 8, 4);
+        let own = band_owners(&bins(&[5, 5]), (2, None), 64, 8, 4);
         assert!(own.iter().all(|&t| t < 8), "{own:?}");
         // No bands at all.
-        assert!(band_owners(&[], 0, 64, 2, 4).is_empty());
+        assert!(band_owners(&[], (0, None), 64, 2, 4).is_empty());
     }
 
     #[test]
@@ -878,12 +901,18 @@ mod tests {
         b[0].area = vec![100, 100, 100, 100, 2048, 2048, 2048, 2048];
         // Costs 2048 + 20·64 a band, then 2048 + 2·64: the second thread
         // takes from the fourth band on.
-        let own = band_owners(&b, 8, 64, 2, 0);
+        let own = band_owners(&b, (8, None), 64, 2, 0);
         assert_eq!(own, [0, 0, 0, 1, 1, 1, 1, 1]);
         // Costs 2048 + 20·(64 + 32·32) + 32·100, then 2048 + 2·(64 +
         // 32·32) + 32·2048: the first thread takes the polygons' bands
         // and one of the floor's.
-        let own = band_owners(&b, 8, 64, 2, pixel_cost(Mode::Color, Shading::Phong));
+        let own = band_owners(
+            &b,
+            (8, None),
+            64,
+            2,
+            pixel_cost(Mode::Color, Shading::Phong),
+        );
         assert_eq!(own, [0, 0, 0, 0, 0, 1, 1, 1]);
     }
 }

@@ -61,6 +61,7 @@ mod bin;
 mod casters;
 mod cull;
 mod fill;
+mod footprint;
 mod frame;
 mod inspect;
 mod plan;
@@ -154,6 +155,13 @@ pub struct Renderer {
     /// Per entry of `shadows`, what the light has to cast (module
     /// `casters`): its depth passes run only for `Casting::Casters`.
     casting: Vec<Casting>,
+    /// Per entry of `shadows`, the (caster, receiver) pairs of objects
+    /// where one may shadow the other (module `casters`; `None`: any
+    /// pair), for the footprints of module `footprint`.
+    pairs: Vec<Option<Vec<casters::Pair>>>,
+    /// Every object's world bounding box (`None` without vertices),
+    /// when some light casts shadows.
+    boxes: Vec<Option<shadow_map::Bounds>>,
     /// What a render runs and leaves out, from the fields above.
     plan: Plan,
 }
@@ -282,15 +290,19 @@ impl Renderer {
             (w, h),
             (scene.camera.near, scene.camera.far),
         );
-        let casting = if shadows.is_empty() {
+        let boxes = if shadows.is_empty() {
             Vec::new()
         } else {
-            let boxes = casters::world_boxes(&objects);
-            shadows
-                .iter()
-                .map(|p| casters::casting(&objects, &boxes, p))
-                .collect()
+            casters::world_boxes(&objects)
         };
+        let casting = shadows
+            .iter()
+            .map(|p| casters::casting(&objects, &boxes, p))
+            .collect();
+        let pairs = shadows
+            .iter()
+            .map(|p| casters::cast_pairs(&objects, &boxes, p))
+            .collect();
         let geo = Geometry {
             vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
             half_w: f64::from(w) * 0.5,
@@ -323,6 +335,8 @@ impl Renderer {
             supersample: n,
             samples: std::sync::Mutex::new(None),
             casting,
+            pairs,
+            boxes,
             plan: Plan::default(),
         };
         renderer.plan = plan::build(scene, &renderer);
@@ -450,6 +464,7 @@ impl Renderer {
                 which,
                 background: self.background,
                 tile_depth: false,
+                limits: None,
             },
             targets,
             Sinks::None,
@@ -593,6 +608,7 @@ impl Renderer {
                 which: Which::Transparent,
                 background: self.background,
                 tile_depth: false,
+                limits: None,
             },
             Targets {
                 color: &mut [],

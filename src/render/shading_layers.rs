@@ -103,6 +103,7 @@ impl Renderer {
                     which,
                     background: [0.0; 3],
                     tile_depth: false,
+                    limits: None,
                 },
                 Targets {
                     color: &mut base,

@@ -6,6 +6,8 @@
 //!
 //! What it does not do: plan the light views (module `shadow_map`).
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::DVec3;
 
 use crate::clip::ClipVolume;
@@ -17,6 +19,7 @@ use crate::transparency::{Fragment, FragmentLists, ListBuffers, ShadowFragment};
 use crate::{shadow_map, transparency};
 
 use super::fill::{raster_stage, Mode, Pass, RasterBuffers, Sinks, Targets, Which};
+use super::footprint::{unit_or_less, Footprint};
 use super::prepare::Prepared;
 use super::vertex::{vertex_stage, Geometry, Verts};
 use super::{DepthMap, Frame, LightMask, Renderer, BAND_ROWS};
@@ -37,6 +40,9 @@ struct Receivers<'a> {
     /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
     /// the view named in `lit`), ascending.
     by_view: &'a mut Vec<Vec<u32>>,
+    /// Whether every receiver's normal is unit or shorter, as the
+    /// look-ups' reach in module `footprint` assumes.
+    unit_normals: bool,
 }
 
 /// One light's mask over the pixels and the fragments as it is summed
@@ -96,10 +102,11 @@ impl Renderer {
             frag_lit,
             lit,
             by_view,
+            unit_normals: true,
         };
         // The previous frame's fragment masks, to be filled again.
         let mut spare_fragment_masks = std::mem::take(fragment_masks);
-        for (plan, casting) in self.shadows.iter().zip(&self.casting) {
+        for (k, (plan, casting)) in self.shadows.iter().zip(&self.casting).enumerate() {
             let t0 = crate::clock::Instant::now();
             let casts = *casting == super::Casting::Casters;
             let mut mask = spare_masks.pop().unwrap_or_default();
@@ -144,13 +151,28 @@ impl Renderer {
                     if !self.keep_depth && used & (1u64 << vi) == 0 {
                         continue;
                     }
+                    // Where the map matters, when only the plain look-ups
+                    // read it (module `footprint`).
+                    let footprint = self
+                        .pairs
+                        .get(k)
+                        .and_then(Option::as_ref)
+                        .filter(|_| {
+                            casts
+                                && rx.unit_normals
+                                && plan.bias[0] >= 0.0
+                                && plan.bias[1] >= 0.0
+                                && !self.transparent
+                                && !self.keep_depth
+                        })
+                        .map(|pairs| Footprint::new(view, pairs, &self.boxes, plan.pcf));
                     let deep = if casts {
                         sides.push(view.size);
                         depth_pass(
                             &self.objects,
                             view,
                             self.threads,
-                            self.transparent,
+                            (self.transparent, footprint.as_ref()),
                             (map, verts, bins, light_lists),
                         )
                     } else {
@@ -164,6 +186,7 @@ impl Renderer {
                         map,
                         deep: deep.as_ref().filter(|d| !d.is_empty()),
                         weight,
+                        footprint: footprint.as_ref(),
                     };
                     self.look_up_view(&at, &rx, &mut sums);
                     if let Some(lists) = deep {
@@ -232,14 +255,22 @@ impl Renderer {
                 .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
         };
         let (points, normal) = (rx.points, rx.normal);
+        let long = AtomicBool::new(false);
         parallel::rows(rx.lit, w, self.threads, |y0, out| {
+            let mut longer = false;
             for (k, o) in out.iter_mut().enumerate() {
                 let i = y0 * w + k;
                 *o = points[i].map_or((0.0, 0), |p| {
-                    lit_at(p, DVec3::from(normal[i].map(f64::from)))
+                    let n = DVec3::from(normal[i].map(f64::from));
+                    longer |= !unit_or_less(n);
+                    lit_at(p, n)
                 });
             }
+            if longer {
+                long.store(true, Ordering::Relaxed);
+            }
         });
+        rx.unit_normals = !long.into_inner();
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
             *o = lit_at(p, n);
         }
@@ -383,13 +414,29 @@ impl Renderer {
             let mut parts = mask_parts(&mut sums.mask, list, self.threads);
             // Four receivers located side by side (`LightView::locate4`:
             // the same results as one at a time), then each one's kernel.
+            // Where the footprint shows that no texel a receiver would read
+            // can shadow it, it is lit (k/k = 1) without reading them.
             let four = |idx: [usize; 4]| -> [f32; 4] {
                 if map.is_empty() {
                     return [1.0; 4];
                 }
                 let (p, n) = (idx.map(point), idx.map(normal));
+                let read = match at.footprint {
+                    None => [true; 4],
+                    Some(f) => {
+                        let texels = view.texels4((&p, &n));
+                        let read = texels.map(|t| t.is_some_and(|t| f.reads(t)));
+                        if read == [false; 4] {
+                            return [1.0; 4];
+                        }
+                        read
+                    }
+                };
                 let located = view.locate4((&p, &n), idx.map(|i| lit[i].0), plan.pcf, plan.bias);
-                located.map(|at| at.map_or(1.0, |at| view.visibility_tiled_at(map, &at, plan.pcf)))
+                std::array::from_fn(|k| match located[k] {
+                    Some(at) if read[k] => view.visibility_tiled_at(map, &at, plan.pcf),
+                    _ => 1.0,
+                })
             };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
                 let mut quads = run.chunks_exact(4);
@@ -399,9 +446,10 @@ impl Renderer {
                         mask[i - *first] += weight * v;
                     }
                 }
+                // The rest one at a time, as the first lane of four.
                 for &i in quads.remainder() {
                     let i = i as usize;
-                    mask[i - *first] += weight * visibility(point(i), normal(i), lit[i].0);
+                    mask[i - *first] += weight * four([i; 4])[0];
                 }
             });
         } else {
@@ -482,6 +530,9 @@ struct ViewLookup<'a> {
     map: &'a [f32],
     deep: Option<&'a FragmentLists<ShadowFragment>>,
     weight: f32,
+    /// Where the map may shadow (module `footprint`): a look-up outside
+    /// is lit without reading it. `None`: read everywhere.
+    footprint: Option<&'a Footprint>,
 }
 
 /// The largest texel count an orthographic view needs over receivers at
@@ -671,7 +722,7 @@ pub(super) fn depth_pass(
     objects: &[Prepared],
     view: &LightView,
     threads: usize,
-    transparent: bool,
+    (transparent, limits): (bool, Option<&Footprint>),
     (map, verts, bins, lists): (
         &mut Vec<f32>,
         &mut Vec<Verts>,
@@ -714,6 +765,7 @@ pub(super) fn depth_pass(
             // Tiled by the last pass: the transparent fragments' pass
             // reads the map row by row.
             tile_depth: !transparent,
+            limits,
         },
         Targets {
             color: &mut [],
@@ -742,6 +794,7 @@ pub(super) fn depth_pass(
             which: Which::Transparent,
             background: [0.0; 3],
             tile_depth: true,
+            limits: None,
         },
         Targets {
             color: &mut [],

@@ -1,0 +1,241 @@
+//! Where a light view's depth map can matter, so that its pass leaves out
+//! what no look-up needs. From the pairs of module `casters` (a caster
+//! that may shadow a receiver), both objects' boxes are projected into
+//! the view: the caster's rectangle met with the receiver's, widened by a
+//! look-up's reach, holds every texel where that caster may shadow that
+//! receiver. These *footprints*, widened once more by the reach, are
+//! marked on a coarse grid of cells. Then:
+//! - a receiver whose look-up lands in no marked cell is lit without
+//!   reading the map;
+//! - the depth pass draws each object only in the bands of rows its own
+//!   footprints cross;
+//! - and it leaves out, neither cleared nor filled, the bands that no
+//!   look-up in a marked cell reads.
+//!
+//! Why every look-up finds what the full pass would have found: a texel
+//! shadows a receiver of object B only if some object A drew it nearer
+//! than the receiver. Then (A, B) is a pair (the separating planes are
+//! conservative), A covers the texel's centre (so it lies in A's
+//! rectangle), and the texel is in the receiver's kernel (so within
+//! B's rectangle widened by the reach): it is in a footprint. No texel
+//! outside every footprint shadows anything, whatever is drawn there, and
+//! since a nearer depth only shadows more, leaving an object out where it
+//! cannot shadow changes no look-up. A receiver outside the marked cells
+//! reads only texels outside every footprint: all lit, k/k = 1 exactly.
+//!
+//! The reach, in texels: the PCF radius, the truncation to a texel, and
+//! the normal offset of half a texel (at most one texel once projected
+//! at a cube face's edge; the receivers' normals are unit or zero), with
+//! a texel to spare.
+//!
+//! What it does not do: decide whether a light casts at all (module
+//! `casters`), or the look-ups themselves (module `shadow_map`). It is
+//! used only where the map is read by the plain look-ups alone (no
+//! transparent object, no depth maps kept for display).
+
+use glam::DVec3;
+
+use crate::shadow_map::{Bounds, LightView};
+
+use super::casters::Pair;
+use super::cull::corners;
+use super::BAND_ROWS;
+
+/// Grid cells are this many texels on a side.
+const CELL: f64 = 16.0;
+
+/// A rectangle of continuous texel coordinates (u to the right, v down,
+/// a texel's centre at +0.5), bounds included; infinite where unbounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rect {
+    u: (f64, f64),
+    v: (f64, f64),
+}
+
+impl Rect {
+    const ALL: Rect = Rect {
+        u: (f64::NEG_INFINITY, f64::INFINITY),
+        v: (f64::NEG_INFINITY, f64::INFINITY),
+    };
+
+    fn widen(self, m: f64) -> Rect {
+        Rect {
+            u: (self.u.0 - m, self.u.1 + m),
+            v: (self.v.0 - m, self.v.1 + m),
+        }
+    }
+
+    /// The intersection, `None` where it is empty.
+    fn meet(self, o: Rect) -> Option<Rect> {
+        let r = Rect {
+            u: (self.u.0.max(o.u.0), self.u.1.min(o.u.1)),
+            v: (self.v.0.max(o.v.0), self.v.1.min(o.v.1)),
+        };
+        (r.u.0 <= r.u.1 && r.v.0 <= r.v.1).then_some(r)
+    }
+}
+
+/// The rectangle box `b` projects into in `view` (texel coordinates as
+/// [`LightView::locate`] computes them), `None` where nothing of it is
+/// in front of a perspective view. A perspective view projects the part
+/// of the box at depth w ≥ near / 2: its corners there and its edges'
+/// crossings of that depth, whose bounds hold the projection of the part
+/// (a convex solid in front of the origin projects within the hull of its
+/// vertices). The depth pass draws nothing nearer than `near`, and with a
+/// bias of zero or more nothing shadows a receiver there either.
+/// [`Rect::ALL`] where a bound is not finite.
+fn project(view: &LightView, b: Bounds) -> Option<Rect> {
+    let size = f64::from(view.size);
+    let c = corners(b).map(|c| view.matrix * c.extend(1.0));
+    let mut r = Rect {
+        u: (f64::INFINITY, f64::NEG_INFINITY),
+        v: (f64::INFINITY, f64::NEG_INFINITY),
+    };
+    let mut add = |x: f64, y: f64| {
+        let (u, v) = ((x + 1.0) * 0.5 * size, (1.0 - y) * 0.5 * size);
+        r.u = (r.u.0.min(u), r.u.1.max(u));
+        r.v = (r.v.0.min(v), r.v.1.max(v));
+    };
+    if view.ortho_far.is_some() {
+        for h in &c {
+            add(h.x, h.y);
+        }
+    } else {
+        let cut = view.near * 0.5;
+        for h in &c {
+            if h.w >= cut {
+                add(h.x / h.w, h.y / h.w);
+            }
+        }
+        // The box's twelve edges: corners one bit apart.
+        for i in 0..8 {
+            for bit in [1, 2, 4] {
+                let j = i | bit;
+                if j == i {
+                    continue;
+                }
+                let (h0, h1) = (c[i], c[j]);
+                if (h0.w < cut) != (h1.w < cut) {
+                    let t = (cut - h0.w) / (h1.w - h0.w);
+                    let h = h0 + (h1 - h0) * t;
+                    add(h.x / cut, h.y / cut);
+                }
+            }
+        }
+    }
+    if r.u.0 > r.u.1 {
+        return None; // nothing in front
+    }
+    let finite = [r.u.0, r.u.1, r.v.0, r.v.1].iter().all(|t| t.is_finite());
+    Some(if finite { r } else { Rect::ALL })
+}
+
+/// Where one view's map matters (see the module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Footprint {
+    /// Cells per side; cell (i, j) holds texel coordinates [16·i, 16·i +
+    /// 16) × [16·j, 16·j + 16), the last also the map's far edge.
+    cells: usize,
+    /// Whether a look-up landing in the cell (row-major) may be shadowed.
+    marked: Vec<bool>,
+    /// Per object, the bands (inclusive) of the rows it may shadow in;
+    /// `None`: nowhere (not drawn).
+    pub(crate) object_bands: Vec<Option<(usize, usize)>>,
+    /// Per band of the map, whether any look-up reads it.
+    pub(crate) bands: Vec<bool>,
+}
+
+impl Footprint {
+    /// The footprint of `view` for the caster–receiver `pairs` among
+    /// objects with world `boxes`, for a PCF kernel of radius `pcf`.
+    pub(crate) fn new(
+        view: &LightView,
+        pairs: &[Pair],
+        boxes: &[Option<Bounds>],
+        pcf: u32,
+    ) -> Footprint {
+        let size = f64::from(view.size);
+        let side = view.size as usize;
+        let r = f64::from(pcf);
+        // The reach of a look-up from its receiver's projected point.
+        let reach = r + 3.0;
+        let cells = ((size + 1.0) / CELL).ceil() as usize;
+        let nbands = side.div_ceil(BAND_ROWS as usize);
+        let rects: Vec<Option<Rect>> = boxes
+            .iter()
+            .map(|b| b.and_then(|b| project(view, b)))
+            .collect();
+        // Cell counts by a 2-D difference array: one rectangle in O(1).
+        let mut diff = vec![0i32; (cells + 1) * (cells + 1)];
+        let cell_of = |t: f64| ((t / CELL).max(0.0) as usize).min(cells - 1);
+        let band_of = |t: f64| ((t.max(0.0) as usize).min(side - 1)) / BAND_ROWS as usize;
+        let mut object_bands: Vec<Option<(usize, usize)>> = vec![None; boxes.len()];
+        for &(a, _, part) in pairs {
+            let (Some(Some(ra)), Some(rb)) = (rects.get(a), project(view, part)) else {
+                continue;
+            };
+            // A covers a texel only if its centre is in A's rectangle (a
+            // texel to spare for the snapped vertices).
+            let Some(f) = ra.widen(1.0).meet(rb.widen(reach)) else {
+                continue;
+            };
+            if f.v.1 < -1.0 || f.v.0 > size + 1.0 || f.u.1 < -1.0 || f.u.0 > size + 1.0 {
+                continue; // beside the map
+            }
+            let rows = (band_of(f.v.0 - 1.0), band_of(f.v.1 + 1.0));
+            if let Some(slot) = object_bands.get_mut(a) {
+                *slot = Some(slot.map_or(rows, |(lo, hi)| (lo.min(rows.0), hi.max(rows.1))));
+            }
+            // Look-ups landing within the reach of the footprint.
+            let m = f.widen(r + 1.0);
+            let (c0, c1) = (cell_of(m.u.0), cell_of(m.u.1));
+            let (r0, r1) = (cell_of(m.v.0), cell_of(m.v.1));
+            let at = |i: usize, j: usize| j * (cells + 1) + i;
+            diff[at(c0, r0)] += 1;
+            diff[at(c1 + 1, r0)] -= 1;
+            diff[at(c0, r1 + 1)] -= 1;
+            diff[at(c1 + 1, r1 + 1)] += 1;
+        }
+        let mut marked = vec![false; cells * cells];
+        let mut bands = vec![false; nbands];
+        let mut above = vec![0i32; cells + 1];
+        for j in 0..cells {
+            let mut run = 0;
+            let mut any = false;
+            for i in 0..cells {
+                run += diff[j * (cells + 1) + i];
+                above[i] += run;
+                let on = above[i] > 0;
+                marked[j * cells + i] = on;
+                any |= on;
+            }
+            if any {
+                // The rows a look-up in this row of cells reads.
+                let v0 = j as f64 * CELL - r - 2.0;
+                let v1 = (j + 1) as f64 * CELL + r + 2.0;
+                bands[band_of(v0)..=band_of(v1)].fill(true);
+            }
+        }
+        Footprint {
+            cells,
+            marked,
+            object_bands,
+            bands,
+        }
+    }
+
+    /// Whether a look-up at texel coordinates (u, v) (as
+    /// [`LightView::texels4`] gives them) may find a shadow.
+    #[inline]
+    pub(crate) fn reads(&self, (u, v): (f64, f64)) -> bool {
+        let cell = |t: f64| ((t / CELL) as usize).min(self.cells - 1);
+        self.marked[cell(v) * self.cells + cell(u)]
+    }
+}
+
+/// Whether `n` is within the unit length the reach assumes (with room
+/// for rounding).
+#[inline]
+pub(crate) fn unit_or_less(n: DVec3) -> bool {
+    n.length_squared() <= 1.0 + 1e-3
+}
