@@ -265,7 +265,8 @@ pub fn plan(
     })
 }
 
-fn point_emitter(
+/// A point emitter at `position` with its cube's views of `bounds`.
+pub(crate) fn point_emitter(
     position: DVec3,
     bounds: Bounds,
     size: u32,
@@ -706,17 +707,90 @@ impl EmitterPlan {
     /// The index of the view that `p` is looked up in.
     #[must_use]
     pub fn view_for(&self, p: DVec3) -> usize {
-        if let Some(c) = &self.cascades {
+        self.faces().view_for(p)
+    }
+
+    /// What [`EmitterPlan::view_for`] reads, gathered once for many points.
+    pub(crate) fn faces(&self) -> Faces<'_> {
+        let mut axes = [None; MAX_FACES];
+        for (a, v) in axes.iter_mut().zip(&self.views) {
+            *a = v.axis;
+        }
+        Faces {
+            cascades: self.cascades.as_ref(),
+            position: self.position.filter(|_| self.views.len() > 1),
+            axes,
+            n: self.views.len().min(MAX_FACES),
+        }
+    }
+
+    /// Whether this emitter lights the receiver at `p` with normal `n`
+    /// (N·L > 0 with L the unit vector [`EmitterPlan::toward`] gives),
+    /// decided without the unit vector: `Some` where the sign of N·d (d
+    /// from `p` to the emitter, and d against a rectangle's side) is beyond
+    /// its rounding by far (10⁻¹² of the sum of its terms' sizes, where
+    /// both dot products' errors are below 10⁻¹⁵ of it), so that N·L has
+    /// the same sign; `None` where it is not, for a spot light or a
+    /// directional one, and where d's length is near underflow or overflow.
+    #[inline]
+    #[must_use]
+    pub(crate) fn lights_surely(&self, p: DVec3, n: DVec3) -> Option<bool> {
+        let (Some(e), None) = (self.position, self.spot) else {
+            return None;
+        };
+        let d = e - p;
+        let dd = d.dot(d);
+        if !(dd > 1e-200 && dd < 1e200) {
+            return None;
+        }
+        let sign = |v: DVec3| {
+            let s = v.dot(d);
+            let b = 1e-12 * ((v.x * d.x).abs() + (v.y * d.y).abs() + (v.z * d.z).abs());
+            if s > b {
+                Some(true)
+            } else if s < -b {
+                Some(false)
+            } else {
+                None
+            }
+        };
+        if let Some(side) = self.one_sided {
+            // Behind the emitting side (L·side ≥ 0): not lit.
+            if sign(side)? {
+                return Some(false);
+            }
+        }
+        sign(n)
+    }
+}
+
+/// The most views an emitter has: a cube's faces.
+const MAX_FACES: usize = 6;
+
+/// An emitter's views as [`EmitterPlan::view_for`] chooses among them.
+pub(crate) struct Faces<'a> {
+    cascades: Option<&'a Cascades>,
+    /// The emitter's position, where it has more than one view.
+    position: Option<DVec3>,
+    axes: [Option<DVec3>; MAX_FACES],
+    n: usize,
+}
+
+impl Faces<'_> {
+    /// [`EmitterPlan::view_for`].
+    #[inline]
+    pub(crate) fn view_for(&self, p: DVec3) -> usize {
+        if let Some(c) = self.cascades {
             let d = (p - c.eye).dot(c.forward);
             return c.splits.iter().filter(|&&s| d >= s).count();
         }
-        let (Some(e), true) = (self.position, self.views.len() > 1) else {
+        let Some(e) = self.position else {
             return 0;
         };
         let d = p - e;
         let mut best = (0, f64::MIN);
-        for (i, v) in self.views.iter().enumerate() {
-            let s = v.axis.map_or(f64::MIN, |a| a.dot(d));
+        for (i, a) in self.axes[..self.n].iter().enumerate() {
+            let s = a.map_or(f64::MIN, |a| a.dot(d));
             if s > best.1 {
                 best = (i, s);
             }
@@ -1363,6 +1437,52 @@ mod tests {
             pcf,
             one_sided,
         )
+    }
+
+    #[test]
+    fn a_sure_incidence_agrees_with_the_unit_vectors() {
+        // Random receivers around emitters with and without an emitting
+        // side, normals of every length down to zero, points near the
+        // emitter and on the side's plane: where `lights_surely` decides,
+        // it decides as N·L with L from `toward` does.
+        let mut state = 0x51ED_2701_u64;
+        let mut rnd = move || crate::testing::xorshift(&mut state) * 2.0 - 1.0;
+        let (mut decided, mut lit) = (0, 0);
+        for side in [None, Some(DVec3::new(0.0, -1.0, 0.0))] {
+            let e = unit_emitter(64, 0, side);
+            for k in 0..20_000 {
+                let scale = [1e-3, 1.0, 1e3][k % 3];
+                let mut p = DVec3::new(rnd(), rnd(), rnd()) * scale;
+                if k % 7 == 0 {
+                    p.y = 0.0; // on the emitting side's plane
+                }
+                let n = match k % 5 {
+                    0 => DVec3::ZERO,
+                    1 => DVec3::new(rnd(), 0.0, 0.0),
+                    _ => DVec3::new(rnd(), rnd(), rnd()).normalize_or_zero(),
+                };
+                let exact = e.toward(p).is_some_and(|l| n.dot(l) > 0.0);
+                if let Some(sure) = e.lights_surely(p, n) {
+                    assert_eq!(sure, exact, "p {p} n {n} side {side:?}");
+                    decided += 1;
+                    lit += usize::from(sure);
+                }
+            }
+        }
+        assert!(
+            decided > 30_000 && lit > 5_000,
+            "{decided} decided, {lit} lit"
+        );
+        // A spot or a directional light is never decided this way.
+        let dir = EmitterPlan {
+            position: None,
+            to_light: Some(DVec3::Y),
+            one_sided: None,
+            spot: None,
+            views: Vec::new(),
+            cascades: None,
+        };
+        assert_eq!(dir.lights_surely(DVec3::ZERO, DVec3::Y), None);
     }
 
     /// A directional light's view fitted to a 10 × 10 floor seen by

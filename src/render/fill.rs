@@ -321,13 +321,8 @@ pub(super) fn raster_stage(
         .map(|rows| (Vec::new(), rows))
         .collect();
     let filled = limits.map(|l| &l.bands[..]);
-    let owner = band_owners(
-        bins,
-        (nbands, filled),
-        w as usize,
-        t,
-        pixel_cost(mode, ctx.shading),
-    );
+    let per_pixel = pixel_cost(mode, ctx.shading);
+    let owner = band_owners(bins, (nbands, filled), w as usize, t, per_pixel);
     // Every pass starts from the same state as with fresh buffers.
     span_buffers.clear();
     span_buffers.resize(nbands, [(0, 0, 0); SPAN_BUFFER]);
@@ -372,7 +367,7 @@ pub(super) fn raster_stage(
         let mut fragments = 0;
         for (b, band) in &mut bands {
             // A band no look-up reads is left as it is (module `footprint`).
-            if filled.is_some_and(|f| !f.get(*b).copied().unwrap_or(true)) {
+            if left_out(filled, *b) {
                 continue;
             }
             // The fragment modes read the depth of an earlier pass.
@@ -436,8 +431,8 @@ fn band_owners(
     let px = (BAND_ROWS as usize * width) as u64;
     let cost: Vec<u64> = (0..nbands)
         .map(|b| {
-            if filled.is_some_and(|f| !f.get(b).copied().unwrap_or(true)) {
-                return 0; // left out
+            if left_out(filled, b) {
+                return 0;
             }
             let polys: usize = bins
                 .iter()
@@ -462,6 +457,12 @@ fn band_owners(
             (u128::from(mid) * t / u128::from(total.max(1))).min(t - 1) as usize
         })
         .collect()
+}
+
+/// Whether band `b` is left out of a light pass limited to the bands its
+/// look-ups read (`filled`, module `footprint`).
+fn left_out(filled: Option<&[bool]>, b: usize) -> bool {
+    filled.is_some_and(|f| !f.get(b).copied().unwrap_or(true))
 }
 
 /// The estimated cost of one covered pixel, in pixels cleared, for

@@ -130,8 +130,10 @@ fn project(view: &LightView, b: Bounds) -> Option<Rect> {
     Some(if finite { r } else { Rect::ALL })
 }
 
-/// Where one view's map matters (see the module doc).
-#[derive(Debug, Clone, PartialEq)]
+/// Where one view's map matters (see the module doc). Kept between views
+/// and frames ([`Footprint::fit`] refills it), so that a frame allocates
+/// nothing for it once the first has.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct Footprint {
     /// Cells per side; cell (i, j) holds texel coordinates [16·i, 16·i +
     /// 16) × [16·j, 16·j + 16), the last also the map's far edge.
@@ -143,17 +145,38 @@ pub(crate) struct Footprint {
     pub(crate) object_bands: Vec<Option<(usize, usize)>>,
     /// Per band of the map, whether any look-up reads it.
     pub(crate) bands: Vec<bool>,
+    /// Scratch: each object's rectangle, the cells' difference array and
+    /// one row's running sums.
+    rects: Vec<Option<Rect>>,
+    diff: Vec<i32>,
+    above: Vec<i32>,
 }
 
 impl Footprint {
     /// The footprint of `view` for the caster–receiver `pairs` among
     /// objects with world `boxes`, for a PCF kernel of radius `pcf`.
+    #[cfg(test)]
     pub(crate) fn new(
         view: &LightView,
         pairs: &[Pair],
         boxes: &[Option<Bounds>],
         pcf: u32,
     ) -> Footprint {
+        let mut f = Footprint::default();
+        f.fit(view, pairs, boxes, pcf);
+        f
+    }
+
+    /// This footprint made that of `view` for the caster–receiver `pairs`
+    /// among objects with world `boxes`, for a PCF kernel of radius `pcf`
+    /// (its buffers reused).
+    pub(crate) fn fit(
+        &mut self,
+        view: &LightView,
+        pairs: &[Pair],
+        boxes: &[Option<Bounds>],
+        pcf: u32,
+    ) {
         let size = f64::from(view.size);
         let side = view.size as usize;
         let r = f64::from(pcf);
@@ -161,15 +184,25 @@ impl Footprint {
         let reach = r + 3.0;
         let cells = ((size + 1.0) / CELL).ceil() as usize;
         let nbands = side.div_ceil(BAND_ROWS as usize);
-        let rects: Vec<Option<Rect>> = boxes
-            .iter()
-            .map(|b| b.and_then(|b| project(view, b)))
-            .collect();
+        let Footprint {
+            cells: cells_out,
+            marked,
+            object_bands,
+            bands,
+            rects,
+            diff,
+            above,
+        } = self;
+        *cells_out = cells;
+        rects.clear();
+        rects.extend(boxes.iter().map(|b| b.and_then(|b| project(view, b))));
         // Cell counts by a 2-D difference array: one rectangle in O(1).
-        let mut diff = vec![0i32; (cells + 1) * (cells + 1)];
+        diff.clear();
+        diff.resize((cells + 1) * (cells + 1), 0);
         let cell_of = |t: f64| ((t / CELL).max(0.0) as usize).min(cells - 1);
         let band_of = |t: f64| ((t.max(0.0) as usize).min(side - 1)) / BAND_ROWS as usize;
-        let mut object_bands: Vec<Option<(usize, usize)>> = vec![None; boxes.len()];
+        object_bands.clear();
+        object_bands.resize(boxes.len(), None);
         for &(a, _, part) in pairs {
             let (Some(Some(ra)), Some(rb)) = (rects.get(a), project(view, part)) else {
                 continue;
@@ -196,9 +229,12 @@ impl Footprint {
             diff[at(c0, r1 + 1)] -= 1;
             diff[at(c1 + 1, r1 + 1)] += 1;
         }
-        let mut marked = vec![false; cells * cells];
-        let mut bands = vec![false; nbands];
-        let mut above = vec![0i32; cells + 1];
+        marked.clear();
+        marked.resize(cells * cells, false);
+        bands.clear();
+        bands.resize(nbands, false);
+        above.clear();
+        above.resize(cells + 1, 0);
         for j in 0..cells {
             let mut run = 0;
             let mut any = false;
@@ -216,12 +252,6 @@ impl Footprint {
                 bands[band_of(v0)..=band_of(v1)].fill(true);
             }
         }
-        Footprint {
-            cells,
-            marked,
-            object_bands,
-            bands,
-        }
     }
 
     /// Whether a look-up at texel coordinates (u, v) (as
@@ -238,4 +268,88 @@ impl Footprint {
 #[inline]
 pub(crate) fn unit_or_less(n: DVec3) -> bool {
     n.length_squared() <= 1.0 + 1e-3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shadow_map::point_emitter;
+
+    #[test]
+    fn a_box_projects_within_its_rectangle_where_it_is_in_front() {
+        // Boxes around a point emitter, many straddling a cube face's
+        // origin plane: every point of a box at depth w ≥ near / 2
+        // projects into the box's rectangle.
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-4.0), DVec3::splat(4.0)),
+            256,
+            1,
+            None,
+        );
+        let mut state = 0x7F4A_7C15_u64;
+        let mut rnd = move || crate::testing::xorshift(&mut state) * 2.0 - 1.0;
+        let mut inside = 0;
+        for _ in 0..200 {
+            let c = DVec3::new(rnd(), rnd(), rnd()) * 3.0;
+            let half = DVec3::new(rnd().abs(), rnd().abs(), rnd().abs()) * 2.0 + DVec3::splat(0.01);
+            let b = (c - half, c + half);
+            for view in &e.views {
+                let r = project(view, b);
+                for _ in 0..50 {
+                    let t = DVec3::new(rnd(), rnd(), rnd()) * 0.5 + DVec3::splat(0.5);
+                    let p = b.0 + (b.1 - b.0) * t;
+                    let h = view.matrix * p.extend(1.0);
+                    if h.w < view.near * 0.5 {
+                        continue;
+                    }
+                    let r = r.expect("a point in front: the rectangle exists");
+                    let size = f64::from(view.size);
+                    let (u, v) = (
+                        (h.x / h.w + 1.0) * 0.5 * size,
+                        (1.0 - h.y / h.w) * 0.5 * size,
+                    );
+                    let tol = 1e-9 * (1.0 + u.abs() + v.abs());
+                    assert!(
+                        u >= r.u.0 - tol
+                            && u <= r.u.1 + tol
+                            && v >= r.v.0 - tol
+                            && v <= r.v.1 + tol,
+                        "({u}, {v}) outside {r:?}"
+                    );
+                    inside += 1;
+                }
+            }
+        }
+        assert!(inside > 10_000, "{inside}");
+    }
+
+    #[test]
+    fn a_footprint_marks_the_cells_around_its_pairs() {
+        // One caster over one receiver: look-ups near the caster's
+        // rectangle are read, far ones are not; the caster is drawn in
+        // its own bands only, the receiver (casting on nothing) nowhere.
+        let e = point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-4.0), DVec3::splat(4.0)),
+            512,
+            1,
+            None,
+        );
+        let view = &e.views[3]; // −Y: looking down
+        let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
+        let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));
+        let f = Footprint::new(view, &[(0, 1, floor)], &[Some(caster), Some(floor)], 1);
+        let r = project(view, caster).unwrap();
+        let centre = ((r.u.0 + r.u.1) * 0.5, (r.v.0 + r.v.1) * 0.5);
+        assert!(f.reads(centre));
+        assert!(f.reads((r.u.0 - 3.0, centre.1)), "within the reach");
+        assert!(!f.reads((r.u.0 - 40.0, centre.1)));
+        assert!(!f.reads((0.0, 0.0)) && !f.reads((512.0, 512.0)));
+        let (lo, hi) = f.object_bands[0].unwrap();
+        let band = |v: f64| v as usize / BAND_ROWS as usize;
+        assert!(lo <= band(r.v.0) && hi >= band(r.v.1) && hi - lo <= band(r.v.1) - band(r.v.0) + 2);
+        assert_eq!(f.object_bands[1], None);
+        assert!(f.bands[band(centre.1)] && !f.bands[0] && !f.bands[f.bands.len() - 1]);
+    }
 }

@@ -89,6 +89,7 @@ impl Renderer {
             sums: kept,
             spare_tints,
             fragment_masks,
+            footprint: kept_footprint,
         } = scratch;
         self.visible_points(&frame.depth, points);
         self.fragment_receivers(lists, frags);
@@ -165,14 +166,17 @@ impl Renderer {
                                 && !self.transparent
                                 && !self.keep_depth
                         })
-                        .map(|pairs| Footprint::new(view, pairs, &self.boxes, plan.pcf));
+                        .map(|pairs| {
+                            kept_footprint.fit(view, pairs, &self.boxes, plan.pcf);
+                            &*kept_footprint
+                        });
                     let deep = if casts {
                         sides.push(view.size);
                         depth_pass(
                             &self.objects,
                             view,
                             self.threads,
-                            (self.transparent, footprint.as_ref()),
+                            (self.transparent, footprint),
                             (map, verts, bins, light_lists),
                         )
                     } else {
@@ -181,12 +185,13 @@ impl Renderer {
                     };
                     let at = ViewLookup {
                         plan,
+                        emitter,
                         view,
                         index: vi,
                         map,
                         deep: deep.as_ref().filter(|d| !d.is_empty()),
                         weight,
-                        footprint: footprint.as_ref(),
+                        footprint,
                     };
                     self.look_up_view(&at, &rx, &mut sums);
                     if let Some(lists) = deep {
@@ -246,13 +251,22 @@ impl Renderer {
     }
 
     /// N·L at each receiver (0 where the emitter cannot light the point)
-    /// and which of the emitter's views it is looked up in.
+    /// and which of the emitter's views it is looked up in. A pixel the
+    /// emitter surely lights ([`shadow_map::EmitterPlan::lights_surely`])
+    /// gets [`LATER`] in place of N·L, which [`exact_ndotl`] computes only
+    /// if the pixel is looked up (most are not, module `footprint`).
     fn incidence(&self, emitter: &shadow_map::EmitterPlan, rx: &mut Receivers<'_>) {
         let w = self.width as usize;
+        let faces = emitter.faces();
         let lit_at = |p: DVec3, n: DVec3| {
             emitter
                 .toward(p)
-                .map_or((0.0, 0), |l| (n.dot(l), emitter.view_for(p) as u8))
+                .map_or((0.0, 0), |l| (n.dot(l), faces.view_for(p) as u8))
+        };
+        let pixel_at = |p: DVec3, n: DVec3| match emitter.lights_surely(p, n) {
+            Some(true) => (LATER, faces.view_for(p) as u8),
+            Some(false) => (0.0, 0),
+            None => lit_at(p, n),
         };
         let (points, normal) = (rx.points, rx.normal);
         let long = AtomicBool::new(false);
@@ -263,7 +277,7 @@ impl Renderer {
                 *o = points[i].map_or((0.0, 0), |p| {
                     let n = DVec3::from(normal[i].map(f64::from));
                     longer |= !unit_or_less(n);
-                    lit_at(p, n)
+                    pixel_at(p, n)
                 });
             }
             if longer {
@@ -403,6 +417,7 @@ impl Renderer {
         };
         let (points, lit) = (rx.points, &**rx.lit);
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
+        let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i].0, points[i], normal(i));
         // The pixels looked up in this view, ascending; each value is
         // computed in parallel chunks of the list, then added in order.
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
@@ -432,7 +447,7 @@ impl Renderer {
                         read
                     }
                 };
-                let located = view.locate4((&p, &n), idx.map(|i| lit[i].0), plan.pcf, plan.bias);
+                let located = view.locate4((&p, &n), idx.map(ndotl), plan.pcf, plan.bias);
                 std::array::from_fn(|k| match located[k] {
                     Some(at) if read[k] => view.visibility_tiled_at(map, &at, plan.pcf),
                     _ => 1.0,
@@ -459,7 +474,7 @@ impl Renderer {
             parallel::rows(got, 1, self.threads, |k0, out| {
                 for (g, &i) in out.iter_mut().zip(&list[k0..]) {
                     let i = i as usize;
-                    *g = look(point(i), normal(i), lit[i].0);
+                    *g = look(point(i), normal(i), ndotl(i));
                 }
             });
             sums.light.add_at(&mut sums.mask, list, got, at.weight);
@@ -525,6 +540,7 @@ impl Renderer {
 /// lists, and the emitter's weight.
 struct ViewLookup<'a> {
     plan: &'a shadow_map::LightPlan,
+    emitter: &'a shadow_map::EmitterPlan,
     view: &'a LightView,
     index: usize,
     map: &'a [f32],
@@ -533,6 +549,21 @@ struct ViewLookup<'a> {
     /// Where the map may shadow (module `footprint`): a look-up outside
     /// is lit without reading it. `None`: read everywhere.
     footprint: Option<&'a Footprint>,
+}
+
+/// In place of N·L in the receivers' incidence: the emitter surely lights
+/// the pixel, N·L to be computed where it is looked up.
+const LATER: f64 = f64::INFINITY;
+
+/// N·L of a pixel from its `incidence` entry `value` ([`LATER`]: computed
+/// now, as `incidence` would have; N·L itself is finite), for the point
+/// `p` and normal `n`.
+#[inline]
+fn exact_ndotl(emitter: &shadow_map::EmitterPlan, value: f64, p: Option<DVec3>, n: DVec3) -> f64 {
+    match p {
+        Some(p) if value == LATER => emitter.toward(p).map_or(0.0, |l| n.dot(l)),
+        _ => value,
+    }
 }
 
 /// The largest texel count an orthographic view needs over receivers at
@@ -834,6 +865,8 @@ pub(super) struct ShadowScratch {
     pub(super) spare_tints: Vec<Vec<[f32; 3]>>,
     /// Per shadow-casting light, its mask over the transparent fragments.
     pub(super) fragment_masks: Vec<FragmentMask>,
+    /// One view's footprint, refilled view after view.
+    footprint: Footprint,
 }
 
 /// The world-space bounds of every object's vertices.
