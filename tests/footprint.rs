@@ -121,10 +121,18 @@ fn object(rng: &mut Rng) -> String {
 
 fn random_scene(rng: &mut Rng) -> String {
     let shading = rng.pick(&["flat", "gouraud", "phong"]);
+    // Now and then a telephoto lens from far away: the visible points,
+    // rebuilt from f32 depths, then stray furthest from their surfaces.
+    let (far, fov) = if rng.next() % 5 == 0 {
+        (400.0, 0.8)
+    } else {
+        (1.0, 50.0)
+    };
     let mut s = format!(
-        "[image]\nwidth = 96\nheight = 64\n\n[camera]\neye = [{:.3}, {:.3}, 5.0]\ntarget = [0.0, 0.3, 0.0]\nfov_y = 50.0\n\n[render]\nshading = \"{shading}\"\n\n[ambient]\nintensity = 0.2\n\n[materials.m]\nka = 0.3\nkd = [0.7, 0.6, 0.5]\nks = 0.3\nshininess = 20.0\n\n",
-        rng.range(-2.0, 2.0),
-        rng.range(0.5, 4.0)
+        "[image]\nwidth = 96\nheight = 64\n\n[camera]\neye = [{:.3}, {:.3}, {:.3}]\ntarget = [0.0, 0.3, 0.0]\nfov_y = {fov}\nfar = 5000.0\n\n[render]\nshading = \"{shading}\"\n\n[ambient]\nintensity = 0.2\n\n[materials.m]\nka = 0.3\nkd = [0.7, 0.6, 0.5]\nks = 0.3\nshininess = 20.0\n\n",
+        rng.range(-2.0, 2.0) * far,
+        rng.range(0.5, 4.0) * far,
+        5.0 * far
     );
     for _ in 0..1 + rng.next() % 2 {
         s += &light(rng);

@@ -66,7 +66,12 @@ pub(super) fn world_boxes(objects: &[Prepared]) -> Vec<Option<Bounds>> {
 }
 
 /// What light `plan` has to cast among `objects` (with their `boxes`).
-pub(super) fn casting(objects: &[Prepared], boxes: &[Option<Bounds>], plan: &LightPlan) -> Casting {
+pub(super) fn casting(
+    objects: &[Prepared],
+    boxes: &[Option<Bounds>],
+    plan: &LightPlan,
+    eye: DVec3,
+) -> Casting {
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return Casting::Casters;
     }
@@ -80,7 +85,7 @@ pub(super) fn casting(objects: &[Prepared], boxes: &[Option<Bounds>], plan: &Lig
         if !self_shadow_free(ob, bb, plan) {
             return Casting::Casters;
         }
-        let widened = widen(bb, reach(plan, bb));
+        let widened = widen(bb, reach(plan, bb) + slack(bb, eye));
         for (a, ab) in boxes.iter().enumerate() {
             let Some(ab) = *ab else { continue };
             if a != b && !plan.emitters.iter().all(|e| separated(ab, widened, e)) {
@@ -108,11 +113,13 @@ pub(crate) type Pair = (usize, usize, Bounds);
 /// the light, widened by the look-up's reach (a point on the lit side of
 /// a plane is never behind it; a pair is left out where nothing is
 /// left). `None` above [`MAX_OBJECTS`] objects: then any object may
-/// shadow any other.
+/// shadow any other. Receivers' boxes are widened by the slack of the
+/// points rebuilt from the depth buffer (seen from `eye`).
 pub(super) fn cast_pairs(
     objects: &[Prepared],
     boxes: &[Option<Bounds>],
     plan: &LightPlan,
+    eye: DVec3,
 ) -> Option<Vec<Pair>> {
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return None;
@@ -133,6 +140,9 @@ pub(super) fn cast_pairs(
         }
         let free = self_shadow_free(ob, bb, plan);
         let r = reach(plan, bb);
+        // The visible points, rebuilt from the depth buffer, lie within
+        // the slack of their box.
+        let bb = widen(bb, slack(bb, eye));
         let widened = widen(bb, r);
         for (a, ab) in boxes.iter().enumerate() {
             let Some(ab) = *ab else { continue };
@@ -271,6 +281,16 @@ fn reach(plan: &LightPlan, b: Bounds) -> f64 {
     let pcf = f64::from(plan.pcf);
     let bias = (-plan.bias[0]).max(0.0) + (-plan.bias[1]).max(0.0) * (pcf + 1.0) * 20.0;
     2.0 * texel * (pcf + 2.0 + bias)
+}
+
+/// How far outside its object's box `b` a visible point may be
+/// rebuilt from its pixel's f32 depth 1/w seen from `eye`: 10⁻⁶ of the
+/// box's farthest distance (an f32 carries 2⁻²⁴ ≈ 6·10⁻⁸ of it).
+fn slack(b: Bounds, eye: DVec3) -> f64 {
+    1e-6 * corners(b)
+        .iter()
+        .map(|c| (*c - eye).length())
+        .fold(0.0, f64::max)
 }
 
 fn widen((lo, hi): Bounds, r: f64) -> Bounds {

@@ -297,11 +297,11 @@ impl Renderer {
         };
         let casting = shadows
             .iter()
-            .map(|p| casters::casting(&objects, &boxes, p))
+            .map(|p| casters::casting(&objects, &boxes, p, scene.camera.eye))
             .collect();
         let pairs = shadows
             .iter()
-            .map(|p| casters::cast_pairs(&objects, &boxes, p))
+            .map(|p| casters::cast_pairs(&objects, &boxes, p, scene.camera.eye))
             .collect();
         let geo = Geometry {
             vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
