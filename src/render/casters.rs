@@ -100,9 +100,19 @@ pub(super) fn casting(
     }
 }
 
-/// A caster, a receiver (object indices) and the part of the
-/// receiver's box the caster may shadow.
-pub(crate) type Pair = (usize, usize, Bounds);
+/// One object that may shadow another from a light.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Pair {
+    /// The caster's object index.
+    pub caster: usize,
+    /// The receiver's.
+    pub receiver: usize,
+    /// The part of the receiver's box the caster may shadow.
+    pub part: Bounds,
+    /// How far (world units) a look-up at a point of the receiver reads
+    /// around it.
+    pub reach: f64,
+}
 
 /// The pairs of objects among `objects` (with their `boxes`) where the
 /// first may shadow the second from light `plan`, in ascending order:
@@ -159,11 +169,16 @@ pub(super) fn cast_pairs(
                 _ => Some(bb),
             };
             if let Some(part) = part {
-                pairs.push((a, b, part));
+                pairs.push(Pair {
+                    caster: a,
+                    receiver: b,
+                    part,
+                    reach: r,
+                });
             }
         }
     }
-    pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
+    pairs.sort_unstable_by_key(|p| (p.caster, p.receiver));
     Some(pairs)
 }
 

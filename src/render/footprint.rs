@@ -23,6 +23,12 @@
 //! cannot shadow changes no look-up. A receiver outside the marked cells
 //! reads only texels outside every footprint: all lit, k/k = 1 exactly.
 //!
+//! A light of several emitters (an area light with a given map size)
+//! also decides once per pixel, before its emitters, which receivers it
+//! surely lights unshadowed from all of them ([`SureLit`]): those are
+//! left out of every emitter's look-ups and get the emitters' weights
+//! one by one, as the look-ups would have added them.
+//!
 //! The reach, in texels: the PCF radius, the truncation to a texel, and
 //! the normal offset of half a texel (at most one texel once projected
 //! at a cube face's edge; the receivers' normals are unit or zero), with
@@ -32,6 +38,8 @@
 //! `casters`), or the look-ups themselves (module `shadow_map`). It is
 //! used only where the map is read by the plain look-ups alone (no
 //! transparent object, no depth maps kept for display).
+
+use std::cmp::Ordering::{Greater, Less};
 
 use glam::DVec3;
 
@@ -203,7 +211,10 @@ impl Footprint {
         let band_of = |t: f64| ((t.max(0.0) as usize).min(side - 1)) / BAND_ROWS as usize;
         object_bands.clear();
         object_bands.resize(boxes.len(), None);
-        for &(a, _, part) in pairs {
+        for &Pair {
+            caster: a, part, ..
+        } in pairs
+        {
             let (Some(Some(ra)), Some(rb)) = (rects.get(a), project(view, part)) else {
                 continue;
             };
@@ -261,6 +272,114 @@ impl Footprint {
         let cell = |t: f64| ((t / CELL) as usize).min(self.cells - 1);
         self.marked[cell(v) * self.cells + cell(u)]
     }
+}
+
+/// The receivers a light of several emitters surely lights from every
+/// emitter, unshadowed: for an area light, decided once per pixel rather
+/// than once per emitter. A point is one where
+/// - N·(m − p) exceeds |N|·σ with room for rounding, for the emitters'
+///   centre m and the radius σ of the ball holding them (N·(e − p) is then
+///   positive for every emitter e, and so is N·L with L from
+///   `EmitterPlan::toward`), and likewise in front of a one-sided
+///   rectangle;
+/// - and for every pair whose receiver part holds the point (within the
+///   reach: points rebuilt from the depth buffer stray), the segment
+///   from the point to m passes the caster's bounding ball, widened by
+///   σ and the pair's reach: every segment from the point to an emitter
+///   lies within σ of that one, so none meets the caster's box widened by
+///   the reach, and (module `casters`) nothing can shadow the point.
+///
+/// Each emitter's look-up of such a point would find it lit: its mask is
+/// the emitters' weights added one by one, as the look-ups add them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SureLit {
+    centre: DVec3,
+    sigma: f64,
+    one_sided: Option<DVec3>,
+    /// Per pair: its receiver part widened by the reach, and the caster's
+    /// ball (centre and radius widened by σ and the reach).
+    tests: Vec<(Bounds, DVec3, f64)>,
+}
+
+impl SureLit {
+    /// For a light of `emitters` (`None` unless there are several, each a
+    /// point without a cone) and its `pairs` among objects with `boxes`.
+    pub(crate) fn new(
+        emitters: &[crate::shadow_map::EmitterPlan],
+        pairs: &[Pair],
+        boxes: &[Option<Bounds>],
+    ) -> Option<SureLit> {
+        if emitters.len() < 2 || emitters.iter().any(|e| e.spot.is_some()) {
+            return None;
+        }
+        let at: Vec<DVec3> = emitters.iter().map(|e| e.position).collect::<Option<_>>()?;
+        let one_sided = emitters[0].one_sided;
+        if emitters.iter().any(|e| e.one_sided != one_sided) {
+            return None;
+        }
+        let centre = at.iter().fold(DVec3::ZERO, |s, p| s + *p) / at.len() as f64;
+        let sigma = at
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0, f64::max)
+            * (1.0 + 1e-9);
+        let mut tests = Vec::with_capacity(pairs.len());
+        for pair in pairs {
+            let (lo, hi) = boxes.get(pair.caster).copied().flatten()?;
+            let radius = (hi - lo).length() * 0.5;
+            let r = (radius + sigma + pair.reach) * (1.0 + 1e-9);
+            // Points rebuilt from the depth buffer stray from their
+            // surface (rounding, snapped vertices): within the reach.
+            let reach = DVec3::splat(pair.reach);
+            let part = (pair.part.0 - reach, pair.part.1 + reach);
+            tests.push((part, (lo + hi) * 0.5, r));
+        }
+        let finite = centre.is_finite() && sigma.is_finite();
+        finite.then_some(SureLit {
+            centre,
+            sigma,
+            one_sided,
+            tests,
+        })
+    }
+
+    /// Whether every emitter surely lights the point `p` with normal `n`,
+    /// nothing shadowing it.
+    #[inline]
+    pub(crate) fn lit(&self, p: DVec3, n: DVec3) -> bool {
+        let d = self.centre - p;
+        let dd = d.length_squared();
+        if !(dd > 1e-200 && dd < 1e200) {
+            return false;
+        }
+        let room = |len: f64| len * self.sigma + 1e-9 * len * dd.sqrt();
+        // NaN anywhere compares as no order: not sure.
+        if n.dot(d).partial_cmp(&room(n.length())) != Some(Greater) {
+            return false;
+        }
+        if let Some(side) = self.one_sided {
+            // In front of the emitting side of every emitter: L·side < 0.
+            if side.dot(d).partial_cmp(&-room(side.length())) != Some(Less) {
+                return false;
+            }
+        }
+        self.tests.iter().all(|&((lo, hi), c, r)| {
+            let inside = p.cmpge(lo).all() && p.cmple(hi).all();
+            !inside || segment_distance(c, p, self.centre) > r
+        })
+    }
+}
+
+/// The distance from `c` to the segment from `a` to `b`.
+fn segment_distance(c: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((c - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (c - (a + ab * t)).length()
 }
 
 /// Whether `n` is within the unit length the reach assumes (with room
@@ -325,6 +444,43 @@ mod tests {
     }
 
     #[test]
+    fn a_sure_pixel_is_lit_by_every_emitter() {
+        // Emitters in a row and in a square, with and without an emitting
+        // side; receivers all around them with normals of every
+        // direction: wherever `lit` says sure, each emitter's N·L (from
+        // `toward`) is positive, and it says so for a fair share.
+        let bounds = (DVec3::splat(-4.0), DVec3::splat(4.0));
+        let mut state = 0x0DDB_1A5E_u64;
+        let mut rnd = move || crate::testing::xorshift(&mut state) * 2.0 - 1.0;
+        let down = Some(DVec3::new(0.0, -1.0, 0.0));
+        let grids: [(&[(f64, f64)], _); 3] = [
+            (&[(-0.5, 0.0), (0.0, 0.0), (0.5, 0.0)], None),
+            (&[(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)], None),
+            (&[(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)], down),
+        ];
+        let (mut sure, mut checked) = (0, 0);
+        for (grid, side) in grids {
+            let emitters: Vec<_> = grid
+                .iter()
+                .map(|&(x, z)| point_emitter(DVec3::new(x, 1.0, z), bounds, 16, 0, side))
+                .collect();
+            let s = SureLit::new(&emitters, &[], &[]).expect("several point emitters");
+            for _ in 0..20_000 {
+                let p = DVec3::new(rnd(), rnd(), rnd()) * 3.0;
+                let n = DVec3::new(rnd(), rnd(), rnd()).normalize_or_zero();
+                checked += 1;
+                if s.lit(p, n) {
+                    sure += 1;
+                    for e in &emitters {
+                        assert!(e.toward(p).is_some_and(|l| n.dot(l) > 0.0), "p {p} n {n}");
+                    }
+                }
+            }
+        }
+        assert!(sure > checked / 10, "{sure} of {checked}");
+    }
+
+    #[test]
     fn a_footprint_marks_the_cells_around_its_pairs() {
         // One caster over one receiver: look-ups near the caster's
         // rectangle are read, far ones are not; the caster is drawn in
@@ -339,7 +495,13 @@ mod tests {
         let view = &e.views[3]; // −Y: looking down
         let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
         let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));
-        let f = Footprint::new(view, &[(0, 1, floor)], &[Some(caster), Some(floor)], 1);
+        let pair = Pair {
+            caster: 0,
+            receiver: 1,
+            part: floor,
+            reach: 0.1,
+        };
+        let f = Footprint::new(view, &[pair], &[Some(caster), Some(floor)], 1);
         let r = project(view, caster).unwrap();
         let centre = ((r.u.0 + r.u.1) * 0.5, (r.v.0 + r.v.1) * 0.5);
         assert!(f.reads(centre));

@@ -159,11 +159,57 @@ pub struct Renderer {
     /// where one may shadow the other (module `casters`; `None`: any
     /// pair), for the footprints of module `footprint`.
     pairs: Vec<Option<Vec<casters::Pair>>>,
+    /// Per entry of `shadows`, which pixels it surely lights from every
+    /// emitter (a light of several emitters with a given map size).
+    sure_lit: Vec<Option<footprint::SureLit>>,
     /// Every object's world bounding box (`None` without vertices),
     /// when some light casts shadows.
     boxes: Vec<Option<shadow_map::Bounds>>,
     /// What a render runs and leaves out, from the fields above.
     plan: Plan,
+}
+
+/// What the shadow pass knows of its casters before any frame: every
+/// object's world box, and per shadow-casting light what it has to cast,
+/// which object may shadow which, and which pixels it surely lights
+/// (modules `casters` and `footprint`).
+struct CasterFacts {
+    boxes: Vec<Option<shadow_map::Bounds>>,
+    casting: Vec<Casting>,
+    pairs: Vec<Option<Vec<casters::Pair>>>,
+    sure_lit: Vec<Option<footprint::SureLit>>,
+}
+
+impl CasterFacts {
+    fn new(objects: &[Prepared], shadows: &[LightPlan], eye: DVec3) -> CasterFacts {
+        let boxes = if shadows.is_empty() {
+            Vec::new()
+        } else {
+            casters::world_boxes(objects)
+        };
+        let casting = shadows
+            .iter()
+            .map(|p| casters::casting(objects, &boxes, p, eye))
+            .collect();
+        let pairs: Vec<_> = shadows
+            .iter()
+            .map(|p| casters::cast_pairs(objects, &boxes, p, eye))
+            .collect();
+        let sure_lit = shadows
+            .iter()
+            .zip(&pairs)
+            .map(|(plan, pairs)| {
+                let pairs = pairs.as_ref().filter(|_| !plan.sized_to_receivers)?;
+                footprint::SureLit::new(&plan.emitters, pairs, &boxes)
+            })
+            .collect();
+        CasterFacts {
+            boxes,
+            casting,
+            pairs,
+            sure_lit,
+        }
+    }
 }
 
 /// Buffers kept between frames.
@@ -290,19 +336,12 @@ impl Renderer {
             (w, h),
             (scene.camera.near, scene.camera.far),
         );
-        let boxes = if shadows.is_empty() {
-            Vec::new()
-        } else {
-            casters::world_boxes(&objects)
-        };
-        let casting = shadows
-            .iter()
-            .map(|p| casters::casting(&objects, &boxes, p, scene.camera.eye))
-            .collect();
-        let pairs = shadows
-            .iter()
-            .map(|p| casters::cast_pairs(&objects, &boxes, p, scene.camera.eye))
-            .collect();
+        let CasterFacts {
+            boxes,
+            casting,
+            pairs,
+            sure_lit,
+        } = CasterFacts::new(&objects, &shadows, scene.camera.eye);
         let geo = Geometry {
             vol: ClipVolume::new(scene.camera.near, scene.camera.far, w, h),
             half_w: f64::from(w) * 0.5,
@@ -336,6 +375,7 @@ impl Renderer {
             samples: std::sync::Mutex::new(None),
             casting,
             pairs,
+            sure_lit,
             boxes,
             plan: Plan::default(),
         };

@@ -43,6 +43,10 @@ struct Receivers<'a> {
     /// Whether every receiver's normal is unit or shorter, as the
     /// look-ups' reach in module `footprint` assumes.
     unit_normals: bool,
+    /// Per pixel, whether the light is surely unshadowed there from every
+    /// emitter (`footprint::SureLit`; empty: none is): such pixels are left
+    /// out of each emitter's look-ups and get the emitters' weights.
+    sure: &'a mut Vec<bool>,
 }
 
 /// One light's mask over the pixels and the fragments as it is summed
@@ -90,6 +94,7 @@ impl Renderer {
             spare_tints,
             fragment_masks,
             footprint: kept_footprint,
+            sure,
         } = scratch;
         self.visible_points(&frame.depth, points);
         self.fragment_receivers(lists, frags);
@@ -104,6 +109,7 @@ impl Renderer {
             lit,
             by_view,
             unit_normals: true,
+            sure,
         };
         // The previous frame's fragment masks, to be filled again.
         let mut spare_fragment_masks = std::mem::take(fragment_masks);
@@ -134,6 +140,7 @@ impl Renderer {
                 got: std::mem::take(&mut kept.1),
             };
             let weight = 1.0 / plan.emitters.len().max(1) as f32;
+            self.sure_pixels(k, casts, &mut rx);
             let mut sides = Vec::new();
             for emitter in &plan.emitters {
                 self.incidence(emitter, &mut rx);
@@ -154,22 +161,8 @@ impl Renderer {
                     }
                     // Where the map matters, when only the plain look-ups
                     // read it (module `footprint`).
-                    let footprint = self
-                        .pairs
-                        .get(k)
-                        .and_then(Option::as_ref)
-                        .filter(|_| {
-                            casts
-                                && rx.unit_normals
-                                && plan.bias[0] >= 0.0
-                                && plan.bias[1] >= 0.0
-                                && !self.transparent
-                                && !self.keep_depth
-                        })
-                        .map(|pairs| {
-                            kept_footprint.fit(view, pairs, &self.boxes, plan.pcf);
-                            &*kept_footprint
-                        });
+                    let lean = casts && rx.unit_normals;
+                    let footprint = self.view_footprint(k, lean, view, kept_footprint);
                     let deep = if casts {
                         sides.push(view.size);
                         depth_pass(
@@ -199,6 +192,13 @@ impl Renderer {
                     }
                 }
             }
+            add_sure(
+                &mut sums.mask,
+                rx.sure,
+                weight,
+                plan.emitters.len(),
+                self.threads,
+            );
             let tint = sums.light.tint(spare_tints.pop().unwrap_or_default());
             frame.masks.push(LightMask {
                 light: plan.light,
@@ -213,6 +213,60 @@ impl Renderer {
             *kept = ((sums.light, sums.frag_light), sums.got);
             light_ms.push((plan.light, t0.elapsed().as_secs_f64() * 1e3));
             light_sides.push((plan.light, sides));
+        }
+    }
+
+    /// Light `k`'s footprint in `view`, made in `kept`, where `lean` (the
+    /// light casts and its receivers' normals are unit) and only the plain
+    /// look-ups read the map: no transparency, no kept depth maps, no
+    /// negative bias.
+    fn view_footprint<'f>(
+        &self,
+        k: usize,
+        lean: bool,
+        view: &LightView,
+        kept: &'f mut Footprint,
+    ) -> Option<&'f Footprint> {
+        let plan = &self.shadows[k];
+        let plain = !self.transparent && !self.keep_depth && plan.bias.iter().all(|&b| b >= 0.0);
+        let pairs = self.pairs.get(k)?.as_ref().filter(|_| lean && plain)?;
+        kept.fit(view, pairs, &self.boxes, plan.pcf);
+        Some(kept)
+    }
+
+    /// Which pixels light `k` (`casts` or not) surely lights from every
+    /// emitter, nothing shadowing them (`footprint::SureLit`), into
+    /// `rx.sure`; left empty where the light is not one of several
+    /// emitters with a given map size, where only the plain look-ups do
+    /// not decide alone (transparency, kept depth maps, a negative bias),
+    /// or where a receiver's normal is longer than unit.
+    fn sure_pixels(&self, k: usize, casts: bool, rx: &mut Receivers<'_>) {
+        rx.sure.clear();
+        let plan = &self.shadows[k];
+        let Some(sure_lit) = self.sure_lit.get(k).and_then(Option::as_ref) else {
+            return;
+        };
+        if !casts || self.transparent || self.keep_depth || plan.bias[0] < 0.0 || plan.bias[1] < 0.0
+        {
+            return;
+        }
+        let w = self.width as usize;
+        let (points, normal) = (rx.points, rx.normal);
+        let long = AtomicBool::new(false);
+        rx.sure.resize(points.len(), false);
+        parallel::rows(rx.sure, w, self.threads, |y0, out| {
+            for (k, o) in out.iter_mut().enumerate() {
+                let i = y0 * w + k;
+                let Some(p) = points[i] else { continue };
+                let n = DVec3::from(normal[i].map(f64::from));
+                if !unit_or_less(n) {
+                    long.store(true, Ordering::Relaxed);
+                }
+                *o = sure_lit.lit(p, n);
+            }
+        });
+        if long.into_inner() {
+            rx.sure.clear();
         }
     }
 
@@ -263,6 +317,7 @@ impl Renderer {
                 .toward(p)
                 .map_or((0.0, 0), |l| (n.dot(l), faces.view_for(p) as u8))
         };
+        let sure = &**rx.sure;
         let pixel_at = |p: DVec3, n: DVec3| match emitter.lights_surely(p, n) {
             Some(true) => (LATER, faces.view_for(p) as u8),
             Some(false) => (0.0, 0),
@@ -274,6 +329,10 @@ impl Renderer {
             let mut longer = false;
             for (k, o) in out.iter_mut().enumerate() {
                 let i = y0 * w + k;
+                if sure.get(i) == Some(&true) {
+                    *o = (0.0, 0); // the weights are added apart
+                    continue;
+                }
                 *o = points[i].map_or((0.0, 0), |p| {
                     let n = DVec3::from(normal[i].map(f64::from));
                     longer |= !unit_or_less(n);
@@ -549,6 +608,25 @@ struct ViewLookup<'a> {
     /// Where the map may shadow (module `footprint`): a look-up outside
     /// is lit without reading it. `None`: read everywhere.
     footprint: Option<&'a Footprint>,
+}
+
+/// Adds each of `emitters` emitters' `weight` in turn to the mask of every
+/// pixel marked `sure` (as each emitter's look-up, finding it lit, would
+/// have added it), in parallel rows.
+fn add_sure(mask: &mut [f32], sure: &[bool], weight: f32, emitters: usize, threads: usize) {
+    if sure.is_empty() {
+        return;
+    }
+    const RUN: usize = 1 << 12;
+    parallel::rows(mask, RUN, threads, |row, out| {
+        for (m, &s) in out.iter_mut().zip(&sure[row * RUN..]) {
+            if s {
+                for _ in 0..emitters {
+                    *m += weight;
+                }
+            }
+        }
+    });
 }
 
 /// In place of N·L in the receivers' incidence: the emitter surely lights
@@ -867,6 +945,8 @@ pub(super) struct ShadowScratch {
     pub(super) fragment_masks: Vec<FragmentMask>,
     /// One view's footprint, refilled view after view.
     footprint: Footprint,
+    /// Per pixel, whether the light being looked up surely lights it.
+    sure: Vec<bool>,
 }
 
 /// The world-space bounds of every object's vertices.
