@@ -284,10 +284,10 @@ impl Footprint {
 ///   rectangle;
 /// - and for every pair whose receiver part holds the point (within the
 ///   reach: points rebuilt from the depth buffer stray), the segment
-///   from the point to m passes the caster's bounding ball, widened by
-///   σ and the pair's reach: every segment from the point to an emitter
-///   lies within σ of that one, so none meets the caster's box widened by
-///   the reach, and (module `casters`) nothing can shadow the point.
+///   from the point to m misses the caster's box widened by σ and the
+///   pair's reach: every segment from the point to an emitter lies within
+///   σ of that one, so none meets the caster's box widened by the reach,
+///   and (module `casters`) nothing can shadow the point.
 ///
 /// Each emitter's look-up of such a point would find it lit: its mask is
 /// the emitters' weights added one by one, as the look-ups add them.
@@ -297,8 +297,8 @@ pub(crate) struct SureLit {
     sigma: f64,
     one_sided: Option<DVec3>,
     /// Per pair: its receiver part widened by the reach, and the caster's
-    /// ball (centre and radius widened by σ and the reach).
-    tests: Vec<(Bounds, DVec3, f64)>,
+    /// box widened by σ and the reach.
+    tests: Vec<(Bounds, Bounds)>,
 }
 
 impl SureLit {
@@ -326,13 +326,16 @@ impl SureLit {
         let mut tests = Vec::with_capacity(pairs.len());
         for pair in pairs {
             let (lo, hi) = boxes.get(pair.caster).copied().flatten()?;
-            let radius = (hi - lo).length() * 0.5;
-            let r = (radius + sigma + pair.reach) * (1.0 + 1e-9);
+            // The caster's box widened by σ and the reach (a box holding
+            // every point that near it), with room for rounding.
+            let grow = (sigma + pair.reach) * (1.0 + 1e-9)
+                + 1e-9 * (lo.abs().max_element() + hi.abs().max_element());
+            let caster = (lo - DVec3::splat(grow), hi + DVec3::splat(grow));
             // Points rebuilt from the depth buffer stray from their
             // surface (rounding, snapped vertices): within the reach.
             let reach = DVec3::splat(pair.reach);
             let part = (pair.part.0 - reach, pair.part.1 + reach);
-            tests.push((part, (lo + hi) * 0.5, r));
+            tests.push((part, caster));
         }
         let finite = centre.is_finite() && sigma.is_finite();
         finite.then_some(SureLit {
@@ -363,23 +366,35 @@ impl SureLit {
                 return false;
             }
         }
-        self.tests.iter().all(|&((lo, hi), c, r)| {
+        self.tests.iter().all(|&((lo, hi), caster)| {
             let inside = p.cmpge(lo).all() && p.cmple(hi).all();
-            !inside || segment_distance(c, p, self.centre) > r
+            !inside || !segment_meets(p, self.centre, caster)
         })
     }
 }
 
-/// The distance from `c` to the segment from `a` to `b`.
-fn segment_distance(c: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((c - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (c - (a + ab * t)).length()
+/// Whether the segment from `a` to `b` may meet box `b` (the slab test;
+/// `true` wherever rounding leaves it in doubt: the caller's box has room
+/// for it, and a segment along a face's plane counts as meeting it).
+fn segment_meets(a: DVec3, b: DVec3, (lo, hi): Bounds) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..3 {
+        if d[k] == 0.0 {
+            if a[k] < lo[k] || a[k] > hi[k] {
+                return false;
+            }
+            continue;
+        }
+        let (ta, tb) = ((lo[k] - a[k]) / d[k], (hi[k] - a[k]) / d[k]);
+        t0 = t0.max(ta.min(tb));
+        t1 = t1.min(ta.max(tb));
+        // NaN (an infinite box) leaves the bounds as they were: meets.
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
 }
 
 /// Whether `n` is within the unit length the reach assumes (with room
