@@ -18,8 +18,12 @@
 //! bias's cap on tan θ (cos θ ≥ 0.05 everywhere): then its own texels
 //! never shadow it, as module `shadow_map` argues.
 //!
-//! What it does not do: leave single objects out of a pass that runs, or
-//! look at pixels: it decides from bounding boxes, once per renderer.
+//! It also lists, per light, which object may shadow which
+//! ([`cast_pairs`]): module `footprint` leaves out, view by view, what
+//! those pairs show no look-up needs.
+//!
+//! What it does not do: look at pixels or at a light's views: it decides
+//! from bounding boxes, once per renderer.
 
 use glam::DVec3;
 
