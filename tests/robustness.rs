@@ -8,34 +8,17 @@
 //!   eye, on the eye, slivers and zero normals, lit by every kind of light,
 //!   render in every shading mode with every pixel finite and in [0, 1].
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 
+use common::Rng;
 use glam::DVec3;
 use scanline::{
     Camera, ImageSettings, Interpolation, Light, LightKind, Material, Mesh, Object, RenderSettings,
     Renderer, Scene, Shading, Shape,
 };
-
-/// xorshift64*: deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn mutate(text: &str, rng: &mut Rng) -> String {
     let mut s: Vec<char> = text.chars().collect();

@@ -407,20 +407,25 @@ pub(crate) fn unit_or_less(n: DVec3) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shadow_map::point_emitter;
+    use crate::shadow_map::{point_emitter, EmitterPlan};
+
+    /// A point emitter at the origin with cube faces of `size` texels.
+    fn emitter_at_origin(size: u32) -> EmitterPlan {
+        point_emitter(
+            DVec3::ZERO,
+            (DVec3::splat(-4.0), DVec3::splat(4.0)),
+            size,
+            1,
+            None,
+        )
+    }
 
     #[test]
     fn a_box_projects_within_its_rectangle_where_it_is_in_front() {
         // Boxes around a point emitter, many straddling a cube face's
         // origin plane: every point of a box at depth w ≥ near / 2
         // projects into the box's rectangle.
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-4.0), DVec3::splat(4.0)),
-            256,
-            1,
-            None,
-        );
+        let e = emitter_at_origin(256);
         let mut state = 0x7F4A_7C15_u64;
         let mut rnd = move || crate::testing::xorshift(&mut state) * 2.0 - 1.0;
         let mut inside = 0;
@@ -500,13 +505,7 @@ mod tests {
         // One caster over one receiver: look-ups near the caster's
         // rectangle are read, far ones are not; the caster is drawn in
         // its own bands only, the receiver (casting on nothing) nowhere.
-        let e = point_emitter(
-            DVec3::ZERO,
-            (DVec3::splat(-4.0), DVec3::splat(4.0)),
-            512,
-            1,
-            None,
-        );
+        let e = emitter_at_origin(512);
         let view = &e.views[3]; // −Y: looking down
         let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
         let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));

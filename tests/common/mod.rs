@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests that run the `scanline`
 //! binary: a temporary directory removed on drop, and running the command
-//! with its output split into stdout, stderr and exit code.
+//! with its output split into stdout, stderr and exit code; and a
+//! fixed-seed generator for the tests that draw their inputs.
 //!
 //! Each test file includes this with `mod common;` and uses what it needs.
 #![allow(dead_code)]
@@ -69,4 +70,37 @@ pub fn stderr(out: &Output) -> String {
 /// The exit code (a test failure if the command was killed).
 pub fn code(out: &Output) -> i32 {
     out.status.code().expect("exit code")
+}
+
+/// xorshift64*: deterministic, no dependency; the same numbers on every
+/// run and platform.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+
+    /// Uniform in 0..n.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// One of `items`, uniformly.
+    pub fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+        items[self.below(items.len())]
+    }
 }
