@@ -1148,7 +1148,7 @@ impl LightView {
     /// The first half of [`LightView::locate4`]: four receivers moved
     /// along their normals and projected, on lanes.
     #[inline]
-    fn project4(&self, (p, n): (&[DVec3; 4], &[DVec3; 4])) -> Projected4 {
+    pub(crate) fn project4(&self, (p, n): (&[DVec3; 4], &[DVec3; 4])) -> Projected4 {
         let sp = f64x4::splat;
         let lanes = |v: &[DVec3; 4], c: usize| f64x4::new(v.map(|v| v.to_array()[c]));
         let (px, py, pz) = (lanes(p, 0), lanes(p, 1), lanes(p, 2));
@@ -1190,16 +1190,6 @@ impl LightView {
         }
     }
 
-    /// Where four receivers at points `p` with normals `n` are looked up:
-    /// the continuous texel coordinates (u right, v down, in [0, size])
-    /// [`LightView::locate`] truncates to its texel, `None` where it finds
-    /// none (the receiver behind the view's origin or outside the map).
-    #[must_use]
-    pub(crate) fn texels4(&self, pn: (&[DVec3; 4], &[DVec3; 4])) -> [Option<(f64, f64)>; 4] {
-        let at = self.project4(pn);
-        std::array::from_fn(|k| at.inside[k].then_some((at.u[k], at.v[k])))
-    }
-
     /// [`LightView::locate`] of four receivers side by side: each lane
     /// runs the same IEEE operations in the same order (the normal offset,
     /// glam's matrix product with w = 1, the divide, the bias with its
@@ -1207,6 +1197,7 @@ impl LightView {
     /// per-lane selects, and each lane's result assembled as `locate`
     /// assembles it, so the results are the same. Four divisions and a
     /// square root a receiver, two lanes to an SSE2 instruction.
+    #[cfg(test)]
     #[must_use]
     pub(crate) fn locate4(
         &self,
@@ -1215,14 +1206,27 @@ impl LightView {
         pcf: u32,
         bias: [f64; 2],
     ) -> [Option<Located>; 4] {
+        self.locate_projected4(&self.project4(pn), ndotl, pcf, bias)
+    }
+
+    /// [`LightView::locate4`] of receivers already projected (by
+    /// [`LightView::project4`]).
+    #[must_use]
+    pub(crate) fn locate_projected4(
+        &self,
+        at: &Projected4,
+        ndotl: [f64; 4],
+        pcf: u32,
+        bias: [f64; 2],
+    ) -> [Option<Located>; 4] {
         let sp = f64x4::splat;
-        let Projected4 {
+        let &Projected4 {
             d,
             texel,
             u,
             v,
             inside,
-        } = self.project4(pn);
+        } = at;
         // `f64::clamp(1e-6, 1)`, `f64::max(·, 0)` and `f64::min(·, 20)`
         // as selects (NaN as they treat it).
         let nl = f64x4::new(ndotl);
@@ -1255,12 +1259,23 @@ impl LightView {
 /// Four receivers projected into a view ([`LightView::project4`]): their
 /// distance along the view and texel size there (lanes), their continuous
 /// texel coordinates, and whether each has a texel at all.
-struct Projected4 {
+#[derive(Clone, Copy)]
+pub(crate) struct Projected4 {
     d: f64x4,
     texel: f64x4,
     u: [f64; 4],
     v: [f64; 4],
     inside: [bool; 4],
+}
+
+impl Projected4 {
+    /// Where each receiver is looked up: the continuous texel coordinates
+    /// (u right, v down, in [0, size]) [`LightView::locate`] truncates to
+    /// its texel, `None` where it finds none (behind the view's origin or
+    /// outside the map).
+    pub(crate) fn texels(&self) -> [Option<(f64, f64)>; 4] {
+        std::array::from_fn(|k| self.inside[k].then_some((self.u[k], self.v[k])))
+    }
 }
 
 /// Rows of a tile of a depth map as the shadow pass stores it: one band

@@ -266,7 +266,7 @@ impl Footprint {
     }
 
     /// Whether a look-up at texel coordinates (u, v) (as
-    /// [`LightView::texels4`] gives them) may find a shadow.
+    /// `Projected4::texels` gives them) may find a shadow.
     #[inline]
     pub(crate) fn reads(&self, (u, v): (f64, f64)) -> bool {
         let cell = |t: f64| ((t / CELL) as usize).min(self.cells - 1);

@@ -495,10 +495,11 @@ impl Renderer {
                     return [1.0; 4];
                 }
                 let (p, n) = (idx.map(point), idx.map(normal));
+                let projected = view.project4((&p, &n));
                 let read = match at.footprint {
                     None => [true; 4],
                     Some(f) => {
-                        let texels = view.texels4((&p, &n));
+                        let texels = projected.texels();
                         let read = texels.map(|t| t.is_some_and(|t| f.reads(t)));
                         if read == [false; 4] {
                             return [1.0; 4];
@@ -506,7 +507,8 @@ impl Renderer {
                         read
                     }
                 };
-                let located = view.locate4((&p, &n), idx.map(ndotl), plan.pcf, plan.bias);
+                let (ndotl, kernel) = (idx.map(ndotl), (plan.pcf, plan.bias));
+                let located = view.locate_projected4(&projected, ndotl, kernel.0, kernel.1);
                 std::array::from_fn(|k| match located[k] {
                     Some(at) if read[k] => view.visibility_tiled_at(map, &at, plan.pcf),
                     _ => 1.0,
