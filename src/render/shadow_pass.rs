@@ -228,10 +228,17 @@ impl Renderer {
         kept: &'f mut Footprint,
     ) -> Option<&'f Footprint> {
         let plan = &self.shadows[k];
-        let plain = !self.transparent && !self.keep_depth && plan.bias.iter().all(|&b| b >= 0.0);
+        let plain = self.plain_look_ups(plan);
         let pairs = self.pairs.get(k)?.as_ref().filter(|_| lean && plain)?;
         kept.fit(view, pairs, &self.boxes, plan.pcf);
         Some(kept)
+    }
+
+    /// Whether only the plain look-ups read light `plan`'s maps, so that
+    /// what module `footprint` leaves out is never read: no transparent
+    /// object, no depth maps kept, no negative bias.
+    fn plain_look_ups(&self, plan: &shadow_map::LightPlan) -> bool {
+        !self.transparent && !self.keep_depth && plan.bias.iter().all(|&b| b >= 0.0)
     }
 
     /// Which pixels light `k` (`casts` or not) surely lights from every
@@ -246,8 +253,7 @@ impl Renderer {
         let Some(sure_lit) = self.sure_lit.get(k).and_then(Option::as_ref) else {
             return;
         };
-        if !casts || self.transparent || self.keep_depth || plan.bias[0] < 0.0 || plan.bias[1] < 0.0
-        {
+        if !casts || !self.plain_look_ups(plan) {
             return;
         }
         let w = self.width as usize;
@@ -507,8 +513,8 @@ impl Renderer {
                         read
                     }
                 };
-                let (ndotl, kernel) = (idx.map(ndotl), (plan.pcf, plan.bias));
-                let located = view.locate_projected4(&projected, ndotl, kernel.0, kernel.1);
+                let ndotl = idx.map(ndotl);
+                let located = view.locate_projected4(&projected, ndotl, plan.pcf, plan.bias);
                 std::array::from_fn(|k| match located[k] {
                     Some(at) if read[k] => view.visibility_tiled_at(map, &at, plan.pcf),
                     _ => 1.0,
