@@ -916,7 +916,9 @@ impl LightView {
     /// [`LightView::visibility`] in a map stored in tiles (see
     /// [`tiled_index`]), as the shadow pass keeps it: the same values. A
     /// kernel within one tile (most of them) is read as rows from one
-    /// index.
+    /// index. (The shadow pass locates first, then calls
+    /// [`LightView::visibility_tiled_at`].)
+    #[cfg(test)]
     #[must_use]
     pub(crate) fn visibility_tiled(
         &self,
@@ -1022,26 +1024,19 @@ impl LightView {
         )
     }
 
-    /// [`LightView::transmission`] in a map stored in tiles (see
+    /// [`LightView::transmission`] of a receiver already located
+    /// ([`LightView::locate`]) in a map stored in tiles (see
     /// [`tiled_index`]); `through` still takes the row-by-row index.
     #[must_use]
-    pub(crate) fn transmission_tiled(
+    pub(crate) fn transmission_tiled_at(
         &self,
         map: &[f32],
-        (p, n): (DVec3, DVec3),
-        ndotl: f64,
-        (pcf, bias): (u32, [f64; 2]),
+        at: &Located,
+        pcf: u32,
         through: impl Fn(usize, f64, f64) -> (f64, DVec3),
     ) -> (f64, DVec3) {
         let size = self.size as usize;
-        self.transmission_by(
-            map,
-            |x, y| tiled_index(size, x, y),
-            (p, n),
-            ndotl,
-            (pcf, bias),
-            through,
-        )
+        self.transmission_at(map, |x, y| tiled_index(size, x, y), at, pcf, through)
     }
 
     /// [`LightView::transmission`] with texel (x, y) at `map[index(x, y)]`.
@@ -1055,9 +1050,24 @@ impl LightView {
         (pcf, bias): (u32, [f64; 2]),
         through: impl Fn(usize, f64, f64) -> (f64, DVec3),
     ) -> (f64, DVec3) {
-        let Some(at) = self.locate(p, n, ndotl, pcf, bias) else {
-            return (1.0, DVec3::ONE);
-        };
+        match self.locate(p, n, ndotl, pcf, bias) {
+            Some(at) => self.transmission_at(map, index, &at, pcf, through),
+            None => (1.0, DVec3::ONE),
+        }
+    }
+
+    /// The PCF averages of [`LightView::transmission`] over the kernel of
+    /// radius `pcf` around `at`, texel (x, y) at `map[index(x, y)]`,
+    /// clamped to the map's edges.
+    #[inline]
+    fn transmission_at(
+        &self,
+        map: &[f32],
+        index: impl Fn(usize, usize) -> usize,
+        at: &Located,
+        pcf: u32,
+        through: impl Fn(usize, f64, f64) -> (f64, DVec3),
+    ) -> (f64, DVec3) {
         let n = i64::from(self.size);
         let r = i64::from(pcf);
         let (mut lit, mut rgb) = (0.0f64, DVec3::ZERO);
@@ -1392,6 +1402,15 @@ impl Located {
     #[must_use]
     pub fn lit(&self, q: f32) -> bool {
         q <= self.q_max
+    }
+
+    /// The texel's coordinates as continuous ones (its top-left corner):
+    /// in the same 16-, or any whole-, texel cell as the continuous
+    /// coordinates it was truncated from (`Projected4::texels`).
+    #[inline]
+    #[must_use]
+    pub(crate) fn texel(&self) -> (f64, f64) {
+        (self.u as f64, self.v as f64)
     }
 }
 

@@ -165,6 +165,15 @@ fn a_light_nothing_can_cast_from_has_no_shadow_pass() {
         Some(0),
         why,
     );
+    // A tile lying on the floor, in the floor's plane: the two are one
+    // planar surface, which does not shadow itself either.
+    let tile = "[[objects]]\nplane = { size = [1.0, 1.5] }\nmaterial = \"floor\"\ntranslate = [0.5, 0.0, -0.5]\n";
+    let tiled = scene("phong", &spot("shadows = true"), tile);
+    assert_skipped(&plan(&tiled), PlanPass::ShadowPass, Some(0), why);
+    // Its twin a little above the floor does shadow it.
+    let raised = tile.replace("[0.5, 0.0, -0.5]", "[0.5, 0.01, -0.5]");
+    let above = scene("phong", &spot("shadows = true"), &raised);
+    assert!(plan(&above).runs(PlanPass::ShadowPass, Some(0)));
     // The twin: the ball under the light casts on the floor.
     let under = scene(
         "phong",

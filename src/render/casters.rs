@@ -16,7 +16,10 @@
 //! every normal along it) with the slope bias covering its PCF kernel
 //! (`shadow_bias` at least [0.5, 1]) and lit no more grazingly than the
 //! bias's cap on tan θ (cos θ ≥ 0.05 everywhere): then its own texels
-//! never shadow it, as module `shadow_map` argues.
+//! never shadow it, as module `shadow_map` argues. Two objects on one
+//! plane (every vertex of both on it, every normal along it), each free
+//! of self-shadowing, are one such object: neither shadows the other (a
+//! floor made of tiles, or of one mesh per material).
 //!
 //! It also lists, per light, which object may shadow which
 //! ([`cast_pairs`]): module `footprint` leaves out, view by view, what
@@ -79,6 +82,7 @@ pub(super) fn casting(
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return Casting::Casters;
     }
+    let planes = Planes::new(objects, boxes, plan);
     let mut lit_any = false;
     for (b, (ob, bb)) in objects.iter().zip(boxes).enumerate() {
         let Some(bb) = *bb else { continue };
@@ -86,13 +90,13 @@ pub(super) fn casting(
             continue;
         }
         lit_any = true;
-        if !self_shadow_free(ob, bb, plan) {
+        if !planes.free[b] {
             return Casting::Casters;
         }
         let widened = widen(bb, reach(plan, bb) + slack(bb, eye));
         for (a, ab) in boxes.iter().enumerate() {
             let Some(ab) = *ab else { continue };
-            if a != b && !plan.emitters.iter().all(|e| separated(ab, widened, e)) {
+            if a != b && planes.may_shadow(objects, (a, ab), (b, widened), plan) {
                 return Casting::Casters;
             }
         }
@@ -138,13 +142,12 @@ pub(super) fn cast_pairs(
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return None;
     }
-    let sides: Vec<Option<Side>> = objects
+    let planes = Planes::new(objects, boxes, plan);
+    let sides: Vec<Option<Side>> = planes
+        .plane
         .iter()
         .zip(boxes)
-        .map(|(o, b)| {
-            let (p0, n) = plane_of(o)?;
-            far_side((p0, n), (*b)?, plan)
-        })
+        .map(|(plane, b)| far_side((*plane)?, (*b)?, plan))
         .collect();
     let mut pairs = Vec::new();
     for (b, (ob, bb)) in objects.iter().zip(boxes).enumerate() {
@@ -152,7 +155,6 @@ pub(super) fn cast_pairs(
         if ob.culled || !plan.emitters.iter().any(|e| reaches(e, bb)) {
             continue;
         }
-        let free = self_shadow_free(ob, bb, plan);
         let r = reach(plan, bb);
         // The visible points, rebuilt from the depth buffer, lie within
         // the slack of their box.
@@ -161,9 +163,9 @@ pub(super) fn cast_pairs(
         for (a, ab) in boxes.iter().enumerate() {
             let Some(ab) = *ab else { continue };
             let casts = if a == b {
-                !free
+                !planes.free[b]
             } else {
-                !plan.emitters.iter().all(|e| separated(ab, widened, e))
+                planes.may_shadow(objects, (a, ab), (b, widened), plan)
             };
             if !casts {
                 continue;
@@ -365,16 +367,70 @@ fn separated(a: Bounds, b: Bounds, e: &EmitterPlan) -> bool {
         })
 }
 
-/// Whether object `o` (with box `b`) can never shadow itself from this
-/// light: planar, its normals along the plane's, the bias large enough
+/// What the tests between objects need of each object once, for one
+/// light: its plane where it is planar, and whether it is free of
+/// self-shadowing.
+struct Planes {
+    /// Per object, the plane (a point and unit normal) it lies on.
+    plane: Vec<Option<(DVec3, DVec3)>>,
+    /// Per object, whether it can never shadow itself
+    /// ([`self_shadow_free`]).
+    free: Vec<bool>,
+}
+
+impl Planes {
+    fn new(objects: &[Prepared], boxes: &[Option<Bounds>], plan: &LightPlan) -> Planes {
+        let plane: Vec<_> = objects
+            .iter()
+            .zip(boxes)
+            .map(|(o, b)| b.and_then(|_| plane_of(&[o])))
+            .collect();
+        let free = plane
+            .iter()
+            .zip(boxes)
+            .map(|(p, b)| matches!((p, b), (Some(p), Some(b)) if self_shadow_free(*p, *b, plan)))
+            .collect();
+        Planes { plane, free }
+    }
+
+    /// Whether object `a` (with box `ab`) may shadow object `b` (with its
+    /// box widened by the reach and slack, `widened`), `a` ≠ `b`: unless
+    /// a separating plane clears it, or both lie on one plane and are free
+    /// of self-shadowing (together they are then one planar object, whose
+    /// texels never shadow it: its own, or the other's on the same plane).
+    fn may_shadow(
+        &self,
+        objects: &[Prepared],
+        (a, ab): (usize, Bounds),
+        (b, widened): (usize, Bounds),
+        plan: &LightPlan,
+    ) -> bool {
+        if self.free[a] && self.free[b] && self.one_plane(objects, a, b) {
+            return false;
+        }
+        !plan.emitters.iter().all(|e| separated(ab, widened, e))
+    }
+
+    /// Whether planar objects `a` and `b` lie on one plane, as
+    /// [`plane_of`] finds it for both together; tried only where their
+    /// own planes nearly agree.
+    fn one_plane(&self, objects: &[Prepared], a: usize, b: usize) -> bool {
+        let (Some((pa, na)), Some((pb, nb))) = (self.plane[a], self.plane[b]) else {
+            return false;
+        };
+        let near = na.dot(nb).abs() >= 1.0 - 1e-6
+            && na.dot(pb - pa).abs() <= 1e-6 * (pb - pa).length().max(1.0);
+        near && plane_of(&[&objects[a], &objects[b]]).is_some()
+    }
+}
+
+/// Whether an object on `plane` (with box `b`) can never shadow itself
+/// from this light: its normals along the plane's, the bias large enough
 /// and no point lit more grazingly than cos θ = [`MIN_COS`].
-fn self_shadow_free(o: &Prepared, b: Bounds, plan: &LightPlan) -> bool {
+fn self_shadow_free((p0, n): (DVec3, DVec3), b: Bounds, plan: &LightPlan) -> bool {
     if plan.bias[0] < 0.5 || plan.bias[1] < 1.0 {
         return false;
     }
-    let Some((p0, n)) = plane_of(o) else {
-        return false;
-    };
     plan.emitters
         .iter()
         .all(|e| match (e.position, e.to_light) {
@@ -387,32 +443,46 @@ fn self_shadow_free(o: &Prepared, b: Bounds, plan: &LightPlan) -> bool {
         })
 }
 
-/// The plane (a point and unit normal) every vertex of `o` lies on, with
-/// every vertex normal along it; `None` otherwise.
-fn plane_of(o: &Prepared) -> Option<(DVec3, DVec3)> {
-    let world: Vec<DVec3> = o
-        .mesh
-        .positions
+/// The plane (a point and unit normal) every vertex of `objects` lies on
+/// (within 10⁻⁹ of their bounding box's diagonal), with every vertex
+/// normal along it; `None` otherwise. The normal is that of the first
+/// object's first triangle with an area.
+fn plane_of(objects: &[&Prepared]) -> Option<(DVec3, DVec3)> {
+    fn world<'a>(o: &&'a Prepared) -> impl Iterator<Item = DVec3> + 'a {
+        let o: &'a Prepared = o;
+        o.mesh
+            .positions
+            .iter()
+            .map(move |p| o.model.transform_point3(*p))
+    }
+    let p0 = world(objects.first()?).next()?;
+    let (lo, hi) = objects
         .iter()
-        .map(|p| o.model.transform_point3(*p))
-        .collect();
-    let (lo, hi) = world
-        .iter()
-        .fold((world.first()?.to_owned(), world[0]), |(lo, hi), w| {
-            (lo.min(*w), hi.max(*w))
-        });
+        .flat_map(world)
+        .fold((p0, p0), |(lo, hi), w| (lo.min(w), hi.max(w)));
     let scale = (hi - lo).length();
-    let n = o.mesh.triangles.iter().find_map(|t| {
-        let [a, b, c] = t.map(|i| world.get(i as usize).copied());
+    let first = objects[0];
+    let n = first.mesh.triangles.iter().find_map(|t| {
+        let [a, b, c] = t.map(|i| {
+            first
+                .mesh
+                .positions
+                .get(i as usize)
+                .map(|p| first.model.transform_point3(*p))
+        });
         let (a, b, c) = (a?, b?, c?);
         (b - a).cross(c - a).try_normalize()
     })?;
-    let p0 = world[0];
-    let flat = world.iter().all(|w| n.dot(*w - p0).abs() <= 1e-9 * scale);
-    let along = o.mesh.normals.iter().all(|m| {
-        (o.normal_matrix * *m)
-            .try_normalize()
-            .is_some_and(|m| m.dot(n).abs() >= 1.0 - 1e-9)
+    let flat = objects
+        .iter()
+        .flat_map(world)
+        .all(|w| n.dot(w - p0).abs() <= 1e-9 * scale);
+    let along = objects.iter().all(|o| {
+        o.mesh.normals.iter().all(|m| {
+            (o.normal_matrix * *m)
+                .try_normalize()
+                .is_some_and(|m| m.dot(n).abs() >= 1.0 - 1e-9)
+        })
     });
     (flat && along).then_some((p0, n))
 }

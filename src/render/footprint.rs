@@ -34,10 +34,17 @@
 //! at a cube face's edge; the receivers' normals are unit or zero), with
 //! a texel to spare.
 //!
+//! A transparent caster is no different: its fragments attenuate a
+//! receiver only where they lie nearer the light than it, in a texel of
+//! its kernel, so (A, B) is a pair there too; its light lists are drawn
+//! in the same bands as the opaque map, and a look-up outside the marked
+//! cells finds no fragment in front of it either (transmittance 1).
+//!
 //! What it does not do: decide whether a light casts at all (module
 //! `casters`), or the look-ups themselves (module `shadow_map`). It is
-//! used only where the map is read by the plain look-ups alone (no
-//! transparent object, no depth maps kept for display).
+//! used only where nothing reads the maps whole: no depth maps kept for
+//! display, no negative bias. [`SureLit`] is also left out in a scene with
+//! transparent objects (its weights go to the plain mask alone).
 
 use std::cmp::Ordering::{Greater, Less};
 

@@ -14,7 +14,7 @@ use crate::clip::ClipVolume;
 use crate::parallel;
 use crate::scene::Shading;
 use crate::shade::{clamp_rgb, ShadeContext};
-use crate::shadow_map::LightView;
+use crate::shadow_map::{LightView, Located};
 use crate::transparency::{Fragment, FragmentLists, ListBuffers, ShadowFragment};
 use crate::{shadow_map, transparency};
 
@@ -217,9 +217,9 @@ impl Renderer {
     }
 
     /// Light `k`'s footprint in `view`, made in `kept`, where `lean` (the
-    /// light casts and its receivers' normals are unit) and only the plain
-    /// look-ups read the map: no transparency, no kept depth maps, no
-    /// negative bias.
+    /// light casts and its receivers' normals are unit) and what the
+    /// footprint leaves out is never read: no kept depth maps, no negative
+    /// bias.
     fn view_footprint<'f>(
         &self,
         k: usize,
@@ -228,32 +228,36 @@ impl Renderer {
         kept: &'f mut Footprint,
     ) -> Option<&'f Footprint> {
         let plan = &self.shadows[k];
-        let plain = self.plain_look_ups(plan);
-        let pairs = self.pairs.get(k)?.as_ref().filter(|_| lean && plain)?;
+        let apply = lean && self.footprints_apply(plan);
+        let pairs = self.pairs.get(k)?.as_ref().filter(|_| apply)?;
         kept.fit(view, pairs, &self.boxes, plan.pcf);
         Some(kept)
     }
 
-    /// Whether only the plain look-ups read light `plan`'s maps, so that
-    /// what module `footprint` leaves out is never read: no transparent
-    /// object, no depth maps kept, no negative bias.
-    fn plain_look_ups(&self, plan: &shadow_map::LightPlan) -> bool {
-        !self.transparent && !self.keep_depth && plan.bias.iter().all(|&b| b >= 0.0)
+    /// Whether what module `footprint` leaves out of light `plan`'s maps
+    /// is never read: no depth maps kept for display, no negative bias.
+    /// (A transparent occluder shadows, in part, only what an opaque one
+    /// in its place would: its fragments in front of a receiver make the
+    /// same pair, so the footprints hold for its light lists too.)
+    fn footprints_apply(&self, plan: &shadow_map::LightPlan) -> bool {
+        !self.keep_depth && plan.bias.iter().all(|&b| b >= 0.0)
     }
 
     /// Which pixels light `k` (`casts` or not) surely lights from every
     /// emitter, nothing shadowing them (`footprint::SureLit`), into
     /// `rx.sure`; left empty where the light is not one of several
-    /// emitters with a given map size, where only the plain look-ups do
-    /// not decide alone (transparency, kept depth maps, a negative bias),
-    /// or where a receiver's normal is longer than unit.
+    /// emitters with a given map size, where the footprints do not apply
+    /// (kept depth maps, a negative bias), in a scene with transparent
+    /// objects (the sure weights are added to the plain mask alone, not
+    /// to the tinted sums), or where a receiver's normal is longer than
+    /// unit.
     fn sure_pixels(&self, k: usize, casts: bool, rx: &mut Receivers<'_>) {
         rx.sure.clear();
         let plan = &self.shadows[k];
         let Some(sure_lit) = self.sure_lit.get(k).and_then(Option::as_ref) else {
             return;
         };
-        if !casts || !self.plain_look_ups(plan) {
+        if !casts || self.transparent || !self.footprints_apply(plan) {
             return;
         }
         let w = self.width as usize;
@@ -351,6 +355,7 @@ impl Renderer {
         });
         rx.unit_normals = !long.into_inner();
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
+            rx.unit_normals &= unit_or_less(n);
             *o = lit_at(p, n);
         }
         rx.by_view.resize_with(emitter.views.len(), Vec::new);
@@ -456,69 +461,71 @@ impl Renderer {
     /// sums: every pixel and fragment whose point this view covers.
     fn look_up_view(&self, at: &ViewLookup<'_>, rx: &Receivers<'_>, sums: &mut MaskSums) {
         let (plan, view, vi, map) = (at.plan, at.view, at.index, at.map);
-        // An empty map (no depth pass: nothing casts) is lit everywhere,
-        // as `visibility` finds a map nothing was drawn into: k/k = 1.
-        let visibility = |p: DVec3, n: DVec3, ndotl: f64| -> f32 {
-            if map.is_empty() {
-                1.0
-            } else {
-                view.visibility_tiled(map, (p, n), ndotl, plan.pcf, plan.bias)
-            }
-        };
-        // Light through at p: the scalar and the RGB fraction.
-        let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
+        // Light through a receiver located in the map: the scalar and the
+        // RGB fraction.
+        let through = |located: &Located| -> (f64, DVec3) {
             match at.deep {
-                Some(deep) => {
-                    let kernel = (plan.pcf, plan.bias);
-                    view.transmission_tiled(map, (p, n), ndotl, kernel, |texel, d, b| {
-                        transparency::transmittance(deep, &self.optics, view, texel, d, b)
-                    })
-                }
+                Some(deep) => view.transmission_tiled_at(map, located, plan.pcf, |t, d, b| {
+                    transparency::transmittance(deep, &self.optics, view, t, d, b)
+                }),
                 None => {
-                    let v = f64::from(visibility(p, n, ndotl));
+                    let v = f64::from(view.visibility_tiled_at(map, located, plan.pcf));
                     (v, DVec3::splat(v))
                 }
+            }
+        };
+        // An empty map (no depth pass: nothing casts) is lit everywhere,
+        // as the kernel finds a map nothing was drawn into: k/k = 1. So is
+        // a receiver whose look-up lands outside the footprint (every
+        // texel it would read lets all the light through, module
+        // `footprint`).
+        let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
+            if map.is_empty() {
+                return (1.0, DVec3::ONE);
+            }
+            match view.locate(p, n, ndotl, plan.pcf, plan.bias) {
+                Some(l) if at.footprint.is_none_or(|f| f.reads(l.texel())) => through(&l),
+                _ => (1.0, DVec3::ONE),
             }
         };
         let (points, lit) = (rx.points, &**rx.lit);
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
         let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i].0, points[i], normal(i));
+        let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
+        // Four pixels located side by side (`LightView::project4`: the same
+        // results as one at a time); `None` where the pixel is lit without
+        // reading the map (as in `look`).
+        let located4 = |idx: [usize; 4]| -> [Option<Located>; 4] {
+            if map.is_empty() {
+                return [None; 4];
+            }
+            let (p, n) = (idx.map(point), idx.map(normal));
+            let projected = view.project4((&p, &n));
+            let read = match at.footprint {
+                None => [true; 4],
+                Some(f) => {
+                    let texels = projected.texels();
+                    let read = texels.map(|t| t.is_some_and(|t| f.reads(t)));
+                    if read == [false; 4] {
+                        return [None; 4];
+                    }
+                    read
+                }
+            };
+            let located = view.locate_projected4(&projected, idx.map(ndotl), plan.pcf, plan.bias);
+            std::array::from_fn(|k| located[k].filter(|_| read[k]))
+        };
         // The pixels looked up in this view, ascending; each value is
         // computed in parallel chunks of the list, then added in order.
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
-        let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
         if at.deep.is_none() && !self.tinted {
             // Nothing transparent in this view: the plain masks, each run
             // of the (ascending) list adding into its own part of the mask.
             let weight = at.weight;
             let mut parts = mask_parts(&mut sums.mask, list, self.threads);
-            // Four receivers located side by side (`LightView::locate4`:
-            // the same results as one at a time), then each one's kernel.
-            // Where the footprint shows that no texel a receiver would read
-            // can shadow it, it is lit (k/k = 1) without reading them.
             let four = |idx: [usize; 4]| -> [f32; 4] {
-                if map.is_empty() {
-                    return [1.0; 4];
-                }
-                let (p, n) = (idx.map(point), idx.map(normal));
-                let projected = view.project4((&p, &n));
-                let read = match at.footprint {
-                    None => [true; 4],
-                    Some(f) => {
-                        let texels = projected.texels();
-                        let read = texels.map(|t| t.is_some_and(|t| f.reads(t)));
-                        if read == [false; 4] {
-                            return [1.0; 4];
-                        }
-                        read
-                    }
-                };
-                let ndotl = idx.map(ndotl);
-                let located = view.locate_projected4(&projected, ndotl, plan.pcf, plan.bias);
-                std::array::from_fn(|k| match located[k] {
-                    Some(at) if read[k] => view.visibility_tiled_at(map, &at, plan.pcf),
-                    _ => 1.0,
-                })
+                located4(idx)
+                    .map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
             };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
                 let mut quads = run.chunks_exact(4);
@@ -538,10 +545,18 @@ impl Renderer {
             let got = &mut sums.got;
             got.clear();
             got.resize(list.len(), (0.0f64, DVec3::ZERO));
+            let four = |idx: [usize; 4]| -> [(f64, DVec3); 4] {
+                located4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
+            };
             parallel::rows(got, 1, self.threads, |k0, out| {
-                for (g, &i) in out.iter_mut().zip(&list[k0..]) {
-                    let i = i as usize;
-                    *g = look(point(i), normal(i), ndotl(i));
+                let idx = &list[k0..k0 + out.len()];
+                let mut quads = out.chunks_exact_mut(4).zip(idx.chunks_exact(4));
+                for (g, q) in quads.by_ref() {
+                    g.copy_from_slice(&four([q[0], q[1], q[2], q[3]].map(|i| i as usize)));
+                }
+                let done = out.len() - out.len() % 4;
+                for (g, &i) in out[done..].iter_mut().zip(&idx[done..]) {
+                    *g = four([i as usize; 4])[0];
                 }
             });
             sums.light.add_at(&mut sums.mask, list, got, at.weight);
@@ -911,7 +926,9 @@ pub(super) fn depth_pass(
             which: Which::Transparent,
             background: [0.0; 3],
             tile_depth: true,
-            limits: None,
+            // The same bands as the opaque pass: a band it left out holds
+            // no depth to test the fragments against, and is never read.
+            limits,
         },
         Targets {
             color: &mut [],
