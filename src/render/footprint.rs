@@ -160,6 +160,9 @@ pub(crate) struct Footprint {
     pub(crate) object_bands: Vec<Option<(usize, usize)>>,
     /// Per band of the map, whether any look-up reads it.
     pub(crate) bands: Vec<bool>,
+    /// The marked cells' summed-area table, (cells + 1)² entries: entry
+    /// (i, j) counts the marked cells left of column i and above row j.
+    summed: Vec<u32>,
     /// Scratch: each object's rectangle, the cells' difference array and
     /// one row's running sums.
     rects: Vec<Option<Rect>>,
@@ -204,6 +207,7 @@ impl Footprint {
             marked,
             object_bands,
             bands,
+            summed,
             rects,
             diff,
             above,
@@ -270,6 +274,39 @@ impl Footprint {
                 bands[band_of(v0)..=band_of(v1)].fill(true);
             }
         }
+        summed.clear();
+        summed.resize((cells + 1) * (cells + 1), 0);
+        for j in 0..cells {
+            let mut row = 0;
+            for i in 0..cells {
+                row += u32::from(marked[j * cells + i]);
+                summed[(j + 1) * (cells + 1) + i + 1] = summed[j * (cells + 1) + i + 1] + row;
+            }
+        }
+    }
+
+    /// Whether a look-up from some point of box `b` may find a shadow:
+    /// `false` only where none can, so that each of them is lit without
+    /// its own test ([`Footprint::reads`] would say `false` for every
+    /// one). A look-up lands within a texel of its point's projection (the
+    /// normal offset, unit normals), which lies in the box's rectangle
+    /// (`project`) unless it is nearer the light than half the view's near
+    /// distance: nothing shadows it there. So the rectangle, widened by
+    /// two texels, holds every look-up that can be shadowed.
+    pub(crate) fn may_read_from(&self, view: &LightView, b: Bounds) -> bool {
+        let Some(r) = project(view, b) else {
+            return false;
+        };
+        let r = r.widen(2.0);
+        if !r.u.0.is_finite() || !r.u.1.is_finite() || !r.v.0.is_finite() || !r.v.1.is_finite() {
+            return true;
+        }
+        let cells = self.cells;
+        let cell_of = |t: f64| ((t / CELL).max(0.0) as usize).min(cells - 1);
+        let (i0, i1) = (cell_of(r.u.0), cell_of(r.u.1));
+        let (j0, j1) = (cell_of(r.v.0), cell_of(r.v.1));
+        let at = |i: usize, j: usize| self.summed[j * (cells + 1) + i];
+        at(i1 + 1, j1 + 1) + at(i0, j0) > at(i0, j1 + 1) + at(i1 + 1, j0)
     }
 
     /// Whether a look-up at texel coordinates (u, v) (as
@@ -534,5 +571,57 @@ mod tests {
         assert!(lo <= band(r.v.0) && hi >= band(r.v.1) && hi - lo <= band(r.v.1) - band(r.v.0) + 2);
         assert_eq!(f.object_bands[1], None);
         assert!(f.bands[band(centre.1)] && !f.bands[0] && !f.bands[f.bands.len() - 1]);
+    }
+
+    #[test]
+    fn a_box_no_look_up_from_which_reads_holds_only_unread_look_ups() {
+        // Boxes of floor points around a caster's shadow, some clearing it,
+        // some not: where `may_read_from` says no, every point of the box,
+        // with any unit normal, is looked up in an unmarked cell (or
+        // outside the map).
+        let e = emitter_at_origin(512);
+        let view = &e.views[3]; // −Y: looking down
+        let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
+        let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));
+        let pair = Pair {
+            caster: 0,
+            receiver: 1,
+            part: floor,
+            reach: 0.1,
+        };
+        let f = Footprint::new(view, &[pair], &[Some(caster), Some(floor)], 0);
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut cleared, mut kept) = (0, 0);
+        for _ in 0..400 {
+            let (x, z) = (rnd() * 4.0 - 2.0, rnd() * 4.0 - 2.0);
+            let half = 0.02 + rnd() * 0.1;
+            let b = (
+                DVec3::new(x - half, -2.0, z - half),
+                DVec3::new(x + half, -2.0, z + half),
+            );
+            if f.may_read_from(view, b) {
+                kept += 1;
+                continue;
+            }
+            cleared += 1;
+            for _ in 0..16 {
+                let p = DVec3::new(b.0.x + rnd() * 2.0 * half, -2.0, b.0.z + rnd() * 2.0 * half);
+                let n = DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5)
+                    .try_normalize()
+                    .unwrap_or(DVec3::Y);
+                let at = view.project4((&[p; 4], &[n; 4])).texels()[0];
+                assert!(
+                    at.is_none_or(|t| !f.reads(t)),
+                    "{p} in a cleared box is read"
+                );
+            }
+        }
+        assert!(cleared > 100 && kept > 10, "cleared {cleared}, kept {kept}");
     }
 }

@@ -515,6 +515,22 @@ impl Renderer {
             let located = view.locate_projected4(&projected, idx.map(ndotl), plan.pcf, plan.bias);
             std::array::from_fn(|k| located[k].filter(|_| read[k]))
         };
+        // Whether every pixel of a strip is lit without its own test: no
+        // look-up from the box of their points reads the footprint.
+        let all_lit = |strip: &[u32]| -> bool {
+            let Some(f) = at.footprint.filter(|_| strip.len() >= MIN_STRIP) else {
+                return false;
+            };
+            let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+            for &i in strip {
+                let p = point(i as usize);
+                if !p.is_finite() {
+                    return false;
+                }
+                (lo, hi) = (lo.min(p), hi.max(p));
+            }
+            !f.may_read_from(view, (lo, hi))
+        };
         // The pixels looked up in this view, ascending; each value is
         // computed in parallel chunks of the list, then added in order.
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
@@ -528,18 +544,11 @@ impl Renderer {
                     .map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
             };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
-                let mut quads = run.chunks_exact(4);
-                for q in quads.by_ref() {
-                    let idx = [q[0], q[1], q[2], q[3]].map(|i| i as usize);
-                    for (&i, v) in idx.iter().zip(four(idx)) {
-                        mask[i - *first] += weight * v;
+                by_strips(run, (1.0, &all_lit, &four), |strip, v| {
+                    for (&i, v) in strip.iter().zip(v) {
+                        mask[i as usize - *first] += weight * v;
                     }
-                }
-                // The rest one at a time, as the first lane of four.
-                for &i in quads.remainder() {
-                    let i = i as usize;
-                    mask[i - *first] += weight * four([i; 4])[0];
-                }
+                });
             });
         } else {
             let got = &mut sums.got;
@@ -549,15 +558,16 @@ impl Renderer {
                 located4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
             };
             parallel::rows(got, 1, self.threads, |k0, out| {
-                let idx = &list[k0..k0 + out.len()];
-                let mut quads = out.chunks_exact_mut(4).zip(idx.chunks_exact(4));
-                for (g, q) in quads.by_ref() {
-                    g.copy_from_slice(&four([q[0], q[1], q[2], q[3]].map(|i| i as usize)));
-                }
-                let done = out.len() - out.len() % 4;
-                for (g, &i) in out[done..].iter_mut().zip(&idx[done..]) {
-                    *g = four([i as usize; 4])[0];
-                }
+                let mut at = 0;
+                let lit = (1.0, DVec3::ONE);
+                by_strips(
+                    &list[k0..k0 + out.len()],
+                    (lit, &all_lit, &four),
+                    |strip, v| {
+                        out[at..at + strip.len()].copy_from_slice(v);
+                        at += strip.len();
+                    },
+                );
             });
             sums.light.add_at(&mut sums.mask, list, got, at.weight);
         }
@@ -699,6 +709,58 @@ pub(super) struct FragmentMask {
 
 /// `list` (ascending pixel indices) split into up to `threads` runs, each
 /// with the part of `mask` its pixels fall in and that part's first index.
+/// Whether every pixel of a strip is lit without its own look-up.
+type AllLit<'a> = dyn Fn(&[u32]) -> bool + 'a;
+
+/// Four pixels' look-ups.
+type Four<'a, T> = dyn Fn([usize; 4]) -> [T; 4] + 'a;
+
+/// Pixels are tested for the footprint a strip of this many of a row at a
+/// time (`Footprint::may_read_from`) before one by one.
+const STRIP: usize = 64;
+
+/// Strips with fewer pixels looked up than this are tested one by one.
+const MIN_STRIP: usize = 8;
+
+/// The look-ups of the pixels of `run` (ascending), handed to `put` strip
+/// by strip (the pixels of a run within one [`STRIP`] of the image, with
+/// their values): `lit` for every pixel of a strip `all_lit` clears, else
+/// `four`'s, four pixels at a time (the rest one at a time as the first
+/// lane of four: each lane's value is its own pixel's alone).
+fn by_strips<T: Copy + Default>(
+    run: &[u32],
+    (lit, all_lit, four): (T, &AllLit<'_>, &Four<'_, T>),
+    mut put: impl FnMut(&[u32], &[T]),
+) {
+    let mut values = [T::default(); STRIP];
+    let mut rest = run;
+    while let Some(&first) = rest.first() {
+        let key = first as usize / STRIP;
+        let n = rest
+            .iter()
+            .take_while(|&&i| i as usize / STRIP == key)
+            .count();
+        let (strip, tail) = rest.split_at(n);
+        let v = &mut values[..n];
+        if all_lit(strip) {
+            v.fill(lit);
+        } else {
+            let mut quads = strip.chunks_exact(4);
+            let mut k = 0;
+            for q in quads.by_ref() {
+                v[k..k + 4].copy_from_slice(&four([q[0], q[1], q[2], q[3]].map(|i| i as usize)));
+                k += 4;
+            }
+            for &i in quads.remainder() {
+                v[k] = four([i as usize; 4])[0];
+                k += 1;
+            }
+        }
+        put(strip, v);
+        rest = tail;
+    }
+}
+
 fn mask_parts<'a>(
     mask: &'a mut [f32],
     list: &'a [u32],
