@@ -70,7 +70,7 @@ material = "m"
 fn formula(pixels: f64, samples: f64, triangles: f64, shadow_lights: f64, map: f64) -> f64 {
     let frame = 16.0 * pixels * samples + if samples > 1.0 { 16.0 * pixels } else { 0.0 };
     let shadows = if shadow_lights > 0.0 {
-        (64.0 + 16.0 * shadow_lights) * pixels * samples + 40.0 * triangles + 4.0 * map * map
+        (57.0 + 16.0 * shadow_lights) * pixels * samples + 40.0 * triangles + 4.0 * map * map
     } else {
         0.0
     };

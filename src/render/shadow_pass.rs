@@ -35,11 +35,15 @@ struct Receivers<'a> {
     points: &'a [Option<DVec3>],
     normal: &'a [[f32; 3]],
     frags: &'a [(DVec3, DVec3)],
-    lit: &'a mut Vec<(f64, u8)>,
+    /// Per pixel, N·L (or [`LATER`]); which view is in `by_view`.
+    lit: &'a mut Vec<f64>,
     frag_lit: &'a mut Vec<(f64, u8)>,
     /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
     /// the view named in `lit`), ascending.
     by_view: &'a mut Vec<Vec<u32>>,
+    /// The same per run of rows (one per thread), joined into `by_view`,
+    /// with each pixel's view.
+    run_lists: &'a mut Vec<RunLists>,
     /// Whether every receiver's normal is unit or shorter, as the
     /// look-ups' reach in module `footprint` assumes.
     unit_normals: bool,
@@ -61,6 +65,10 @@ struct MaskSums {
     /// they are added in order.
     got: Vec<(f64, DVec3)>,
 }
+
+/// One run of rows' view per pixel and pixels per view (see
+/// `Receivers::run_lists`).
+type RunLists = (Vec<u8>, Vec<Vec<u32>>);
 
 impl Renderer {
     /// Makes every shadow-casting light's mask: the light's depth passes,
@@ -87,6 +95,7 @@ impl Renderer {
             bins,
             spare_masks,
             by_view,
+            run_lists,
             light_lists,
             frags,
             frag_lit,
@@ -98,7 +107,7 @@ impl Renderer {
         } = scratch;
         self.visible_points(&frame.depth, points);
         self.fragment_receivers(lists, frags);
-        lit.resize(w * h, (0.0, 0));
+        lit.resize(w * h, 0.0);
         frag_lit.clear();
         frag_lit.resize(frags.len(), (0.0, 0));
         let mut rx = Receivers {
@@ -108,6 +117,7 @@ impl Renderer {
             frag_lit,
             lit,
             by_view,
+            run_lists,
             unit_normals: true,
             sure,
         };
@@ -335,15 +345,31 @@ impl Renderer {
         };
         let (points, normal) = (rx.points, rx.normal);
         let long = AtomicBool::new(false);
-        parallel::rows(rx.lit, w, self.threads, |y0, out| {
+        let nviews = emitter.views.len();
+        // Runs of whole rows, one per thread (as `parallel::rows` splits
+        // them), each listing its own pixels per view, joined in order.
+        let h = self.height as usize;
+        let t = self.threads.clamp(1, h.max(1));
+        let per = (h.div_ceil(t).max(1) * w).max(1);
+        rx.run_lists.resize_with(t, Default::default);
+        let mut runs: Vec<_> = rx
+            .lit
+            .chunks_mut(per)
+            .zip(rx.run_lists.iter_mut())
+            .enumerate()
+            .map(|(r, (out, lists))| (r * per, out, lists))
+            .collect();
+        parallel::for_each(&mut runs, t, |(start, out, (faces, lists))| {
+            faces.clear();
+            faces.resize(out.len(), 0);
             let mut longer = false;
-            for (k, o) in out.iter_mut().enumerate() {
-                let i = y0 * w + k;
+            for (k, (o, f)) in out.iter_mut().zip(faces.iter_mut()).enumerate() {
+                let i = *start + k;
                 if sure.get(i) == Some(&true) {
-                    *o = (0.0, 0); // the weights are added apart
+                    *o = 0.0; // the weights are added apart
                     continue;
                 }
-                *o = points[i].map_or((0.0, 0), |p| {
+                (*o, *f) = points[i].map_or((0.0, 0), |p| {
                     let n = DVec3::from(normal[i].map(f64::from));
                     longer |= !unit_or_less(n);
                     pixel_at(p, n)
@@ -352,21 +378,28 @@ impl Renderer {
             if longer {
                 long.store(true, Ordering::Relaxed);
             }
+            lists.resize_with(nviews, Vec::new);
+            lists.iter_mut().for_each(Vec::clear);
+            for (k, (&ndotl, &face)) in out.iter().zip(faces.iter()).enumerate() {
+                if ndotl > 0.0 {
+                    if let Some(list) = lists.get_mut(usize::from(face)) {
+                        list.push((*start + k) as u32);
+                    }
+                }
+            }
         });
+        let used = runs.len();
+        drop(runs);
         rx.unit_normals = !long.into_inner();
         for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
             rx.unit_normals &= unit_or_less(n);
             *o = lit_at(p, n);
         }
-        rx.by_view.resize_with(emitter.views.len(), Vec::new);
-        for list in rx.by_view.iter_mut() {
+        rx.by_view.resize_with(nviews, Vec::new);
+        for (v, list) in rx.by_view.iter_mut().enumerate() {
             list.clear();
-        }
-        for (i, &(ndotl, face)) in rx.lit.iter().enumerate() {
-            if ndotl > 0.0 {
-                if let Some(list) = rx.by_view.get_mut(usize::from(face)) {
-                    list.push(i as u32);
-                }
+            for (_, run) in &rx.run_lists[..used] {
+                list.extend_from_slice(&run[v]);
             }
         }
     }
@@ -490,7 +523,7 @@ impl Renderer {
         };
         let (points, lit) = (rx.points, &**rx.lit);
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
-        let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i].0, points[i], normal(i));
+        let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i], points[i], normal(i));
         let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
         // Four pixels located side by side (`LightView::project4`: the same
         // results as one at a time); `None` where the pixel is lit without
@@ -1012,13 +1045,14 @@ pub(super) fn depth_pass(
 #[derive(Default)]
 pub(super) struct ShadowScratch {
     points: Vec<Option<DVec3>>,
-    lit: Vec<(f64, u8)>,
+    lit: Vec<f64>,
     map: Vec<f32>,
     verts: Vec<Verts>,
     bins: RasterBuffers,
     /// The previous frame's mask buffers, to be filled again.
     pub(super) spare_masks: Vec<Vec<f32>>,
     by_view: Vec<Vec<u32>>,
+    run_lists: Vec<RunLists>,
     light_lists: ListBuffers<ShadowFragment>,
     /// The transparent fragments as receivers: point and normal, N·L and
     /// view.
