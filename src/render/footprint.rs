@@ -333,6 +333,11 @@ impl Footprint {
 ///   σ of that one, so none meets the caster's box widened by the reach,
 ///   and (module `casters`) nothing can shadow the point.
 ///
+/// Where the segment to m does not clear a caster and the emitters lie on
+/// one plane (a rectangle's), a second test: the caster's box widened by
+/// the reach alone, projected from the point onto that plane, misses the
+/// rectangle holding the emitters ([`EmitterPlane`]).
+///
 /// Each emitter's look-up of such a point would find it lit: its mask is
 /// the emitters' weights added one by one, as the look-ups add them.
 #[derive(Debug, Clone, PartialEq)]
@@ -340,9 +345,115 @@ pub(crate) struct SureLit {
     centre: DVec3,
     sigma: f64,
     one_sided: Option<DVec3>,
-    /// Per pair: its receiver part widened by the reach, and the caster's
-    /// box widened by σ and the reach.
-    tests: Vec<(Bounds, Bounds)>,
+    /// Per pair: its receiver part widened by the reach, the caster's box
+    /// widened by σ and the reach, and by the reach alone.
+    tests: Vec<(Bounds, Bounds, Bounds)>,
+    plane: Option<EmitterPlane>,
+}
+
+/// The plane the emitters lie on: through their centre `m` with unit
+/// normal `n` and unit axes `e1`, `e2` in it, and the rectangle of their
+/// coordinates along the axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EmitterPlane {
+    m: DVec3,
+    n: DVec3,
+    e1: DVec3,
+    e2: DVec3,
+    u: (f64, f64),
+    v: (f64, f64),
+    /// The farthest emitter's distance from `m`.
+    sigma: f64,
+}
+
+impl EmitterPlane {
+    /// The plane of emitters `at` (centre `m`) with normal along `side`,
+    /// and how far from it the farthest emitter lies; `None` if the
+    /// normal or its axes are degenerate.
+    fn new(at: &[DVec3], m: DVec3, side: DVec3) -> Option<(EmitterPlane, f64)> {
+        let n = side.try_normalize()?;
+        let e1 = n.any_orthonormal_vector();
+        let e2 = n.cross(e1).try_normalize()?;
+        let (mut u, mut v) = (
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::INFINITY, f64::NEG_INFINITY),
+        );
+        let (mut off, mut sigma): (f64, f64) = (0.0, 0.0);
+        for &e in at {
+            let d = e - m;
+            sigma = sigma.max(d.length() * (1.0 + 1e-9));
+            let (a, b) = (d.dot(e1), d.dot(e2));
+            (u, v) = ((u.0.min(a), u.1.max(a)), (v.0.min(b), v.1.max(b)));
+            off = off.max(d.dot(n).abs());
+        }
+        let plane = EmitterPlane {
+            m,
+            n,
+            e1,
+            e2,
+            u,
+            v,
+            sigma,
+        };
+        [u.0, u.1, v.0, v.1, off, sigma]
+            .iter()
+            .all(|x| x.is_finite())
+            .then_some((plane, off))
+    }
+
+    /// Whether a segment from `p` to a point of the emitters' rectangle
+    /// may meet box `b`. A segment's point at fraction t of the way to the
+    /// plane (t = (x − p)·n / (m − p)·n) lies within t·(|m − p| + σ) of
+    /// `p`, so below t₀ = ½·dist(p, b) / (|m − p| + σ) none is in the box;
+    /// the part of the box at t ≥ t₀ (its corners there and its edges'
+    /// crossings of t₀) projected from `p` onto the plane bounds where a
+    /// segment meeting it ends (a convex solid in front of `p` projects
+    /// within the hull of its vertices). `true` where that bound meets the
+    /// emitters' rectangle, and where rounding leaves it in doubt.
+    fn meets(&self, p: DVec3, b: Bounds) -> bool {
+        let hp = (self.m - p).dot(self.n);
+        let dist = (p - p.clamp(b.0, b.1)).length();
+        let t0 = 0.5 * dist / ((self.m - p).length() + self.sigma);
+        if !(t0 > 1e-9 && hp.abs() > 0.0) {
+            return true;
+        }
+        let c = corners(b);
+        let t = c.map(|c| (c - p).dot(self.n) / hp);
+        let (mut u, mut v) = (
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::INFINITY, f64::NEG_INFINITY),
+        );
+        let mut size: f64 = 0.0;
+        let mut add = |x: DVec3, tx: f64| {
+            let e = p + (x - p) / tx - self.m;
+            let (a, w) = (e.dot(self.e1), e.dot(self.e2));
+            (u, v) = ((u.0.min(a), u.1.max(a)), (v.0.min(w), v.1.max(w)));
+            size = size.max(a.abs()).max(w.abs());
+        };
+        for k in 0..8 {
+            if t[k] >= t0 {
+                add(c[k], t[k]);
+            }
+            // The box's twelve edges: corners one bit apart.
+            for bit in [1, 2, 4] {
+                let j = k | bit;
+                if j != k && (t[k] < t0) != (t[j] < t0) {
+                    let x = c[k] + (c[j] - c[k]) * ((t0 - t[k]) / (t[j] - t[k]));
+                    add(x, t0);
+                }
+            }
+        }
+        if u.0 > u.1 {
+            return false; // nothing of the box at t ≥ t₀
+        }
+        let room = 1e-9 * (size + (p - self.m).length());
+        let apart = u.1 + room < self.u.0
+            || u.0 - room > self.u.1
+            || v.1 + room < self.v.0
+            || v.0 - room > self.v.1;
+        // NaN compares false: not apart, meets.
+        !apart
+    }
 }
 
 impl SureLit {
@@ -367,19 +478,25 @@ impl SureLit {
             .map(|p| (*p - centre).length())
             .fold(0.0, f64::max)
             * (1.0 + 1e-9);
+        // A rectangle's emitters on its plane (a segment's have none).
+        let plane = one_sided.and_then(|side| EmitterPlane::new(&at, centre, side));
         let mut tests = Vec::with_capacity(pairs.len());
         for pair in pairs {
             let (lo, hi) = boxes.get(pair.caster).copied().flatten()?;
             // The caster's box widened by σ and the reach (a box holding
-            // every point that near it), with room for rounding.
-            let grow = (sigma + pair.reach) * (1.0 + 1e-9)
-                + 1e-9 * (lo.abs().max_element() + hi.abs().max_element());
+            // every point that near it), with room for rounding; and by
+            // the reach and twice the emitters' distance off their plane.
+            let room = 1e-9 * (lo.abs().max_element() + hi.abs().max_element());
+            let grow = (sigma + pair.reach) * (1.0 + 1e-9) + room;
             let caster = (lo - DVec3::splat(grow), hi + DVec3::splat(grow));
+            let off = plane.map_or(0.0, |(_, off)| off);
+            let near = (pair.reach + 2.0 * off) * (1.0 + 1e-9) + room;
+            let near = (lo - DVec3::splat(near), hi + DVec3::splat(near));
             // Points rebuilt from the depth buffer stray from their
             // surface (rounding, snapped vertices): within the reach.
             let reach = DVec3::splat(pair.reach);
             let part = (pair.part.0 - reach, pair.part.1 + reach);
-            tests.push((part, caster));
+            tests.push((part, caster, near));
         }
         let finite = centre.is_finite() && sigma.is_finite();
         finite.then_some(SureLit {
@@ -387,6 +504,7 @@ impl SureLit {
             sigma,
             one_sided,
             tests,
+            plane: plane.map(|(p, _)| p),
         })
     }
 
@@ -410,9 +528,11 @@ impl SureLit {
                 return false;
             }
         }
-        self.tests.iter().all(|&((lo, hi), caster)| {
+        self.tests.iter().all(|&((lo, hi), caster, near)| {
             let inside = p.cmpge(lo).all() && p.cmple(hi).all();
-            !inside || !segment_meets(p, self.centre, caster)
+            !inside
+                || !segment_meets(p, self.centre, caster)
+                || self.plane.is_some_and(|plane| !plane.meets(p, near))
         })
     }
 }
@@ -542,6 +662,50 @@ mod tests {
             }
         }
         assert!(sure > checked / 10, "{sure} of {checked}");
+    }
+
+    #[test]
+    fn a_box_the_emitter_plane_clears_meets_no_segment_to_an_emitter() {
+        // A 1.5 × 1.5 rectangle of emitters facing down at height 3.5 and
+        // boxes of every size between it and receivers on and above the
+        // floor: wherever `meets` says no, the segment from the receiver to
+        // each of many points of the emitters' rectangle misses the box (the slab
+        // test, exact but for rounding), and it says no for a fair share.
+        let corner = DVec3::new(-0.25, 3.5, -0.25);
+        let grid: Vec<DVec3> = (0..6)
+            .flat_map(|i| (0..6).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                corner
+                    + DVec3::new(
+                        0.25 * (f64::from(i) + 0.5),
+                        0.0,
+                        0.25 * (f64::from(j) + 0.5),
+                    )
+            })
+            .collect();
+        let m = grid.iter().fold(DVec3::ZERO, |s, e| s + *e) / grid.len() as f64;
+        let (plane, off) =
+            EmitterPlane::new(&grid, m, DVec3::new(0.0, -2.25, 0.0)).expect("a plane");
+        assert!(off < 1e-12);
+        let mut state = 0x5EED_F00D_u64;
+        let mut rnd = move || crate::testing::xorshift(&mut state);
+        let (mut cleared, mut tried) = (0, 0);
+        for _ in 0..4000 {
+            let p = DVec3::new(rnd() * 10.0 - 5.0, rnd() * 1.5, rnd() * 10.0 - 5.0);
+            let lo = DVec3::new(rnd() * 6.0 - 3.0, rnd() * 3.0, rnd() * 6.0 - 3.0);
+            let b = (lo, lo + DVec3::new(rnd(), rnd() * 2.0, rnd()) * 0.8);
+            tried += 1;
+            if plane.meets(p, b) {
+                continue;
+            }
+            cleared += 1;
+            for _ in 0..64 {
+                // Within the emitters' own rectangle (the cells' centres).
+                let e = corner + DVec3::new(0.125 + 1.25 * rnd(), 0.0, 0.125 + 1.25 * rnd());
+                assert!(!segment_meets(p, e, b), "p {p} to {e} meets {b:?}");
+            }
+        }
+        assert!(cleared > tried / 5, "{cleared} of {tried}");
     }
 
     #[test]
