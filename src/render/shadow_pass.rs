@@ -972,8 +972,16 @@ pub(super) fn depth_pass(
     for (o, v) in objects.iter().zip(verts.iter_mut()) {
         vertex_stage(o, 0, &view.matrix, &geo, threads, v);
     }
-    // Cleared band by band by the raster stage.
-    map.resize(size as usize * size as usize, 0.0);
+    // Cleared band by band by the raster stage. A map larger than any
+    // before is allocated zeroed (fresh pages the system maps on first
+    // touch) rather than written: the bands the footprints leave out are
+    // then never touched at all.
+    let texels = size as usize * size as usize;
+    if map.capacity() < texels {
+        *map = vec![0.0; texels];
+    } else {
+        map.resize(texels, 0.0);
+    }
     raster_stage(
         &Pass {
             objects,
