@@ -708,13 +708,11 @@ mod tests {
         assert!(cleared > tried / 5, "{cleared} of {tried}");
     }
 
-    #[test]
-    fn a_footprint_marks_the_cells_around_its_pairs() {
-        // One caster over one receiver: look-ups near the caster's
-        // rectangle are read, far ones are not; the caster is drawn in
-        // its own bands only, the receiver (casting on nothing) nowhere.
+    /// A point emitter at the origin (512-texel faces), a small caster
+    /// below it over a floor, and the footprint of the pair in the face
+    /// looking down (−Y, view 3) for PCF radius `pcf`.
+    fn caster_over_floor(pcf: u32) -> (EmitterPlan, Bounds, Footprint) {
         let e = emitter_at_origin(512);
-        let view = &e.views[3]; // −Y: looking down
         let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
         let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));
         let pair = Pair {
@@ -723,7 +721,17 @@ mod tests {
             part: floor,
             reach: 0.1,
         };
-        let f = Footprint::new(view, &[pair], &[Some(caster), Some(floor)], 1);
+        let f = Footprint::new(&e.views[3], &[pair], &[Some(caster), Some(floor)], pcf);
+        (e, caster, f)
+    }
+
+    #[test]
+    fn a_footprint_marks_the_cells_around_its_pairs() {
+        // One caster over one receiver: look-ups near the caster's
+        // rectangle are read, far ones are not; the caster is drawn in
+        // its own bands only, the receiver (casting on nothing) nowhere.
+        let (e, caster, f) = caster_over_floor(1);
+        let view = &e.views[3];
         let r = project(view, caster).unwrap();
         let centre = ((r.u.0 + r.u.1) * 0.5, (r.v.0 + r.v.1) * 0.5);
         assert!(f.reads(centre));
@@ -743,24 +751,10 @@ mod tests {
         // some not: where `may_read_from` says no, every point of the box,
         // with any unit normal, is looked up in an unmarked cell (or
         // outside the map).
-        let e = emitter_at_origin(512);
-        let view = &e.views[3]; // −Y: looking down
-        let caster = (DVec3::new(-0.2, -1.2, -0.2), DVec3::new(0.2, -1.0, 0.2));
-        let floor = (DVec3::new(-3.0, -2.0, -3.0), DVec3::new(3.0, -2.0, 3.0));
-        let pair = Pair {
-            caster: 0,
-            receiver: 1,
-            part: floor,
-            reach: 0.1,
-        };
-        let f = Footprint::new(view, &[pair], &[Some(caster), Some(floor)], 0);
-        let mut seed = 0x2545_F491_4F6C_DD1Du64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let (e, _, f) = caster_over_floor(0);
+        let view = &e.views[3];
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = move || crate::testing::xorshift(&mut state);
         let (mut cleared, mut kept) = (0, 0);
         for _ in 0..400 {
             let (x, z) = (rnd() * 4.0 - 2.0, rnd() * 4.0 - 2.0);

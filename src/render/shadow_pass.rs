@@ -740,8 +740,6 @@ pub(super) struct FragmentMask {
     pub(super) tint: Vec<[f32; 3]>,
 }
 
-/// `list` (ascending pixel indices) split into up to `threads` runs, each
-/// with the part of `mask` its pixels fall in and that part's first index.
 /// Whether every pixel of a strip is lit without its own look-up.
 type AllLit<'a> = dyn Fn(&[u32]) -> bool + 'a;
 
@@ -794,6 +792,8 @@ fn by_strips<T: Copy + Default>(
     }
 }
 
+/// `list` (ascending pixel indices) split into up to `threads` runs, each
+/// with the part of `mask` its pixels fall in and that part's first index.
 fn mask_parts<'a>(
     mask: &'a mut [f32],
     list: &'a [u32],
