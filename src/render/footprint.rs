@@ -116,27 +116,8 @@ fn project(view: &LightView, b: Bounds) -> Option<Rect> {
             add(h.x, h.y);
         }
     } else {
-        let cut = view.near * 0.5;
-        for h in &c {
-            if h.w >= cut {
-                add(h.x / h.w, h.y / h.w);
-            }
-        }
-        // The box's twelve edges: corners one bit apart.
-        for i in 0..8 {
-            for bit in [1, 2, 4] {
-                let j = i | bit;
-                if j == i {
-                    continue;
-                }
-                let (h0, h1) = (c[i], c[j]);
-                if (h0.w < cut) != (h1.w < cut) {
-                    let t = (cut - h0.w) / (h1.w - h0.w);
-                    let h = h0 + (h1 - h0) * t;
-                    add(h.x / cut, h.y / cut);
-                }
-            }
-        }
+        let w = c.map(|h| h.w);
+        clip_box(&c, &w, view.near * 0.5, |h, w| add(h.x / w, h.y / w));
     }
     if r.u.0 > r.u.1 {
         return None; // nothing in front
@@ -424,25 +405,12 @@ impl EmitterPlane {
             (f64::INFINITY, f64::NEG_INFINITY),
         );
         let mut size: f64 = 0.0;
-        let mut add = |x: DVec3, tx: f64| {
+        clip_box(&c, &t, t0, |x, tx| {
             let e = p + (x - p) / tx - self.m;
             let (a, w) = (e.dot(self.e1), e.dot(self.e2));
             (u, v) = ((u.0.min(a), u.1.max(a)), (v.0.min(w), v.1.max(w)));
             size = size.max(a.abs()).max(w.abs());
-        };
-        for k in 0..8 {
-            if t[k] >= t0 {
-                add(c[k], t[k]);
-            }
-            // The box's twelve edges: corners one bit apart.
-            for bit in [1, 2, 4] {
-                let j = k | bit;
-                if j != k && (t[k] < t0) != (t[j] < t0) {
-                    let x = c[k] + (c[j] - c[k]) * ((t0 - t[k]) / (t[j] - t[k]));
-                    add(x, t0);
-                }
-            }
-        }
+        });
         if u.0 > u.1 {
             return false; // nothing of the box at t ≥ t₀
         }
@@ -534,6 +502,35 @@ impl SureLit {
                 || !segment_meets(p, self.centre, caster)
                 || self.plane.is_some_and(|plane| !plane.meets(p, near))
         })
+    }
+}
+
+/// The vertices of a box cut to where a linear function `t` of its points
+/// is at least `cut`, given its `corners` (in the order of [`corners`], or
+/// any linear image of them) and `t` at each: each corner there and each
+/// of the twelve edges' crossings of `cut`, handed to `add` with its `t`
+/// (`cut` at a crossing).
+fn clip_box<T>(corners: &[T; 8], t: &[f64; 8], cut: f64, mut add: impl FnMut(T, f64))
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>,
+{
+    for k in 0..8 {
+        if t[k] >= cut {
+            add(corners[k], t[k]);
+        }
+    }
+    // The box's twelve edges: corners one bit apart.
+    for k in 0..8 {
+        for bit in [1, 2, 4] {
+            let j = k | bit;
+            if j != k && (t[k] < cut) != (t[j] < cut) {
+                let s = (cut - t[k]) / (t[j] - t[k]);
+                add(corners[k] + (corners[j] - corners[k]) * s, cut);
+            }
+        }
     }
 }
 
