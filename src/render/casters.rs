@@ -72,17 +72,35 @@ pub(super) fn world_boxes(objects: &[Prepared]) -> Vec<Option<Bounds>> {
         .collect()
 }
 
-/// What light `plan` has to cast among `objects` (with their `boxes`).
+/// A plane: a point on it and its unit normal.
+pub(super) type Plane = (DVec3, DVec3);
+
+/// Per object of `objects` (with their `boxes`), the plane it lies on
+/// where it is planar ([`plane_of`]); found once for every light, and not
+/// at all above [`MAX_OBJECTS`] objects (no pairs are examined then).
+pub(super) fn object_planes(objects: &[Prepared], boxes: &[Option<Bounds>]) -> Vec<Option<Plane>> {
+    if objects.len() > MAX_OBJECTS {
+        return Vec::new();
+    }
+    objects
+        .iter()
+        .zip(boxes)
+        .map(|(o, b)| b.and_then(|_| plane_of(&[o])))
+        .collect()
+}
+
+/// What light `plan` has to cast among `objects` (with their `boxes` and
+/// `planes`, [`object_planes`]).
 pub(super) fn casting(
     objects: &[Prepared],
-    boxes: &[Option<Bounds>],
+    (boxes, planes): (&[Option<Bounds>], &[Option<Plane>]),
     plan: &LightPlan,
     eye: DVec3,
 ) -> Casting {
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return Casting::Casters;
     }
-    let planes = Planes::new(objects, boxes, plan);
+    let planes = Planes::new(planes, boxes, plan);
     let mut lit_any = false;
     for (b, (ob, bb)) in objects.iter().zip(boxes).enumerate() {
         let Some(bb) = *bb else { continue };
@@ -135,14 +153,14 @@ pub(crate) struct Pair {
 /// points rebuilt from the depth buffer (seen from `eye`).
 pub(super) fn cast_pairs(
     objects: &[Prepared],
-    boxes: &[Option<Bounds>],
+    (boxes, planes): (&[Option<Bounds>], &[Option<Plane>]),
     plan: &LightPlan,
     eye: DVec3,
 ) -> Option<Vec<Pair>> {
     if objects.len() > MAX_OBJECTS || plan.emitters.is_empty() {
         return None;
     }
-    let planes = Planes::new(objects, boxes, plan);
+    let planes = Planes::new(planes, boxes, plan);
     let sides: Vec<Option<Side>> = planes
         .plane
         .iter()
@@ -370,21 +388,16 @@ fn separated(a: Bounds, b: Bounds, e: &EmitterPlan) -> bool {
 /// What the tests between objects need of each object once, for one
 /// light: its plane where it is planar, and whether it is free of
 /// self-shadowing.
-struct Planes {
-    /// Per object, the plane (a point and unit normal) it lies on.
-    plane: Vec<Option<(DVec3, DVec3)>>,
+struct Planes<'a> {
+    /// Per object, the plane it lies on ([`object_planes`]).
+    plane: &'a [Option<Plane>],
     /// Per object, whether it can never shadow itself
     /// ([`self_shadow_free`]).
     free: Vec<bool>,
 }
 
-impl Planes {
-    fn new(objects: &[Prepared], boxes: &[Option<Bounds>], plan: &LightPlan) -> Planes {
-        let plane: Vec<_> = objects
-            .iter()
-            .zip(boxes)
-            .map(|(o, b)| b.and_then(|_| plane_of(&[o])))
-            .collect();
+impl<'a> Planes<'a> {
+    fn new(plane: &'a [Option<Plane>], boxes: &[Option<Bounds>], plan: &LightPlan) -> Planes<'a> {
         let free = plane
             .iter()
             .zip(boxes)

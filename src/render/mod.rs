@@ -187,13 +187,19 @@ impl CasterFacts {
         } else {
             casters::world_boxes(objects)
         };
+        let planes = if shadows.is_empty() {
+            Vec::new()
+        } else {
+            casters::object_planes(objects, &boxes)
+        };
+        let shapes = (&boxes[..], &planes[..]);
         let casting = shadows
             .iter()
-            .map(|p| casters::casting(objects, &boxes, p, eye))
+            .map(|p| casters::casting(objects, shapes, p, eye))
             .collect();
         let pairs: Vec<_> = shadows
             .iter()
-            .map(|p| casters::cast_pairs(objects, &boxes, p, eye))
+            .map(|p| casters::cast_pairs(objects, shapes, p, eye))
             .collect();
         let sure_lit = shadows
             .iter()
