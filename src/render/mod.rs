@@ -606,7 +606,9 @@ impl Renderer {
         // go through the same composite.
         let glass = composite.as_ref().filter(|c| !c.lists.is_empty()).map(|c| {
             let kept = std::mem::take(&mut buffers.sources);
-            let sources = c.sources(&frame.depth, self.threads, kept);
+            let sources = c.sources(&frame.depth, self.threads, kept, &mut buffers.walk);
+            #[cfg(test)]
+            c.check_lazy_sources(&sources, &frame.depth, &frame.color);
             c.apply(&sources, &mut frame.color, |f| f.color, &mut buffers.walk);
             (c, sources)
         });
@@ -674,5 +676,28 @@ fn resolve_threads(n: usize) -> usize {
         n
     } else {
         std::thread::available_parallelism().map_or(1, |n| n.get())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glass_example_scenes_compute_every_source_their_composite_reads() {
+        // The composite computes the sources of the fragments it reads
+        // alone (each pixel's nearest and what those see, in rounds);
+        // `check_lazy_sources`, run on every frame with glass in the
+        // crate's tests, compares that with every fragment's source.
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+        for name in ["glass-sphere.toml", "glass-panes.toml"] {
+            let mut scene = Scene::from_file(dir.join(name)).expect("an example scene");
+            (scene.image.width, scene.image.height) = (240, 135);
+            for threads in [1, 2] {
+                scene.render.threads = threads;
+                let frame = Renderer::new(&scene).expect("valid").render();
+                assert!(frame.stats.transparent_fragments > 1000, "{name}");
+            }
+        }
     }
 }

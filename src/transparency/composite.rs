@@ -52,12 +52,15 @@ pub(crate) enum Source {
 }
 
 /// The buffers of [`Composite::apply`]'s walk, kept between frames: each
-/// fragment's composite and whether it is done, and the walk's stack.
+/// fragment's composite and whether it is done, and the walk's stack;
+/// [`Composite::sources`] borrows them before the walk, with the sources
+/// of its last round.
 #[derive(Debug, Default)]
 pub(crate) struct Walk {
     out: Vec<[f32; 3]>,
     done: Vec<bool>,
     stack: Vec<usize>,
+    found: Vec<Source>,
 }
 
 /// The camera side: everything the composite reads.
@@ -92,21 +95,96 @@ impl Composite<'_> {
         keys
     }
 
-    /// What every fragment's transmitted ray sees (see the module docs),
-    /// `depth` being the opaque z-buffer: computed once, applied by
-    /// [`Composite::apply`] to the colour (replacing the opaque colour of
-    /// every pixel with fragments by the composite) and, for the shading
-    /// layers, to each layer. Written into `sources`' buffer.
-    pub fn sources(&self, depth: &[f32], threads: usize, mut sources: Vec<Source>) -> Vec<Source> {
+    /// What the transmitted rays see (see the module docs), `depth` being
+    /// the opaque z-buffer, for every fragment [`Composite::apply`] reads:
+    /// each pixel's nearest, and every fragment a source found sees, in
+    /// rounds until no new one is seen. The others (most back faces of a
+    /// solid, whose light the front face's exit carries) are left as
+    /// `Seen::Reflect` and never read. Computed once, applied to the
+    /// colour (replacing the opaque colour of every pixel with fragments
+    /// by the composite) and, for the shading layers, to each layer.
+    /// Written into `sources`' buffer.
+    pub fn sources(
+        &self,
+        depth: &[f32],
+        threads: usize,
+        mut sources: Vec<Source>,
+        walk: &mut Walk,
+    ) -> Vec<Source> {
         let n = self.lists.len();
         sources.clear();
         sources.resize(n, Source::Seen(Seen::Reflect));
-        let threads = threads.clamp(1, n.div_ceil(SOURCE_RUN).max(1));
-        if threads == 1 {
-            for (i, s) in sources.iter_mut().enumerate() {
-                *s = self.source(i, depth);
+        // The walk's buffers, free until the walk: which fragments' sources
+        // are known or due, this round's and what it found.
+        let Walk {
+            done: known,
+            stack: round,
+            found,
+            ..
+        } = walk;
+        known.clear();
+        known.resize(n, false);
+        self.nearest_fragments(round);
+        while !round.is_empty() {
+            self.sources_of(round, depth, threads, found);
+            for (&i, &s) in round.iter().zip(found.iter()) {
+                (sources[i], known[i]) = (s, true);
             }
-            return sources;
+            // The fragments first seen in this round, ascending.
+            round.clear();
+            for &s in found.iter() {
+                if let Source::Seen(Seen::Fragment(g)) | Source::Exit(_, Seen::Fragment(g)) = s {
+                    if !known[g] {
+                        known[g] = true;
+                        round.push(g);
+                    }
+                }
+            }
+            round.sort_unstable();
+        }
+        sources
+    }
+
+    /// Checks [`Composite::sources`]' result `lazy` against every
+    /// fragment's source: equal wherever computed, and the composite over
+    /// the opaque image `color` the same bits with either.
+    #[cfg(test)]
+    pub fn check_lazy_sources(&self, lazy: &[Source], depth: &[f32], color: &[[f32; 3]]) {
+        let all: Vec<Source> = (0..self.lists.len())
+            .map(|i| self.source(i, depth))
+            .collect();
+        let computed = lazy.iter().zip(&all).filter(|(l, a)| l == a).count();
+        let (mut a, mut b) = (color.to_vec(), color.to_vec());
+        self.apply(lazy, &mut a, |f| f.color, &mut Walk::default());
+        self.apply(&all, &mut b, |f| f.color, &mut Walk::default());
+        let bits = |c: &[[f32; 3]]| c.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert!(
+            bits(&a) == bits(&b),
+            "the lazy sources change the composite"
+        );
+        // Every fragment a pixel shows has its own source.
+        let mut shown = Vec::new();
+        self.nearest_fragments(&mut shown);
+        assert!(shown.iter().all(|&i| lazy[i] == all[i]));
+        assert!(computed >= shown.len());
+    }
+
+    /// The global index of every pixel's nearest fragment, ascending, into
+    /// `out` (emptied first).
+    fn nearest_fragments(&self, out: &mut Vec<usize>) {
+        let frags = self.lists.fragments();
+        out.clear();
+        out.extend((0..frags.len()).filter(|&i| i == 0 || frags[i - 1].pixel != frags[i].pixel));
+    }
+
+    /// [`Composite::source`] of each fragment of `which`, in its order,
+    /// into `out` (emptied first).
+    fn sources_of(&self, which: &[usize], depth: &[f32], threads: usize, out: &mut Vec<Source>) {
+        out.clear();
+        let threads = threads.clamp(1, which.len().div_ceil(SOURCE_RUN).max(1));
+        if threads == 1 {
+            out.extend(which.iter().map(|&i| self.source(i, depth)));
+            return;
         }
         // Sources are pure per fragment, so any partition gives the same
         // result. Fragments are sorted by pixel and their marches differ in
@@ -116,19 +194,23 @@ impl Composite<'_> {
         // other's work. Runs of SOURCE_RUN fragments are dealt out in
         // turn instead: a fixed partition, balanced wherever the cost
         // varies slowly across the image.
-        let mut per_thread: Vec<Vec<(usize, &mut [Source])>> =
+        out.resize(which.len(), Source::Seen(Seen::Reflect));
+        let mut per_thread: Vec<Vec<(&[usize], &mut [Source])>> =
             (0..threads).map(|_| Vec::new()).collect();
-        for (k, run) in sources.chunks_mut(SOURCE_RUN).enumerate() {
-            per_thread[k % threads].push((k * SOURCE_RUN, run));
+        for (k, (run, out)) in which
+            .chunks(SOURCE_RUN)
+            .zip(out.chunks_mut(SOURCE_RUN))
+            .enumerate()
+        {
+            per_thread[k % threads].push((run, out));
         }
         parallel::map_threads(per_thread, |runs| {
-            for (start, out) in runs {
-                for (k, s) in out.iter_mut().enumerate() {
-                    *s = self.source(start + k, depth);
+            for (run, out) in runs {
+                for (&i, s) in run.iter().zip(out.iter_mut()) {
+                    *s = self.source(i, depth);
                 }
             }
         });
-        sources
     }
 
     /// The composite with the opaque image `color` behind the fragments
@@ -149,14 +231,18 @@ impl Composite<'_> {
         // order, so there is no cycle): a depth-first walk.
         let frags = self.lists.fragments();
         let kt = |f: &Fragment| self.optics[f.object()].kt;
-        let Walk { out, done, stack } = walk;
+        let Walk {
+            out, done, stack, ..
+        } = walk;
         out.clear();
         out.resize(n, [0.0f32; 3]);
         done.clear();
         done.resize(n, false);
         stack.clear();
-        for i in 0..n {
-            if done[i] {
+        // Only what a pixel shows is walked from: the sources of the
+        // fragments no walk reaches are not computed.
+        for (i, f) in frags.iter().enumerate() {
+            if done[i] || (i > 0 && frags[i - 1].pixel == f.pixel) {
                 continue;
             }
             stack.push(i);
@@ -205,25 +291,39 @@ impl Composite<'_> {
     /// [`Composite::behind`] at column and row `(x, y)`.
     #[inline]
     fn behind_xy(&self, f: &Fragment, (x, y): (usize, usize)) -> Seen {
-        let (first, run) = self.lists.at_xy(x, y);
-        let frags = self.lists.fragments();
-        // g.order(f) from the keys: farther (smaller q in the total
-        // order) sorts after; only at an equal q does the rest decide.
-        let after = |j: usize, &(q, surface): &(f32, u32)| {
-            surface != f.surface
-                && match f.q.total_cmp(&q) {
-                    Ordering::Greater => true,
-                    Ordering::Less => false,
-                    Ordering::Equal => frags[first + j].order(f) == Ordering::Greater,
-                }
-        };
-        self.keys[first..first + run.len()]
-            .iter()
-            .enumerate()
-            .position(|(j, k)| after(j, k))
-            .map_or(Seen::Opaque(y * self.width + x), |j| {
-                Seen::Fragment(first + j)
-            })
+        let (first, end) = self.lists.range_xy(x, y);
+        for (j, &(q, surface)) in self.keys[first..end].iter().enumerate() {
+            if surface == f.surface {
+                continue;
+            }
+            // g.order(f) from the keys: farther (smaller q in the total
+            // order) sorts after; only at an equal q does the rest decide.
+            // Where `<` or `>` holds, the total order agrees with it.
+            let after = if f.q > q {
+                true
+            } else if f.q < q {
+                false
+            } else {
+                self.sorts_after(first + j, f)
+            };
+            if after {
+                return Seen::Fragment(first + j);
+            }
+        }
+        Seen::Opaque(y * self.width + x)
+    }
+
+    /// Whether fragment `g` sorts after `f` (`g.order(f)`), for
+    /// [`Composite::behind_xy`] where neither q is below the other: out
+    /// of line, so that the common test carries none of `f`'s fields.
+    #[cold]
+    #[inline(never)]
+    fn sorts_after(&self, g: usize, f: &Fragment) -> bool {
+        match f.q.total_cmp(&self.keys[g].0) {
+            Ordering::Greater => true,
+            Ordering::Less => false,
+            Ordering::Equal => self.lists.fragments()[g].order(f) == Ordering::Greater,
+        }
     }
 
     /// The view depth of what `seen` is (the far plane for the background).
@@ -333,11 +433,11 @@ impl Composite<'_> {
     /// behind `f`.
     #[inline]
     fn back_of(&self, f: &Fragment, (x, y): (usize, usize)) -> Option<usize> {
-        let (first, run) = self.lists.at_xy(x, y);
+        let (first, end) = self.lists.range_xy(x, y);
         // g.object() == f.object() && g.back(): g's surface is f's object
         // with the back-face bit.
         let back = f.surface | super::BACK_FACE;
-        self.keys[first..first + run.len()]
+        self.keys[first..end]
             .iter()
             .position(|&(q, surface)| surface == back && q < f.q)
             .map(|j| first + j)
@@ -362,15 +462,18 @@ impl Composite<'_> {
         let Some(line) = ScreenRay::new(self.rays, from, dir) else {
             return Err(None);
         };
+        let (width, height) = (self.width as f64, self.height as f64);
         // What is seen at u ∈ [0, 1] along the projected ray, with the
         // surface's 1/w and the ray's.
         let probe = |u: f64| -> Option<(T, f64, f64)> {
             let (x, y) = line.at(u);
-            let inside = x >= 0.0 && y >= 0.0 && x < self.width as f64 && y < self.height as f64;
+            let inside = x >= 0.0 && y >= 0.0 && x < width && y < height;
             if !inside {
                 return None;
             }
-            let (what, w) = surface((x as usize, y as usize))?;
+            // Within the image, so within u32: a conversion far cheaper
+            // than a saturating one to usize.
+            let (what, w) = surface((x as u32 as usize, y as u32 as usize))?;
             Some((what, 1.0 / w, line.q(u)))
         };
         let (one, most) = (1.0 / line.pixels, MAX_STEP_PIXELS / line.pixels);

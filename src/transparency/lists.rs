@@ -490,17 +490,26 @@ impl<F: Listed> FragmentLists<F> {
     /// width) and row `y`, without dividing.
     #[inline]
     pub fn at_xy(&self, x: usize, y: usize) -> (usize, &[F]) {
+        let (first, end) = self.range_xy(x, y);
+        (first, &self.frags[first..end])
+    }
+
+    /// The global indices `first..end` of the fragments of the pixel in
+    /// column `x` (less than the width) and row `y` (empty at the end
+    /// where it has none).
+    #[inline]
+    pub fn range_xy(&self, x: usize, y: usize) -> (usize, usize) {
+        let none = (self.frags.len(), self.frags.len());
         let (Some(&(x0, at)), Some(&(_, next))) = (self.rows.get(y), self.rows.get(y + 1)) else {
-            return (self.frags.len(), &[]);
+            return none;
         };
         // The row's span holds next − at − 1 pixels from x0.
         let (k, span) = (x.wrapping_sub(x0 as usize), (next - at) as usize);
         if span == 0 || k >= span - 1 {
-            return (self.frags.len(), &[]);
+            return none;
         }
         let i = at as usize + k;
-        let (first, end) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
-        (first, &self.frags[first..end])
+        (self.offsets[i] as usize, self.offsets[i + 1] as usize)
     }
 }
 
