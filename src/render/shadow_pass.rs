@@ -38,6 +38,9 @@ struct Receivers<'a> {
     /// Per pixel, N·L (or [`LATER`]); which view is in `by_view`.
     lit: &'a mut Vec<f64>,
     frag_lit: &'a mut Vec<(f64, u8)>,
+    /// Per view of the emitter, the fragments looked up in it (N·L > 0
+    /// and the view named in `frag_lit`), ascending.
+    frags_by_view: &'a mut Vec<Vec<u32>>,
     /// Per view of the emitter, the pixels looked up in it (N·L > 0 and
     /// the view named in `lit`), ascending.
     by_view: &'a mut Vec<Vec<u32>>,
@@ -99,6 +102,7 @@ impl Renderer {
             light_lists,
             frags,
             frag_lit,
+            frags_by_view,
             sums: kept,
             spare_tints,
             fragment_masks,
@@ -115,6 +119,7 @@ impl Renderer {
             normal,
             frags,
             frag_lit,
+            frags_by_view,
             lit,
             by_view,
             run_lists,
@@ -391,9 +396,16 @@ impl Renderer {
         let used = runs.len();
         drop(runs);
         rx.unit_normals = !long.into_inner();
-        for (o, &(p, n)) in rx.frag_lit.iter_mut().zip(rx.frags) {
+        rx.frags_by_view.resize_with(nviews, Vec::new);
+        rx.frags_by_view.iter_mut().for_each(Vec::clear);
+        for (i, (o, &(p, n))) in rx.frag_lit.iter_mut().zip(rx.frags).enumerate() {
             rx.unit_normals &= unit_or_less(n);
             *o = lit_at(p, n);
+            if o.0 > 0.0 {
+                if let Some(list) = rx.frags_by_view.get_mut(usize::from(o.1)) {
+                    list.push(i as u32);
+                }
+            }
         }
         rx.by_view.resize_with(nviews, Vec::new);
         for (v, list) in rx.by_view.iter_mut().enumerate() {
@@ -507,11 +519,6 @@ impl Renderer {
                 }
             }
         };
-        // An empty map (no depth pass: nothing casts) is lit everywhere,
-        // as the kernel finds a map nothing was drawn into: k/k = 1. So is
-        // a receiver whose look-up lands outside the footprint (every
-        // texel it would read lets all the light through, module
-        // `footprint`).
         let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
             if map.is_empty() {
                 return (1.0, DVec3::ONE);
@@ -525,14 +532,18 @@ impl Renderer {
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
         let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i], points[i], normal(i));
         let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
-        // Four pixels located side by side (`LightView::project4`: the same
-        // results as one at a time); `None` where the pixel is lit without
-        // reading the map (as in `look`).
-        let located4 = |idx: [usize; 4]| -> [Option<Located>; 4] {
+        // Four receivers (points `p`, normals `n`, N·L from `ndotl`, asked
+        // for only if one is read) located side by side
+        // (`LightView::project4`: the same results as one at a time);
+        // `None` where the receiver is lit without reading the map. An
+        // empty map (no depth pass: nothing casts) is lit everywhere, as
+        // the kernel finds a map nothing was drawn into: k/k = 1. So is a
+        // receiver whose look-up lands outside the footprint (every texel
+        // it would read lets all the light through, module `footprint`).
+        let located4 = |p: [DVec3; 4], n: [DVec3; 4], ndotl: &dyn Fn() -> [f64; 4]| {
             if map.is_empty() {
                 return [None; 4];
             }
-            let (p, n) = (idx.map(point), idx.map(normal));
             let projected = view.project4((&p, &n));
             let read = match at.footprint {
                 None => [true; 4],
@@ -545,12 +556,15 @@ impl Renderer {
                     read
                 }
             };
-            let located = view.locate_projected4(&projected, idx.map(ndotl), plan.pcf, plan.bias);
+            let located = view.locate_projected4(&projected, ndotl(), plan.pcf, plan.bias);
             std::array::from_fn(|k| located[k].filter(|_| read[k]))
         };
-        // Whether every pixel of a strip is lit without its own test: no
-        // look-up from the box of their points reads the footprint.
-        let all_lit = |strip: &[u32]| -> bool {
+        let pixels4 =
+            |idx: [usize; 4]| located4(idx.map(point), idx.map(normal), &|| idx.map(ndotl));
+        // Whether every receiver of a strip (points from `point`) is lit
+        // without its own test: no look-up from the box of their points
+        // reads the footprint.
+        let all_lit_of = |point: &dyn Fn(usize) -> DVec3, strip: &[u32]| -> bool {
             let Some(f) = at.footprint.filter(|_| strip.len() >= MIN_STRIP) else {
                 return false;
             };
@@ -564,6 +578,7 @@ impl Renderer {
             }
             !f.may_read_from(view, (lo, hi))
         };
+        let all_lit = |strip: &[u32]| all_lit_of(&point, strip);
         // The pixels looked up in this view, ascending; each value is
         // computed in parallel chunks of the list, then added in order.
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
@@ -573,8 +588,7 @@ impl Renderer {
             let weight = at.weight;
             let mut parts = mask_parts(&mut sums.mask, list, self.threads);
             let four = |idx: [usize; 4]| -> [f32; 4] {
-                located4(idx)
-                    .map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
+                pixels4(idx).map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
             };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
                 by_strips(run, (1.0, &all_lit, &four), |strip, v| {
@@ -588,7 +602,7 @@ impl Renderer {
             got.clear();
             got.resize(list.len(), (0.0f64, DVec3::ZERO));
             let four = |idx: [usize; 4]| -> [(f64, DVec3); 4] {
-                located4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
+                pixels4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
             };
             parallel::rows(got, 1, self.threads, |k0, out| {
                 let mut at = 0;
@@ -604,22 +618,21 @@ impl Renderer {
             });
             sums.light.add_at(&mut sums.mask, list, got, at.weight);
         }
-        if !rx.frags.is_empty() {
+        // The fragments looked up in this view, ascending, as the pixels.
+        let list: &[u32] = rx.frags_by_view.get(vi).map_or(&[], Vec::as_slice);
+        if !list.is_empty() {
             let got = &mut sums.got;
             got.clear();
-            got.resize(rx.frags.len(), (0.0f64, DVec3::ZERO));
+            got.resize(list.len(), (0.0f64, DVec3::ZERO));
             let each = |start: usize, out: &mut [(f64, DVec3)]| {
-                for (k, g) in out.iter_mut().enumerate() {
-                    let i = start + k;
-                    let (ndotl, face) = rx.frag_lit[i];
-                    if ndotl > 0.0 && usize::from(face) == vi {
-                        let (p, n) = rx.frags[i];
-                        *g = look(p, n, ndotl);
-                    }
+                for (&i, g) in list[start..].iter().zip(out.iter_mut()) {
+                    let (p, n) = rx.frags[i as usize];
+                    *g = look(p, n, rx.frag_lit[i as usize].0);
                 }
             };
             parallel::rows(got, 1, self.threads, each);
-            sums.frag_light.add(&mut sums.frag_mask, got, at.weight);
+            sums.frag_light
+                .add_at(&mut sums.frag_mask, list, got, at.weight);
         }
         if self.keep_depth {
             let empty = vec![
@@ -846,21 +859,10 @@ impl Light {
         self.rgb.resize(n, DVec3::ZERO);
     }
 
-    /// Adds one view's look-ups `got` with `weight` to `mask` (rounded as
-    /// the plain masks are) and, when tinted, to the sums.
-    pub(super) fn add(&mut self, mask: &mut [f32], got: &[(f64, DVec3)], weight: f32) {
-        let w64 = f64::from(weight);
-        for (i, (m, (t, rgb))) in mask.iter_mut().zip(got).enumerate() {
-            *m += weight * (*t as f32);
-            if let (Some(p), Some(c)) = (self.plain.get_mut(i), self.rgb.get_mut(i)) {
-                *p += w64 * t;
-                *c += *rgb * w64;
-            }
-        }
-    }
-
-    /// [`Light::add`] of the look-ups `got` of the receivers `at` only
-    /// (the others' look-ups would add 0).
+    /// Adds one view's look-ups `got` of the receivers `at` with `weight`
+    /// to `mask` (rounded as the plain masks are) and, when tinted, to the
+    /// sums. The others' look-ups would add +0, which changes no sum
+    /// (each starts at +0 and only grows).
     pub(super) fn add_at(
         &mut self,
         mask: &mut [f32],
@@ -1066,6 +1068,7 @@ pub(super) struct ShadowScratch {
     /// view.
     frags: Vec<(DVec3, DVec3)>,
     frag_lit: Vec<(f64, u8)>,
+    frags_by_view: Vec<Vec<u32>>,
     /// A light's tinted sums (pixels, fragments) and one view's look-ups.
     sums: ((Light, Light), Vec<(f64, DVec3)>),
     /// The previous frame's tint layers, to be filled again.
