@@ -15,13 +15,15 @@
 //!                 MAX_FRAGMENTS nearest per pixel; concatenate the bands
 //!  shadows        (shadow mode) every fragment is a receiver too: its own
 //!                 masks and tints, then I_reflect = clamp(base + Σ m·t·term)
-//!  sources        per fragment, Snell at its normal and a screen-space
-//!                 march: which fragment its transmitted ray sees (a fragment
-//!                 strictly behind it, the opaque surface of some pixel, or
-//!                 a lens's back face and then one of those) or none
-//!                 (total internal reflection)
-//!  composite      I = (1 − k_t)·I_reflect + k_t·I_trans per fragment, each
-//!                 after the one it sees; a pixel shows its nearest fragment
+//!  sources        per fragment the composite reads (each pixel's nearest,
+//!                 then what those see, in rounds), Snell at its normal and
+//!                 a screen-space march: which fragment its transmitted ray
+//!                 sees (a fragment strictly behind it, the opaque surface
+//!                 of some pixel, or a lens's back face and then one of
+//!                 those) or none (total internal reflection)
+//!  composite      I = (1 − k_t)·I_reflect + k_t·I_trans per fragment read,
+//!                 each after the one it sees; a pixel shows its nearest
+//!                 fragment
 //! ```
 //!
 //! **Order and exactness.** A pixel's fragments are sorted nearest first by
