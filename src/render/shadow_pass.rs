@@ -519,6 +519,11 @@ impl Renderer {
                 }
             }
         };
+        // An empty map (no depth pass: nothing casts) is lit everywhere,
+        // as the kernel finds a map nothing was drawn into: k/k = 1. So is
+        // a receiver whose look-up lands outside the footprint (every
+        // texel it would read lets all the light through, module
+        // `footprint`).
         let look = |p: DVec3, n: DVec3, ndotl: f64| -> (f64, DVec3) {
             if map.is_empty() {
                 return (1.0, DVec3::ONE);
@@ -532,18 +537,14 @@ impl Renderer {
         let normal = |i: usize| DVec3::from(rx.normal[i].map(f64::from));
         let ndotl = |i: usize| exact_ndotl(at.emitter, lit[i], points[i], normal(i));
         let point = |i: usize| points[i].unwrap_or(DVec3::ZERO);
-        // Four receivers (points `p`, normals `n`, N·L from `ndotl`, asked
-        // for only if one is read) located side by side
-        // (`LightView::project4`: the same results as one at a time);
-        // `None` where the receiver is lit without reading the map. An
-        // empty map (no depth pass: nothing casts) is lit everywhere, as
-        // the kernel finds a map nothing was drawn into: k/k = 1. So is a
-        // receiver whose look-up lands outside the footprint (every texel
-        // it would read lets all the light through, module `footprint`).
-        let located4 = |p: [DVec3; 4], n: [DVec3; 4], ndotl: &dyn Fn() -> [f64; 4]| {
+        // Four pixels located side by side (`LightView::project4`: the same
+        // results as one at a time); `None` where the pixel is lit without
+        // reading the map (as in `look`).
+        let located4 = |idx: [usize; 4]| -> [Option<Located>; 4] {
             if map.is_empty() {
                 return [None; 4];
             }
+            let (p, n) = (idx.map(point), idx.map(normal));
             let projected = view.project4((&p, &n));
             let read = match at.footprint {
                 None => [true; 4],
@@ -556,15 +557,12 @@ impl Renderer {
                     read
                 }
             };
-            let located = view.locate_projected4(&projected, ndotl(), plan.pcf, plan.bias);
+            let located = view.locate_projected4(&projected, idx.map(ndotl), plan.pcf, plan.bias);
             std::array::from_fn(|k| located[k].filter(|_| read[k]))
         };
-        let pixels4 =
-            |idx: [usize; 4]| located4(idx.map(point), idx.map(normal), &|| idx.map(ndotl));
-        // Whether every receiver of a strip (points from `point`) is lit
-        // without its own test: no look-up from the box of their points
-        // reads the footprint.
-        let all_lit_of = |point: &dyn Fn(usize) -> DVec3, strip: &[u32]| -> bool {
+        // Whether every pixel of a strip is lit without its own test: no
+        // look-up from the box of their points reads the footprint.
+        let all_lit = |strip: &[u32]| -> bool {
             let Some(f) = at.footprint.filter(|_| strip.len() >= MIN_STRIP) else {
                 return false;
             };
@@ -578,7 +576,6 @@ impl Renderer {
             }
             !f.may_read_from(view, (lo, hi))
         };
-        let all_lit = |strip: &[u32]| all_lit_of(&point, strip);
         // The pixels looked up in this view, ascending; each value is
         // computed in parallel chunks of the list, then added in order.
         let list: &[u32] = rx.by_view.get(vi).map_or(&[], Vec::as_slice);
@@ -588,7 +585,8 @@ impl Renderer {
             let weight = at.weight;
             let mut parts = mask_parts(&mut sums.mask, list, self.threads);
             let four = |idx: [usize; 4]| -> [f32; 4] {
-                pixels4(idx).map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
+                located4(idx)
+                    .map(|l| l.map_or(1.0, |l| view.visibility_tiled_at(map, &l, plan.pcf)))
             };
             parallel::for_each(&mut parts, self.threads, |(run, mask, first)| {
                 by_strips(run, (1.0, &all_lit, &four), |strip, v| {
@@ -602,7 +600,7 @@ impl Renderer {
             got.clear();
             got.resize(list.len(), (0.0f64, DVec3::ZERO));
             let four = |idx: [usize; 4]| -> [(f64, DVec3); 4] {
-                pixels4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
+                located4(idx).map(|l| l.map_or((1.0, DVec3::ONE), |l| through(&l)))
             };
             parallel::rows(got, 1, self.threads, |k0, out| {
                 let mut at = 0;
@@ -828,16 +826,13 @@ fn mask_parts<'a>(
 /// The emitter's views some receiver (pixel or fragment) is looked up
 /// in, as bits: those where N·L > 0 named the view (see `incidence`).
 fn views_used(rx: &Receivers<'_>) -> u64 {
-    // The pixels' from their per-view lists (no second scan of `lit`).
+    // From the per-view lists (no second scan of `lit` or `frag_lit`).
     let mut used = 0u64;
-    for (face, list) in rx.by_view.iter().enumerate().take(64) {
-        if !list.is_empty() {
-            used |= 1u64 << face;
-        }
-    }
-    for &(ndotl, face) in rx.frag_lit.iter() {
-        if ndotl > 0.0 {
-            used |= 1u64 << (face & 63);
+    for lists in [&*rx.by_view, &*rx.frags_by_view] {
+        for (face, list) in lists.iter().enumerate().take(64) {
+            if !list.is_empty() {
+                used |= 1u64 << face;
+            }
         }
     }
     used
