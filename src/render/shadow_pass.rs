@@ -395,14 +395,25 @@ impl Renderer {
         });
         let used = runs.len();
         drop(runs);
+        // The fragments' N·L and view in parallel runs (each on its own:
+        // the same values on any split), then their per-view lists.
+        let frags = rx.frags;
+        parallel::rows(rx.frag_lit, 1, self.threads, |k0, out| {
+            let mut longer = false;
+            for (o, &(p, n)) in out.iter_mut().zip(&frags[k0..]) {
+                longer |= !unit_or_less(n);
+                *o = lit_at(p, n);
+            }
+            if longer {
+                long.store(true, Ordering::Relaxed);
+            }
+        });
         rx.unit_normals = !long.into_inner();
         rx.frags_by_view.resize_with(nviews, Vec::new);
         rx.frags_by_view.iter_mut().for_each(Vec::clear);
-        for (i, (o, &(p, n))) in rx.frag_lit.iter_mut().zip(rx.frags).enumerate() {
-            rx.unit_normals &= unit_or_less(n);
-            *o = lit_at(p, n);
-            if o.0 > 0.0 {
-                if let Some(list) = rx.frags_by_view.get_mut(usize::from(o.1)) {
+        for (i, &(ndotl, face)) in rx.frag_lit.iter().enumerate() {
+            if ndotl > 0.0 {
+                if let Some(list) = rx.frags_by_view.get_mut(usize::from(face)) {
                     list.push(i as u32);
                 }
             }
