@@ -174,7 +174,7 @@ impl Composite<'_> {
     fn nearest_fragments(&self, out: &mut Vec<usize>) {
         let frags = self.lists.fragments();
         out.clear();
-        out.extend((0..frags.len()).filter(|&i| i == 0 || frags[i - 1].pixel != frags[i].pixel));
+        out.extend((0..frags.len()).filter(|&i| nearest_of_pixel(frags, i)));
     }
 
     /// [`Composite::source`] of each fragment of `which`, in its order,
@@ -241,8 +241,8 @@ impl Composite<'_> {
         stack.clear();
         // Only what a pixel shows is walked from: the sources of the
         // fragments no walk reaches are not computed.
-        for (i, f) in frags.iter().enumerate() {
-            if done[i] || (i > 0 && frags[i - 1].pixel == f.pixel) {
+        for i in 0..n {
+            if done[i] || !nearest_of_pixel(frags, i) {
                 continue;
             }
             stack.push(i);
@@ -276,7 +276,7 @@ impl Composite<'_> {
         }
         // A pixel shows its nearest fragment's composite.
         for (i, f) in frags.iter().enumerate() {
-            if i == 0 || frags[i - 1].pixel != f.pixel {
+            if nearest_of_pixel(frags, i) {
                 color[f.pixel as usize] = out[i];
             }
         }
@@ -539,6 +539,13 @@ impl Composite<'_> {
         };
         self.seen_along(e, at, dir, depth).unwrap_or(straight)
     }
+}
+
+/// Whether fragment `i` of `frags` (sorted by pixel, nearest first) is
+/// its pixel's nearest.
+#[inline]
+fn nearest_of_pixel(frags: &[Fragment], i: usize) -> bool {
+    i == 0 || frags[i - 1].pixel != frags[i].pixel
 }
 
 /// A ray `from + t·dir` as the camera sees it: its image from the start to
